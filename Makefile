@@ -1,0 +1,31 @@
+# aeq_ros: `make run` (the main job) and `make test` (the tests). Both create or refresh .venv from
+# the pinned requirements when they are newer than the venv.
+
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.aeq_ros-installed
+
+# Network rule: DDS discovery stays on this machine, and every make run gets a domain of its own
+# (a free one, claimed by aeq_ros.rosenv) unless the caller chose one.
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+
+.PHONY: run test bench lint clean
+
+$(STAMP): requirements.txt setup.py setup.cfg package.xml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	touch $@
+
+run: $(STAMP)
+	$(PY) -m aeq_ros.rosenv $(VENV)/bin/experiment --scene scene1 --seeds 20
+
+test: $(STAMP)
+	$(PY) -m aeq_ros.rosenv $(PY) -m pytest -q
+
+bench: $(STAMP)
+	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_core.py
+
+clean:
+	rm -rf $(VENV) build install log .pytest_cache

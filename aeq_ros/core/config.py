@@ -1,0 +1,137 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The learner's settings: one dataclass, the single source of defaults, ranges and descriptions.
+
+The learner node declares one ROS parameter per field, with the field's description and range;
+the experiment command and the tests build the same dataclass directly.
+"""
+
+from dataclasses import dataclass, field, fields
+import math
+from typing import Any, Dict, List, Optional, Tuple
+
+ALGORITHMS = ('aeq', 'qlearning', 'sarsa', 'dyna_aeq')
+SCHEDULES = ('aeq', 'linear', 'constant')
+# Each algorithm's own exploration schedule (READING 7: the baselines use the linear one).
+DEFAULT_SCHEDULE = {'aeq': 'aeq', 'qlearning': 'linear', 'sarsa': 'linear', 'dyna_aeq': 'aeq'}
+
+
+def _setting(default: Any, description: str, low: Optional[float] = None,
+             high: Optional[float] = None, open_low: bool = False, open_high: bool = False,
+             choices: Tuple[str, ...] = (), restarts: bool = True):
+    """Declare a field with what a ROS ParameterDescriptor needs and what validation checks."""
+    return field(default=default, metadata={
+        'description': description, 'low': low, 'high': high, 'open_low': open_low,
+        'open_high': open_high, 'choices': choices, 'restarts': restarts})
+
+
+@dataclass
+class LearnerConfig:
+    """Everything a training run depends on; the paper's constants are the defaults (READING 6)."""
+
+    algorithm: str = _setting('aeq', 'learning algorithm', choices=ALGORITHMS)
+    schedule: str = _setting('', "exploration schedule; '' uses the algorithm's own "
+                             '(aeq: three stages, qlearning and sarsa: linear)',
+                             choices=('',) + SCHEDULES)
+    episodes: int = _setting(300, 'training episodes in a run (the paper\'s Tmax)', 1, 10_000_000)
+    seed: int = _setting(0, 'seed of the random generator: same seed, same Q-table and path',
+                         0, 2**31 - 1)
+    gamma: float = _setting(0.9, 'discount factor', 0.0, 1.0)
+    alpha_start: float = _setting(0.5, 'learning rate at the first episode (decays linearly)',
+                                  0.0, 1.0, open_low=True)
+    alpha_end: float = _setting(0.05, 'learning rate at the last episode', 0.0, 1.0,
+                                open_low=True)
+    T1: int = _setting(100, 'episodes of AEQ stage 1 (exploration)', 1, 10_000_000)
+    T2: int = _setting(100, 'episodes of AEQ stage 2 (explore while exploiting)', 1, 10_000_000)
+    T3: int = _setting(100, 'episodes of AEQ stage 3 (exploitation)', 1, 10_000_000)
+    step1: float = _setting(0.4, 'AEQ stage-1 step size, in (0, 0.5)', 0.0, 0.5,
+                            open_low=True, open_high=True)
+    step2: float = _setting(0.2, 'AEQ stage-2 step size, in (0, 1)', 0.0, 1.0,
+                            open_low=True, open_high=True)
+    step3: float = _setting(0.4, 'AEQ stage-3 step size, in (0.5, 1); the paper\'s 0.4 is '
+                            'outside its own range, so (0, 1) is accepted', 0.0, 1.0, open_low=True,
+                            open_high=True)
+    rate: float = _setting(0.4, 'AEQ stage 2 speeds up while sRate exceeds this rate', 0.0, 1.0)
+    success_window: int = _setting(10, 'episodes in sRate, the recent success rate', 1, 100_000)
+    epsilon: float = _setting(0.9, 'greedy probability of the constant schedule', 0.0, 1.0)
+    max_steps: int = _setting(0, 'step cap of an episode, which then truncates; 0 means '
+                              'rows * cols', 0, 100_000_000)
+    convergence_window: int = _setting(20, 'converged once the greedy path stays the same for '
+                                       'this many more episodes (READING 8)', 1, 1_000_000)
+    planning_steps: int = _setting(10, 'dyna_aeq: simulated updates from remembered transitions '
+                                   'after each real step', 0, 100_000)
+    q_init: float = _setting(0.0, 'initial value of every Q-table entry', -1000.0, 1000.0)
+    unknown_is_free: bool = _setting(False, 'treat unknown map cells (-1) as free; by default '
+                                     'they count as occupied (READING 4)')
+
+    @property
+    def schedule_name(self) -> str:
+        """The schedule in force: the explicit one, or the algorithm's own."""
+        return self.schedule or DEFAULT_SCHEDULE.get(self.algorithm, 'aeq')
+
+    def problems(self) -> List[str]:
+        """Every reason this configuration cannot run, one sentence each; empty when it can."""
+        found = []
+        for spec in fields(self):
+            problem = check_value(spec.name, getattr(self, spec.name), spec.metadata,
+                                  type(spec.default))
+            if problem:
+                found.append(problem)
+        if not found and not math.isclose(self.step1 + self.step2 + self.step3, 1.0,
+                                          abs_tol=1e-9):
+            found.append(f'step1 + step2 + step3 must be 1 (the paper\'s rule), got '
+                         f'{self.step1} + {self.step2} + {self.step3} = '
+                         f'{self.step1 + self.step2 + self.step3:g}')
+        return found
+
+    def validated(self) -> 'LearnerConfig':
+        """Return self, or raise ValueError listing every problem."""
+        found = self.problems()
+        if found:
+            raise ValueError('; '.join(found))
+        return self
+
+
+def check_value(name: str, value: Any, meta: Dict[str, Any], kind: type) -> Optional[str]:
+    """Return why ``value`` is not acceptable for setting ``name``, or None."""
+    if kind is bool:
+        return None if isinstance(value, bool) else f'{name} must be true or false'
+    if kind is int and (isinstance(value, bool) or not isinstance(value, int)):
+        return f'{name} must be an integer, got {value!r}'
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return f'{name} must be a number, got {value!r}'
+        if not math.isfinite(value):
+            return f'{name} must be finite, got {value!r}'
+    if kind is str:
+        if not isinstance(value, str):
+            return f'{name} must be a string, got {value!r}'
+        if meta.get('choices') and value not in meta['choices']:
+            return f'{name} must be one of {", ".join(repr(c) for c in meta["choices"])}, ' \
+                   f'got {value!r}'
+        return None
+    low, high = meta.get('low'), meta.get('high')
+    if low is not None and (value < low or (meta.get('open_low') and value == low)):
+        return f'{name} must be {"above" if meta.get("open_low") else "at least"} {low}, ' \
+               f'got {value!r}'
+    if high is not None and (value > high or (meta.get('open_high') and value == high)):
+        return f'{name} must be {"below" if meta.get("open_high") else "at most"} {high}, ' \
+               f'got {value!r}'
+    return None
+
+
+def settings() -> List[Tuple[str, Any, Dict[str, Any]]]:
+    """The (name, default, metadata) of every setting, in declaration order."""
+    return [(spec.name, spec.default, dict(spec.metadata)) for spec in fields(LearnerConfig)]

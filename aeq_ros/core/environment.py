@@ -1,0 +1,95 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The grid environment: one 4-connected move and its reward (eq. 6, READING 3 to 5)."""
+
+from typing import Optional, Tuple
+
+from numba import njit
+import numpy as np
+
+from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
+
+# READING 5: the five cases of eq. 6.
+REWARD_GOAL = 1.0
+REWARD_COLLISION = -1.0
+REWARD_CLOSER = 0.2
+REWARD_FARTHER = -0.2
+REWARD_OTHERWISE = -0.1
+
+OUTCOME_MOVED = 0
+OUTCOME_GOAL = 1
+OUTCOME_COLLISION = 2
+OUTCOME_BORDER = 3
+
+
+@njit(cache=True)
+def step_cell(blocked: np.ndarray, row: int, col: int, action: int, goal_row: int,
+              goal_col: int) -> Tuple[int, int, float, int]:
+    """Move from (row, col); return the new row, column, the reward and an OUTCOME_* code.
+
+    A collision ends the episode and leaves the agent where it was (READING 4); so does nothing
+    else. A move off the map leaves the agent in place with the "otherwise" reward.
+    """
+    next_row = row + ACTION_ROW_OFFSETS[action]
+    next_col = col + ACTION_COL_OFFSETS[action]
+    if next_row < 0 or next_col < 0 or next_row >= blocked.shape[0] or \
+            next_col >= blocked.shape[1]:
+        return row, col, REWARD_OTHERWISE, OUTCOME_BORDER
+    if blocked[next_row, next_col]:
+        return row, col, REWARD_COLLISION, OUTCOME_COLLISION
+    if next_row == goal_row and next_col == goal_col:
+        return next_row, next_col, REWARD_GOAL, OUTCOME_GOAL
+    # Squared Euclidean distance: for 4-connected moves it orders like Manhattan (READING 5).
+    before = (row - goal_row) ** 2 + (col - goal_col) ** 2
+    after = (next_row - goal_row) ** 2 + (next_col - goal_col) ** 2
+    if after < before:
+        return next_row, next_col, REWARD_CLOSER, OUTCOME_MOVED
+    if after > before:
+        return next_row, next_col, REWARD_FARTHER, OUTCOME_MOVED
+    return next_row, next_col, REWARD_OTHERWISE, OUTCOME_MOVED
+
+
+class GridEnv:
+    """A Gymnasium-shaped view of the same dynamics, for people and tests (not the hot loop).
+
+    ``reset()`` returns the start cell; ``step(action)`` returns
+    ``(cell, reward, terminated, truncated)``. Reaching the goal or colliding terminates; the step
+    cap truncates (READING 3).
+    """
+
+    def __init__(self, grid: Grid, max_steps: Optional[int] = None):
+        self.grid = grid
+        self.max_steps = max_steps or grid.rows * grid.cols
+        self.cell = grid.start
+        self.steps = 0
+
+    def reset(self) -> Cell:
+        """Put the agent back on the start cell."""
+        self.cell = self.grid.start
+        self.steps = 0
+        return self.cell
+
+    def step(self, action: int) -> Tuple[Cell, float, bool, bool]:
+        """Apply one action (0 left, 1 right, 2 up, 3 down)."""
+        if not 0 <= action < 4:
+            raise ValueError(f'action must be 0 (left), 1 (right), 2 (up) or 3 (down), got '
+                             f'{action}')
+        row, col, reward, outcome = step_cell(self.grid.blocked, self.cell[0], self.cell[1],
+                                              action, self.grid.goal[0], self.grid.goal[1])
+        self.cell = (int(row), int(col))
+        self.steps += 1
+        terminated = outcome in (OUTCOME_GOAL, OUTCOME_COLLISION)
+        truncated = not terminated and self.steps >= self.max_steps
+        return self.cell, float(reward), terminated, truncated

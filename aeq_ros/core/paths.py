@@ -1,0 +1,119 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Paths: the greedy path of a Q-table (eq. 2), its length and turns, and the BFS yardstick."""
+
+from collections import deque
+from typing import List, Optional
+
+from numba import njit
+import numpy as np
+
+from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
+
+
+@njit(cache=True)
+def first_best_action(q_row: np.ndarray) -> int:
+    """The greedy action of one state; ties go to the first action, so the path is unique."""
+    best = 0
+    for action in range(1, q_row.shape[0]):
+        if q_row[action] > q_row[best]:
+            best = action
+    return best
+
+
+@njit(cache=True)
+def greedy_path_into(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: int,
+                     goal_row: int, goal_col: int, cells_out: np.ndarray,
+                     visited: np.ndarray) -> int:
+    """Follow the greedy action from the start; write the cells into ``cells_out``.
+
+    Returns the number of moves to the goal, or -1 when the path collides, leaves the map (and so
+    stays in place) or revisits a cell (a loop). ``visited`` is scratch space of rows * cols.
+    """
+    cols = blocked.shape[1]
+    visited[:] = False
+    row, col = start_row, start_col
+    cells_out[0, 0] = row
+    cells_out[0, 1] = col
+    visited[row * cols + col] = True
+    moves = 0
+    while row != goal_row or col != goal_col:
+        action = first_best_action(q[row * cols + col])
+        row = row + ACTION_ROW_OFFSETS[action]
+        col = col + ACTION_COL_OFFSETS[action]
+        if row < 0 or col < 0 or row >= blocked.shape[0] or col >= cols:
+            return -1
+        if blocked[row, col] or visited[row * cols + col]:
+            return -1
+        visited[row * cols + col] = True
+        moves += 1
+        cells_out[moves, 0] = row
+        cells_out[moves, 1] = col
+    return moves
+
+
+def greedy_path(q: np.ndarray, grid: Grid) -> Optional[List[Cell]]:
+    """The greedy path from start to goal as a list of cells, or None if it does not get there."""
+    cells = np.empty((grid.rows * grid.cols, 2), dtype=np.int64)
+    visited = np.empty(grid.rows * grid.cols, dtype=np.bool_)
+    moves = greedy_path_into(q, grid.blocked, grid.start[0], grid.start[1], grid.goal[0],
+                             grid.goal[1], cells, visited)
+    if moves < 0:
+        return None
+    return [(int(row), int(col)) for row, col in cells[:moves + 1]]
+
+
+def count_turns(path: List[Cell]) -> int:
+    """Changes of direction along a path (the paper's "inflection points", READING 9)."""
+    turns = 0
+    for before, here, after in zip(path, path[1:], path[2:]):
+        if (here[0] - before[0], here[1] - before[1]) != (after[0] - here[0], after[1] - here[1]):
+            turns += 1
+    return turns
+
+
+def shortest_path(grid: Grid) -> Optional[List[Cell]]:
+    """A shortest 4-connected path by breadth-first search: the yardstick, never used to act."""
+    previous = {grid.start: grid.start}
+    frontier = deque([grid.start])
+    while frontier:
+        cell = frontier.popleft()
+        if cell == grid.goal:
+            path = [cell]
+            while cell != grid.start:
+                cell = previous[cell]
+                path.append(cell)
+            return path[::-1]
+        for d_row, d_col in zip(ACTION_ROW_OFFSETS, ACTION_COL_OFFSETS):
+            neighbour = (cell[0] + int(d_row), cell[1] + int(d_col))
+            if neighbour not in previous and grid.is_free(neighbour):
+                previous[neighbour] = cell
+                frontier.append(neighbour)
+    return None
+
+
+def shortest_path_length(grid: Grid) -> Optional[int]:
+    """Moves on a shortest path from start to goal (READING 9), or None if there is none."""
+    path = shortest_path(grid)
+    return None if path is None else len(path) - 1
+
+
+def is_valid_path(path: List[Cell], grid: Grid) -> bool:
+    """Whether a path runs over free cells in 4-connected moves from the start to the goal."""
+    if not path or path[0] != grid.start or path[-1] != grid.goal:
+        return False
+    if not all(grid.is_free(cell) for cell in path):
+        return False
+    return all(abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1 for a, b in zip(path, path[1:]))
