@@ -38,7 +38,12 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
+            'gridmap = aeq_ros.nodes.gridmap:main',
+            'learner = aeq_ros.nodes.learner:main',
+            'monitor = aeq_ros.nodes.monitor:main',
+            'bringup = aeq_ros.bringup:main',
             'experiment = aeq_ros.experiment:main',
+            'report = aeq_ros.report:main',
         ],
     },
 )
