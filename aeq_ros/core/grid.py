@@ -137,13 +137,19 @@ def check_endpoints(grid: Grid, source: str = '<grid>') -> None:
 
     for cell, what in ((grid.start, 'start'), (grid.goal, 'goal')):
         if not grid.contains(cell):
-            raise SceneError(f'the {what} {cell} lies outside the {grid.rows} x {grid.cols} grid',
-                             source)
+            raise SceneError(f'the {what} {describe_cell(cell)} lies outside the {grid.rows} x '
+                             f'{grid.cols} grid', source)
         if grid.blocked[cell]:
-            raise SceneError(f'the {what} {cell} is on an obstacle', source, cell[0] + 1)
+            raise SceneError(f'the {what} {describe_cell(cell)} is on an obstacle', source,
+                             cell[0] + 1)
     if shortest_path_length(grid) is None:
-        raise SceneError(f'the goal {grid.goal} cannot be reached from the start {grid.start}',
-                         source, grid.goal[0] + 1)
+        raise SceneError(f'the goal {describe_cell(grid.goal)} cannot be reached from the start '
+                         f'{describe_cell(grid.start)}', source, grid.goal[0] + 1)
+
+
+def describe_cell(cell: Cell) -> str:
+    """A cell as a person counts it in a scene file: line and column from 1."""
+    return f'(line {cell[0] + 1}, column {cell[1] + 1})'
 
 
 def builtin_scene_names() -> List[str]:

@@ -30,7 +30,7 @@ import numpy as np
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import OUTCOME_COLLISION, OUTCOME_GOAL, step_cell
 from aeq_ros.core.grid import Cell, Grid
-from aeq_ros.core.paths import count_turns, greedy_path_into
+from aeq_ros.core.paths import count_turns, first_best_action, greedy_path_into
 from aeq_ros.core.schedules import learning_rate, SCHEDULE_CODES, schedule_epsilon
 
 ALGORITHM_CODES = {'aeq': 0, 'qlearning': 1, 'sarsa': 2, 'dyna_aeq': 3}
@@ -52,9 +52,15 @@ N_COUNTERS = 6
 
 @njit(cache=True)
 def _choose_action(q_row: np.ndarray, epsilon: float, rng) -> int:
-    """Epsilon-greedy with epsilon the greedy probability (READING 1), ties broken at random."""
-    if rng.random() >= epsilon:
-        return int(rng.random() * N_ACTIONS)
+    """Epsilon-greedy with epsilon the greedy probability (READING 1), ties broken at random.
+
+    One uniform draw decides both whether to act greedily and which action: given u < epsilon,
+    u / epsilon is again uniform on [0, 1) and picks among tied greedy actions; given
+    u >= epsilon, (u - epsilon) / (1 - epsilon) is uniform and picks the random action.
+    """
+    draw = rng.random()
+    if draw >= epsilon:
+        return min(N_ACTIONS - 1, int((draw - epsilon) / (1.0 - epsilon) * N_ACTIONS))
     best_value = q_row[0]
     ties = 1
     for action in range(1, N_ACTIONS):
@@ -63,17 +69,22 @@ def _choose_action(q_row: np.ndarray, epsilon: float, rng) -> int:
             ties = 1
         elif q_row[action] == best_value:
             ties += 1
-    if ties == 1:
-        for action in range(N_ACTIONS):
-            if q_row[action] == best_value:
-                return action
-    pick = int(rng.random() * ties)
+    pick = min(ties - 1, int(draw / epsilon * ties))
     for action in range(N_ACTIONS):
         if q_row[action] == best_value:
             if pick == 0:
                 return action
             pick -= 1
     return N_ACTIONS - 1
+
+
+@njit(cache=True)
+def _max_value(q_row: np.ndarray) -> float:
+    best = q_row[0]
+    for action in range(1, N_ACTIONS):
+        if q_row[action] > best:
+            best = q_row[action]
+    return best
 
 
 @njit(cache=True)
@@ -87,7 +98,7 @@ def _plan(q: np.ndarray, gamma: float, alpha: float, updates: int, model_next: n
         action = pair % N_ACTIONS
         target = model_reward[state, action]
         if not model_terminal[state, action]:
-            target += gamma * np.max(q[model_next[state, action]])
+            target += gamma * _max_value(q[model_next[state, action]])
         q[state, action] += alpha * (target - q[state, action])
 
 
@@ -98,13 +109,14 @@ def train_chunk(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: i
                 success_history: np.ndarray, counters: np.ndarray, path: np.ndarray,
                 scratch_path: np.ndarray, visited: np.ndarray, model_next: np.ndarray,
                 model_reward: np.ndarray, model_terminal: np.ndarray, seen_pairs: np.ndarray,
-                rng, out_success: np.ndarray, out_steps: np.ndarray, out_return: np.ndarray,
+                rng, out_steps: np.ndarray, out_return: np.ndarray,
                 out_epsilon: np.ndarray, out_alpha: np.ndarray, out_path_moves: np.ndarray,
                 out_converged: np.ndarray) -> None:
     """Train episodes first_episode .. first_episode + n_episodes - 1 in place.
 
     After each episode the greedy path is extracted into ``path`` and compared with the one before
-    it, for convergence (READING 8). Results of episode k of the chunk go to ``out_*[k]``.
+    it, for convergence (READING 8). Results of episode k of the chunk go to ``out_*[k]``;
+    success goes to ``success_history[first_episode + k]``.
     """
     cols = blocked.shape[1]
     gamma = float_settings[P_GAMMA]
@@ -135,6 +147,9 @@ def train_chunk(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: i
         total_reward = 0.0
         steps = 0
         reached = False
+        # The greedy path can only change where a greedy action changed: without that, the path
+        # of the last episode still holds and extracting it again is skipped.
+        policy_changed = episode == 0 or planning_steps > 0
         while True:
             next_row, next_col, reward, outcome = step_cell(blocked, row, col, action,
                                                             goal_row, goal_col)
@@ -150,8 +165,11 @@ def train_chunk(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: i
                     next_action = _choose_action(q[next_state], epsilon, rng)
                     target += gamma * q[next_state, next_action]
             elif not terminal:
-                target += gamma * np.max(q[next_state])
+                target += gamma * _max_value(q[next_state])
+            greedy_before = first_best_action(q[state])
             q[state, action] += alpha * (target - q[state, action])
+            if first_best_action(q[state]) != greedy_before:
+                policy_changed = True
             if planning_steps > 0:
                 if model_terminal[state, action] < 0:
                     seen_pairs[counters[C_SEEN_PAIRS]] = state * N_ACTIONS + action
@@ -175,10 +193,14 @@ def train_chunk(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: i
         counters[C_ENV_STEPS] += steps
         success_history[episode] = 1 if reached else 0
 
-        moves = greedy_path_into(q, blocked, start_row, start_col, goal_row, goal_col,
-                                 scratch_path, visited)
-        same = moves >= 0 and moves == counters[C_PATH_MOVES]
-        if same:
+        if not policy_changed:
+            moves = counters[C_PATH_MOVES]
+            same = moves >= 0
+        else:
+            moves = greedy_path_into(q, blocked, start_row, start_col, goal_row, goal_col,
+                                     scratch_path, visited)
+            same = moves >= 0 and moves == counters[C_PATH_MOVES]
+        if same and policy_changed:
             for cell in range(moves + 1):
                 if scratch_path[cell, 0] != path[cell, 0] or scratch_path[cell, 1] != path[cell, 1]:
                     same = False
@@ -191,7 +213,6 @@ def train_chunk(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: i
                 counters[C_STABLE_EPISODES] >= int_settings[I_CONVERGENCE_WINDOW]:
             counters[C_CONVERGENCE_EPISODE] = episode - int_settings[I_CONVERGENCE_WINDOW]
 
-        out_success[k] = 1 if reached else 0
         out_steps[k] = steps
         out_return[k] = total_reward
         out_epsilon[k] = epsilon
@@ -238,7 +259,13 @@ class Trainer:
             config.episodes, config.T1, config.T2, config.T3, config.success_window,
             config.max_steps or cells, config.convergence_window, config.planning_steps],
             dtype=np.int64)
-        self.success_history = np.zeros(config.episodes, dtype=np.int8)
+        budget = config.episodes
+        # Per-episode history; 'success' doubles as the kernel's record for sRate.
+        self.history = {
+            'success': np.zeros(budget, dtype=np.int8), 'steps': np.zeros(budget, np.int64),
+            'return': np.zeros(budget), 'epsilon': np.zeros(budget), 'alpha': np.zeros(budget),
+            'path_moves': np.full(budget, -1, np.int64),
+            'converged': np.zeros(budget, np.int8), 'elapsed_s': np.zeros(budget)}
         self.counters = np.zeros(N_COUNTERS, dtype=np.int64)
         self.counters[C_PATH_MOVES] = -1
         self.counters[C_CONVERGENCE_EPISODE] = -1
@@ -282,32 +309,50 @@ class Trainer:
         path = self.greedy_path()
         return None if path is None else count_turns(path)
 
-    def train(self, max_episodes: Optional[int] = None) -> List[EpisodeResult]:
-        """Train up to ``max_episodes`` more episodes (all that are left by default)."""
-        left = self.config.episodes - self.episode
+    def train(self, max_episodes: Optional[int] = None) -> range:
+        """Train up to ``max_episodes`` more episodes (all that are left by default).
+
+        Returns the range of episodes trained; :meth:`results` describes them.
+        """
+        first = self.episode
+        left = self.config.episodes - first
         count = left if max_episodes is None else max(0, min(max_episodes, left))
         if count == 0:
-            return []
-        out = {
-            'success': np.zeros(count, dtype=np.int8), 'steps': np.zeros(count, dtype=np.int64),
-            'return': np.zeros(count), 'epsilon': np.zeros(count), 'alpha': np.zeros(count),
-            'moves': np.zeros(count, dtype=np.int64),
-            'converged': np.zeros(count, dtype=np.int8)}
+            return range(first, first)
+        last = first + count
+        history = self.history
         began = time.perf_counter()
         train_chunk(
             self.q, self.grid.blocked, self.grid.start[0], self.grid.start[1],
             self.grid.goal[0], self.grid.goal[1], self.float_settings, self.int_settings,
-            self.episode, count, self.success_history, self.counters, self.path,
-            self._scratch_path, self._visited, self.model_next, self.model_reward,
-            self.model_terminal, self.seen_pairs, self.rng, out['success'], out['steps'],
-            out['return'], out['epsilon'], out['alpha'], out['moves'], out['converged'])
+            first, count, history['success'], self.counters, self.path, self._scratch_path,
+            self._visited, self.model_next, self.model_reward, self.model_terminal,
+            self.seen_pairs, self.rng, history['steps'][first:last],
+            history['return'][first:last], history['epsilon'][first:last],
+            history['alpha'][first:last], history['path_moves'][first:last],
+            history['converged'][first:last])
         self.elapsed_s += time.perf_counter() - began
-        first = self.episode
-        self.episode += count
+        history['elapsed_s'][first:last] = self.elapsed_s
+        self.episode = last
+        return range(first, last)
+
+    def results(self, episodes: Optional[range] = None) -> List[EpisodeResult]:
+        """Describe trained episodes (all of them by default)."""
+        history = self.history
+        chosen = range(self.episode) if episodes is None else episodes
         return [EpisodeResult(
-            episode=first + k, success=bool(out['success'][k]), steps=int(out['steps'][k]),
-            episode_return=float(out['return'][k]), epsilon=float(out['epsilon'][k]),
-            alpha=float(out['alpha'][k]),
-            path_length=int(out['moves'][k]) if out['moves'][k] >= 0 else None,
-            converged=bool(out['converged'][k]), elapsed_s=self.elapsed_s)
-            for k in range(count)]
+            episode=episode, success=bool(history['success'][episode]),
+            steps=int(history['steps'][episode]),
+            episode_return=float(history['return'][episode]),
+            epsilon=float(history['epsilon'][episode]), alpha=float(history['alpha'][episode]),
+            path_length=(int(history['path_moves'][episode])
+                         if history['path_moves'][episode] >= 0 else None),
+            converged=bool(history['converged'][episode]),
+            elapsed_s=float(history['elapsed_s'][episode])) for episode in chosen]
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) the kernel, so that no timed run pays for it."""
+    grid = Grid(np.zeros((2, 2), dtype=np.bool_), (0, 0), (1, 1), 'warm-up')
+    for algorithm in ('aeq', 'sarsa', 'dyna_aeq'):
+        Trainer(grid, LearnerConfig(algorithm=algorithm, episodes=2, T1=1, T2=1, T3=1)).train()

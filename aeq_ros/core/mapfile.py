@@ -1,0 +1,462 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""nav2 map_server map files (a YAML file and an image), read and written without ROS.
+
+``load_map_yaml`` gives the cell values nav2's map_server (``nav2_map_server/src/map_io.cpp``,
+``loadMapYaml`` and ``loadMapFromFile``) puts in the OccupancyGrid it publishes:
+
+* YAML keys: ``image`` (a file name; relative names are relative to the YAML file's folder),
+  ``resolution``, ``origin`` ``[x, y, yaw]``, ``free_thresh``, ``occupied_thresh`` and ``negate``
+  are required; ``mode`` is optional (``trinary`` by default, or ``scale`` or ``raw``, in any
+  letter case).
+* A pixel's shade is the average of its red, green and blue samples, from 0.0 (black) to 1.0
+  (white); in trinary mode an image with an alpha channel has its alpha averaged in as a fourth
+  channel. ``occ = shade`` if ``negate`` else ``1 - shade``.
+* trinary: ``occ > occupied_thresh`` -> 100, else ``occ < free_thresh`` -> 0, else -1.
+* scale: a pixel that is not fully opaque -> -1; otherwise as trinary, except that between the
+  thresholds the value is ``rint((occ - free_thresh) / (occupied_thresh - free_thresh) * 100)``.
+* raw: ``v = round(shade * 255)`` (negate and alpha play no part); ``v`` if ``0 <= v <= 100``,
+  else -1.
+* Image row ``r`` becomes grid row ``height - 1 - r``: OccupancyGrid row 0 is the bottom row of
+  the image, because the map origin is the lower-left corner.
+
+Samples are scaled as GraphicsMagick with 16-bit quanta (the build Ubuntu and the ROS packages
+use) scales them, an 8-bit sample ``v`` to ``257 * v``, so that values on a threshold compare
+as they do in map_server.
+
+Like map_server, the loader does not check the thresholds: values outside [0, 1], or a
+``free_thresh`` at or above ``occupied_thresh``, load the way map_server loads them. Unlike
+map_server, it refuses a resolution that is not a positive finite number and an origin that is
+not finite, and a scale-mode map whose in-between formula is undefined (a 0 / 0).
+"""
+
+from dataclasses import dataclass
+import math
+import os
+import re
+from typing import Any, Dict, Optional, Sequence, Tuple
+
+import numpy as np
+from PIL import Image
+import yaml
+
+FREE = 0
+OCCUPIED = 100
+UNKNOWN = -1
+MODES = ('trinary', 'scale', 'raw')
+
+# What nav2's map_saver writes and assumes when saving (its defaults for unset thresholds).
+SAVE_OCCUPIED_THRESH = 0.65
+SAVE_FREE_THRESH = 0.25
+# map_saver's trinary image levels.
+PIXEL_FREE = 254
+PIXEL_OCCUPIED = 0
+PIXEL_UNKNOWN = 205
+
+_QUANTUM_MAX = 65535.0  # GraphicsMagick Q16: an 8-bit sample v is the quantum 257 * v.
+_Q8_TO_Q16 = 257.0
+_INT_MAX = 2 ** 31 - 1
+# A number as yaml-cpp's as<double>() reads it from a scalar that PyYAML leaves a string
+# (PyYAML's YAML 1.1 resolver wants a dot in a float: '1e-3' and '5E2' stay strings).
+_NUMBER_TEXT = re.compile(r'[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?')
+_NUMBER_SPECIAL = {'.inf': math.inf, '+.inf': math.inf, '-.inf': -math.inf, '.nan': math.nan}
+_INT_TEXT = re.compile(r'[-+]?\d+')
+# The spellings yaml-cpp's as<bool>() accepts (each in lower case, Capitalised or UPPER case).
+_BOOL_WORDS = {'y': True, 'yes': True, 'true': True, 'on': True,
+               'n': False, 'no': False, 'false': False, 'off': False}
+
+
+class MapFileError(ValueError):
+    """A map file (the YAML or its image) that cannot be loaded; the message says which and why."""
+
+    def __init__(self, path: str, problem: str):
+        """Name the file ``path`` and what is wrong with it."""
+        super().__init__(f'map file {path!r}: {problem}')
+        self.path = path
+        self.problem = problem
+
+
+@dataclass(frozen=True)
+class MapData:
+    """A loaded map: the OccupancyGrid's cells and metadata.
+
+    ``values`` is int8 of shape ``(height, width)`` in the OccupancyGrid's order: row 0 is the
+    bottom row of the image, so ``values.ravel()`` is exactly ``OccupancyGrid.data``. It is
+    read-only; copy it to change it. ``origin`` is ``(x, y, yaw)`` of the lower-left corner of
+    cell (0, 0) in the map frame; ``source`` is the YAML file it came from.
+    """
+
+    values: np.ndarray
+    resolution: float
+    origin: Tuple[float, float, float]
+    source: str
+
+    @property
+    def width(self) -> int:
+        """Cells in a row (the image's width)."""
+        return int(self.values.shape[1])
+
+    @property
+    def height(self) -> int:
+        """Rows of cells (the image's height)."""
+        return int(self.values.shape[0])
+
+
+# --- YAML -----------------------------------------------------------------------------------
+
+def _describe(value: Any) -> str:
+    text = repr(value)
+    if len(text) > 60:
+        text = text[:57] + '...'
+    return f'{type(value).__name__} {text}'
+
+
+def _as_number(value: Any) -> Optional[float]:
+    """Return ``value`` as yaml-cpp's ``as<double>()`` would read it, or None if it would fail."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, (int, float)):
+        try:
+            return float(value)
+        except OverflowError:
+            return None
+    if isinstance(value, str):
+        text = value.strip()
+        if text.lower() in _NUMBER_SPECIAL:
+            return _NUMBER_SPECIAL[text.lower()]
+        if _NUMBER_TEXT.fullmatch(text):
+            number = float(text)
+            return None if math.isinf(number) else number
+    return None
+
+
+def _as_bool_word(text: str) -> Optional[bool]:
+    word = text.strip()
+    if word.lower() in _BOOL_WORDS and word in (word.lower(), word.capitalize(), word.upper()):
+        return _BOOL_WORDS[word.lower()]
+    return None
+
+
+def _require(doc: Dict[Any, Any], key: str, yaml_path: str) -> Any:
+    if key not in doc:
+        raise MapFileError(yaml_path, f'missing required key {key!r}')
+    return doc[key]
+
+
+def _number(doc: Dict[Any, Any], key: str, yaml_path: str) -> float:
+    value = _require(doc, key, yaml_path)
+    number = _as_number(value)
+    if number is None:
+        raise MapFileError(yaml_path, f'{key!r} must be a number, not {_describe(value)}')
+    return number
+
+
+def _negate(doc: Dict[Any, Any], yaml_path: str) -> bool:
+    # map_server reads negate as an int and, failing that, as a bool.
+    value = _require(doc, 'negate', yaml_path)
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, int) and abs(value) <= _INT_MAX:
+        return value != 0
+    if isinstance(value, str):
+        text = value.strip()
+        if _INT_TEXT.fullmatch(text) and abs(int(text)) <= _INT_MAX:
+            return int(text) != 0
+        word = _as_bool_word(text)
+        if word is not None:
+            return word
+    raise MapFileError(yaml_path, f"'negate' must be 0, 1 or a boolean, not {_describe(value)}")
+
+
+def _read_yaml(yaml_path: str) -> Dict[Any, Any]:
+    try:
+        with open(yaml_path, 'rb') as stream:
+            text = stream.read()
+    except FileNotFoundError:
+        raise MapFileError(yaml_path, 'the map YAML file does not exist') from None
+    except IsADirectoryError:
+        raise MapFileError(yaml_path, 'is a directory, not a map YAML file') from None
+    except OSError as exc:
+        raise MapFileError(yaml_path, f'cannot read the map YAML file: {exc}') from None
+    # Like yaml-cpp's LoadFile, take the first document of the stream.
+    try:
+        documents = yaml.safe_load_all(text)
+        try:
+            doc = next(documents, None)
+        finally:
+            documents.close()
+    except yaml.YAMLError as exc:
+        raise MapFileError(yaml_path, f'not valid YAML: {exc}') from None
+    except Exception as exc:  # noqa: B902 (PyYAML raises others too, e.g. ValueError on a date)
+        raise MapFileError(yaml_path, f'not valid YAML: {type(exc).__name__}: {exc}') from None
+    if not isinstance(doc, dict):
+        raise MapFileError(yaml_path, f'a map YAML file must be a mapping of keys to values, '
+                           f'not {_describe(doc)}')
+    return doc
+
+
+def _parse(doc: Dict[Any, Any], yaml_path: str) -> Dict[str, Any]:
+    """Check and convert the keys, in map_server's order, so the first problem is reported."""
+    image = _require(doc, 'image', yaml_path)
+    if not isinstance(image, str):
+        raise MapFileError(yaml_path, f"'image' must be a file name (a string), not "
+                           f'{_describe(image)}')
+    if not image:
+        raise MapFileError(yaml_path, "'image' is empty")
+    if '\x00' in image:
+        raise MapFileError(yaml_path, "'image' contains a NUL character")
+    resolution = _number(doc, 'resolution', yaml_path)
+    if not (math.isfinite(resolution) and resolution > 0.0):
+        raise MapFileError(yaml_path, f"'resolution' must be a positive number of metres per "
+                           f'cell, not {resolution!r}')
+    origin = _require(doc, 'origin', yaml_path)
+    if not isinstance(origin, list):
+        raise MapFileError(yaml_path, f"'origin' must be a list [x, y, yaw], not "
+                           f'{_describe(origin)}')
+    if len(origin) != 3:
+        raise MapFileError(yaml_path, f"'origin' must have 3 elements [x, y, yaw], not "
+                           f'{len(origin)}')
+    numbers = [_as_number(element) for element in origin]
+    for element, number in zip(origin, numbers):
+        if number is None or not math.isfinite(number):
+            raise MapFileError(yaml_path, f"'origin' elements must be finite numbers, not "
+                               f'{_describe(element)}')
+    free_thresh = _number(doc, 'free_thresh', yaml_path)
+    occupied_thresh = _number(doc, 'occupied_thresh', yaml_path)
+    mode = 'trinary'
+    if 'mode' in doc:
+        value = doc['mode']
+        if not isinstance(value, str) or value.lower() not in MODES:
+            raise MapFileError(yaml_path, f"unknown 'mode' {_describe(value)}; map_server "
+                               f'knows {", ".join(MODES)}')
+        mode = value.lower()
+    negate = _negate(doc, yaml_path)
+    return {'image': image, 'resolution': resolution, 'origin': tuple(numbers),
+            'free_thresh': free_thresh, 'occupied_thresh': occupied_thresh, 'mode': mode,
+            'negate': negate}
+
+
+def _image_path(image: str, yaml_path: str) -> str:
+    if image.startswith('/'):
+        return image
+    return os.path.join(os.path.dirname(yaml_path) or '.', image)
+
+
+# --- image ----------------------------------------------------------------------------------
+
+def _quanta(img: Image.Image) -> Tuple[np.ndarray, Optional[np.ndarray]]:
+    """Return the image's red, green, blue quanta (h, w, 3) and alpha quanta (h, w) or None.
+
+    Quanta are float64 in 0..65535; alpha is 65535 for opaque (the usual sense, not
+    GraphicsMagick's opacity) and None for an image without an alpha channel.
+    """
+    mode = img.mode
+    transparent = 'transparency' in img.info
+    if mode in ('I', 'I;16', 'I;16B', 'I;16L', 'I;16N', 'F'):
+        samples = np.asarray(img, dtype=np.float64)
+        if mode == 'F':
+            samples = samples * _QUANTUM_MAX
+        samples = np.clip(np.nan_to_num(samples), 0.0, _QUANTUM_MAX)
+        if samples.ndim != 2:
+            raise ValueError(f'unexpected {mode} image layout {samples.shape}')
+        return np.repeat(samples[:, :, None], 3, axis=2), None
+    if mode in ('1', 'L') and not transparent:
+        gray = np.asarray(img.convert('L'), dtype=np.float64) * _Q8_TO_Q16
+        return np.repeat(gray[:, :, None], 3, axis=2), None
+    if mode in ('1', 'L', 'LA', 'La'):
+        gray_alpha = np.asarray(img.convert('LA'), dtype=np.float64) * _Q8_TO_Q16
+        return np.repeat(gray_alpha[:, :, :1], 3, axis=2), gray_alpha[:, :, 1]
+    has_alpha = mode in ('RGBA', 'RGBa', 'PA', 'LA') or transparent
+    if has_alpha:
+        rgba = np.asarray(img.convert('RGBA'), dtype=np.float64) * _Q8_TO_Q16
+        return rgba[:, :, :3], rgba[:, :, 3]
+    rgb = np.asarray(img.convert('RGB'), dtype=np.float64) * _Q8_TO_Q16
+    return rgb, None
+
+
+def _read_image(image_path: str, yaml_path: str) -> Tuple[np.ndarray, Optional[np.ndarray]]:
+    if not os.path.exists(image_path):
+        raise MapFileError(yaml_path, f'its image file {image_path!r} is missing '
+                           '(no such file)')
+    if os.path.isdir(image_path):
+        raise MapFileError(yaml_path, f'its image {image_path!r} is a directory, not a file')
+    try:
+        with Image.open(image_path) as img:
+            img.load()
+            rgb, alpha = _quanta(img)
+    except MapFileError:
+        raise
+    except Exception as exc:  # noqa: B902 (Pillow raises many types on a corrupt file)
+        raise MapFileError(yaml_path, f'cannot read its image file {image_path!r}: '
+                           f'{type(exc).__name__}: {exc}') from None
+    if rgb.ndim != 3 or rgb.shape[0] == 0 or rgb.shape[1] == 0:
+        raise MapFileError(yaml_path, f'its image file {image_path!r} has no pixels')
+    return rgb, alpha
+
+
+def _round_half_away(x: np.ndarray) -> np.ndarray:
+    """Round like C's round() for x >= 0: halves go up (np.rint would go to the even one)."""
+    low = np.floor(x)
+    return np.where(x - low >= 0.5, low + 1.0, low)
+
+
+def occupancy_from_quanta(rgb: np.ndarray, alpha: Optional[np.ndarray], mode: str,
+                          negate: bool, occupied_thresh: float,
+                          free_thresh: float) -> np.ndarray:
+    """Turn pixel quanta into cell values as map_server does, in image row order (no flip).
+
+    ``rgb`` is (h, w, 3) and ``alpha`` (h, w) or None, both in 0..65535 (alpha 65535 is
+    opaque). Returns int8 of shape (h, w). Raises ValueError where map_server's scale-mode
+    formula is undefined (a cell exactly on equal thresholds, or infinite thresholds).
+    """
+    rgb = np.asarray(rgb, dtype=np.float64)
+    total = rgb[:, :, 0] + rgb[:, :, 1] + rgb[:, :, 2]
+    channels = 3.0
+    if mode == 'trinary' and alpha is not None:
+        total = total + np.asarray(alpha, dtype=np.float64)
+        channels = 4.0
+    shade = (total / channels) / _QUANTUM_MAX
+    if mode == 'raw':
+        level = _round_half_away(shade * 255.0)
+        return np.where((level >= FREE) & (level <= OCCUPIED), level, UNKNOWN).astype(np.int8)
+    occ = shade if negate else 1.0 - shade
+    occupied = occupied_thresh < occ
+    free = ~occupied & (occ < free_thresh)
+    out = np.full(occ.shape, UNKNOWN, dtype=np.int8)
+    out[occupied] = OCCUPIED
+    out[free] = FREE
+    if mode == 'trinary':
+        return out
+    if mode != 'scale':
+        raise ValueError(f'unknown map mode {mode!r}')
+    between = ~occupied & ~free
+    if alpha is not None:
+        between &= np.asarray(alpha) == _QUANTUM_MAX
+    with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
+        scaled = np.rint((occ[between] - free_thresh) / (occupied_thresh - free_thresh) * 100.0)
+    if scaled.size and not (np.all(np.isfinite(scaled)) and scaled.min() >= FREE
+                            and scaled.max() <= OCCUPIED):
+        raise ValueError('scale mode is undefined for these thresholds (free_thresh '
+                         f'{free_thresh!r}, occupied_thresh {occupied_thresh!r}): a cell '
+                         'between them has no value')
+    out[between] = scaled.astype(np.int8)
+    if alpha is not None:
+        out[np.asarray(alpha) != _QUANTUM_MAX] = UNKNOWN
+    return out
+
+
+# --- public API -----------------------------------------------------------------------------
+
+def load_map_yaml(path: str) -> MapData:
+    """Load a map_server map (YAML + image) with the cell values map_server would publish.
+
+    Raises MapFileError, naming the file and the problem, for any file that cannot be loaded.
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f'path must be a str or os.PathLike, not {type(path).__name__}')
+    yaml_path = os.fspath(path)
+    if isinstance(yaml_path, bytes):
+        yaml_path = os.fsdecode(yaml_path)
+    if yaml_path.startswith('~/'):
+        yaml_path = os.path.expanduser(yaml_path)
+    params = _parse(_read_yaml(yaml_path), yaml_path)
+    image_path = _image_path(params['image'], yaml_path)
+    rgb, alpha = _read_image(image_path, yaml_path)
+    try:
+        cells = occupancy_from_quanta(rgb, alpha, params['mode'], params['negate'],
+                                      params['occupied_thresh'], params['free_thresh'])
+    except ValueError as exc:
+        raise MapFileError(yaml_path, str(exc)) from None
+    values = np.ascontiguousarray(cells[::-1])
+    values.flags.writeable = False
+    return MapData(values=values, resolution=params['resolution'], origin=params['origin'],
+                   source=yaml_path)
+
+
+def _scale_gray_levels() -> np.ndarray:
+    """Gray level (0..255) to write for each value 0..100 so that scale mode reads it back."""
+    grays = np.arange(256, dtype=np.float64)
+    rgb = np.repeat((grays * _Q8_TO_Q16)[None, :, None], 3, axis=2)
+    read = occupancy_from_quanta(rgb, None, 'scale', False, SAVE_OCCUPIED_THRESH,
+                                 SAVE_FREE_THRESH)[0].astype(np.int64)
+    levels = np.zeros(OCCUPIED + 1, dtype=np.uint8)
+    for value in range(FREE, OCCUPIED + 1):
+        candidates = np.nonzero(read == value)[0]
+        if candidates.size == 0:
+            raise RuntimeError(f'no gray level reads back as {value} in scale mode')
+        # Of the levels that read back right, the one nearest map_saver's (100 - v) / 100 gray.
+        target = (OCCUPIED - value) / OCCUPIED * 255.0
+        levels[value] = candidates[np.argmin(np.abs(candidates - target))]
+    return levels
+
+
+def save_map(values: Any, resolution: float, origin: Sequence[float], yaml_path: str,
+             mode: str = 'trinary') -> None:
+    """Write ``values`` as a map_server YAML file and image that load_map_yaml reads back.
+
+    ``values`` is (height, width) in OccupancyGrid order (row 0 at the bottom). The image goes
+    beside the YAML file, with its name and ``.pgm`` (``.png`` in scale mode, which needs an
+    alpha channel). Thresholds are map_saver's 0.65 and 0.25. As with map_saver, trinary keeps
+    -1, 0 and 100 (1..25 save as free, 65..99 as occupied, the rest as unknown); scale keeps
+    every value in -1..100; raw keeps 0..100 and -1. Values outside 0..100 save as unknown.
+    """
+    cells = np.asarray(values)
+    if cells.ndim != 2 or cells.shape[0] == 0 or cells.shape[1] == 0:
+        raise ValueError(f'values must be a non-empty 2-D array, not shape {cells.shape}')
+    if not (np.issubdtype(cells.dtype, np.integer) or np.issubdtype(cells.dtype, np.floating)):
+        raise ValueError(f'values must be numbers, not {cells.dtype}')
+    if np.issubdtype(cells.dtype, np.floating) and not np.array_equal(cells, np.rint(cells)):
+        raise ValueError('values must be whole numbers (cell values -1..100)')
+    cells = cells.astype(np.int64)
+    mode_name = str(mode).lower()
+    if mode_name not in MODES:
+        raise ValueError(f'unknown mode {mode!r}; expected one of {", ".join(MODES)}')
+    resolution = float(resolution)
+    if not (math.isfinite(resolution) and resolution > 0.0):
+        raise ValueError(f'resolution must be a positive number, not {resolution!r}')
+    pose = [float(element) for element in origin]
+    if len(pose) != 3 or not all(math.isfinite(element) for element in pose):
+        raise ValueError(f'origin must be 3 finite numbers (x, y, yaw), not {origin!r}')
+
+    rows = cells[::-1]  # image row 0 is the top of the map
+    known = (rows >= FREE) & (rows <= OCCUPIED)
+    free_int = int(round(SAVE_FREE_THRESH * 100))
+    occupied_int = int(round(SAVE_OCCUPIED_THRESH * 100))
+    if mode_name == 'trinary':
+        pixels = np.full(rows.shape, PIXEL_UNKNOWN, dtype=np.uint8)
+        pixels[known & (rows <= free_int)] = PIXEL_FREE
+        pixels[known & (rows >= occupied_int)] = PIXEL_OCCUPIED
+        image = Image.fromarray(pixels)
+        extension = '.pgm'
+    elif mode_name == 'raw':
+        pixels = np.where(known, rows, 255).astype(np.uint8)
+        image = Image.fromarray(pixels)
+        extension = '.pgm'
+    else:
+        gray = np.full(rows.shape, 128, dtype=np.uint8)
+        gray[known] = _scale_gray_levels()[rows[known]]
+        alpha = np.where(known, 255, 0).astype(np.uint8)
+        image = Image.fromarray(np.dstack([gray, alpha]))
+        extension = '.png'
+
+    yaml_path = os.fspath(yaml_path)
+    stem = os.path.splitext(os.path.basename(yaml_path))[0] or 'map'
+    image_name = stem + extension
+    image.save(os.path.join(os.path.dirname(yaml_path) or '.', image_name))
+    meta = {'image': image_name, 'mode': mode_name, 'resolution': resolution, 'origin': pose,
+            'negate': 0, 'occupied_thresh': SAVE_OCCUPIED_THRESH,
+            'free_thresh': SAVE_FREE_THRESH}
+    with open(yaml_path, 'w', encoding='utf-8') as stream:
+        yaml.safe_dump(meta, stream, default_flow_style=None, sort_keys=False)

@@ -1,0 +1,81 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Whole training runs in the experiment command's run format, and their summary per algorithm."""
+
+import statistics
+import time
+from typing import Any, Dict, List, Optional, Sequence
+
+from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.grid import Grid
+from aeq_ros.core.learners import Trainer
+from aeq_ros.core.paths import count_turns
+
+
+def run_once(grid: Grid, config: LearnerConfig) -> Dict[str, Any]:
+    """Train one run to the end of its budget and describe it as the experiment's JSON does.
+
+    The whole budget is one kernel call, timed. The time to convergence (READING 8) is measured
+    by replaying the same seed up to the end of the convergence episode, also in one call: the
+    replay trains exactly the same episodes, and per-episode calls would mostly time the calls.
+    """
+    trainer = Trainer(grid, config)
+    began = time.perf_counter()
+    trainer.train()
+    run_time = time.perf_counter() - began
+    path = trainer.greedy_path()
+    convergence = trainer.convergence_episode
+    convergence_time = None
+    if convergence is not None:
+        replay = Trainer(grid, config)
+        began = time.perf_counter()
+        replay.train(convergence + 1)
+        convergence_time = time.perf_counter() - began
+    return {
+        'algorithm': config.algorithm,
+        'seed': config.seed,
+        'converged': convergence is not None,
+        'convergence_episode': convergence,
+        'convergence_time_s': None if convergence_time is None else round(convergence_time, 7),
+        'run_time_s': round(run_time, 7),
+        'env_steps': trainer.env_steps,
+        'path_length': None if path is None else len(path) - 1,
+        'turns': None if path is None else count_turns(path),
+        'path': None if path is None else [list(cell) for cell in path],
+    }
+
+
+def _median(values: Sequence[float]) -> Optional[float]:
+    return statistics.median(values) if values else None
+
+
+def _mean(values: Sequence[float]) -> Optional[float]:
+    return statistics.fmean(values) if values else None
+
+
+def summarize(runs: List[Dict[str, Any]], optimal_length: int) -> Dict[str, Any]:
+    """Summarise the runs of one algorithm: the experiment table's row."""
+    converged = [run for run in runs if run['converged']]
+    reached = [run for run in runs if run['path_length'] is not None]
+    return {
+        'runs': len(runs),
+        'optimal': sum(1 for run in reached if run['path_length'] == optimal_length),
+        'converged': len(converged),
+        'median_convergence_episode': _median([run['convergence_episode'] for run in converged]),
+        'median_convergence_time_s': _median([run['convergence_time_s'] for run in converged]),
+        'median_run_time_s': _median([run['run_time_s'] for run in runs]),
+        'mean_path_length': _mean([run['path_length'] for run in reached]),
+        'mean_turns': _mean([run['turns'] for run in reached]),
+    }
