@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The experiment command: every algorithm on one scene for many seeds, no ROS graph needed.
+"""
+The experiment command: every algorithm on one scene for many seeds, no ROS graph needed.
 
     experiment --scene {scene1|scene2|PATH} [--algorithms aeq,qlearning,sarsa] [--seeds N]
                [--first-seed S] [--episodes N] [--json PATH]
@@ -72,7 +73,7 @@ def _cell(value: Optional[float], pattern: str, scale: float = 1.0) -> str:
 
 
 def format_table(document: Dict[str, Any], algorithms: List[str]) -> str:
-    """The experiment's table: one row per algorithm."""
+    """Format the experiment's table: one row per algorithm."""
     optimal_length = document['optimal_length']
     header = ('| algorithm | optimal path | converged | median episodes to convergence | '
               'median time to convergence | median run time | mean path length | mean turns |')

@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Keep ROS 2 discovery on this machine and give each run a DDS domain of its own.
+"""
+Keep ROS 2 discovery on this machine and give each run a DDS domain of its own.
 
 Every ROS process this project starts (tests, scripts, ``make`` targets) goes through here, so
 nobody has to remember the network rule: ``ROS_AUTOMATIC_DISCOVERY_RANGE`` defaults to

@@ -19,18 +19,18 @@ import os
 import subprocess
 import sys
 
-import numpy as np
-import pytest
-
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import GridEnv, step_cell
 from aeq_ros.core.grid import Grid, load_scene, parse_scene, scene_text, SceneError
 from aeq_ros.core.learners import _choose_action, Trainer
 from aeq_ros.core.paths import count_turns, greedy_path, is_valid_path, shortest_path_length
 from aeq_ros.core.schedules import aeq_epsilon, learning_rate, linear_epsilon
+import numpy as np
+import pytest
 
 LEFT, RIGHT, UP, DOWN = range(4)
-PAPER = dict(t1=100, t2=100, t3=100, step1=0.4, step2=0.2, step3=0.4, rate=0.4)
+PAPER = {'t1': 100, 't2': 100, 't3': 100, 'step1': 0.4, 'step2': 0.2, 'step3': 0.4,
+         'rate': 0.4}
 
 
 def corridor(length=3):
@@ -39,9 +39,9 @@ def corridor(length=3):
 
 
 def config(**overrides):
-    """A deterministic one-episode setup: greedy actions, alpha 0.5, gamma 0.9."""
-    settings = dict(schedule='constant', epsilon=1.0, episodes=1, alpha_start=0.5,
-                    alpha_end=0.5, gamma=0.9)
+    """Return a deterministic one-episode setup: greedy actions, alpha 0.5, gamma 0.9."""
+    settings = {'schedule': 'constant', 'epsilon': 1.0, 'episodes': 1, 'alpha_start': 0.5,
+                'alpha_end': 0.5, 'gamma': 0.9}
     settings.update(overrides)
     return LearnerConfig(**settings)
 
@@ -370,10 +370,10 @@ def test_config_refuses_bad_values_with_reasons():
     problems = LearnerConfig(step1=0.5, gamma=1.5, algorithm='dqn', episodes=0).problems()
     assert any('step1 must be below 0.5' in p for p in problems)
     assert any('gamma must be at most 1.0' in p for p in problems)
-    assert any("algorithm must be one of" in p for p in problems)
+    assert any('algorithm must be one of' in p for p in problems)
     assert any('episodes must be at least 1' in p for p in problems)
     assert LearnerConfig(step1=0.3).problems() == [
-        'step1 + step2 + step3 must be 1 (the paper\'s rule), got 0.3 + 0.2 + 0.4 = 0.9']
+        "step1 + step2 + step3 must be 1 (the paper's rule), got 0.3 + 0.2 + 0.4 = 0.9"]
 
 
 # --- the experiment command -----------------------------------------------------------------

@@ -12,13 +12,14 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The learner's settings: one dataclass, the single source of defaults, ranges and descriptions.
+"""
+The learner's settings: one dataclass, the single source of defaults, ranges and descriptions.
 
 The learner node declares one ROS parameter per field, with the field's description and range;
 the experiment command and the tests build the same dataclass directly.
 """
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, MISSING
 import math
 from typing import Any, Dict, List, Optional, Tuple
 
@@ -30,11 +31,15 @@ DEFAULT_SCHEDULE = {'aeq': 'aeq', 'qlearning': 'linear', 'sarsa': 'linear', 'dyn
 
 def _setting(default: Any, description: str, low: Optional[float] = None,
              high: Optional[float] = None, open_low: bool = False, open_high: bool = False,
-             choices: Tuple[str, ...] = (), restarts: bool = True):
+             choices: Tuple[str, ...] = (), restarts: bool = True,
+             lengths: Tuple[int, ...] = ()):
     """Declare a field with what a ROS ParameterDescriptor needs and what validation checks."""
-    return field(default=default, metadata={
-        'description': description, 'low': low, 'high': high, 'open_low': open_low,
-        'open_high': open_high, 'choices': choices, 'restarts': restarts})
+    metadata = {'description': description, 'low': low, 'high': high, 'open_low': open_low,
+                'open_high': open_high, 'choices': choices, 'restarts': restarts,
+                'lengths': lengths}
+    if isinstance(default, list):
+        return field(default_factory=lambda: list(default), metadata=metadata)
+    return field(default=default, metadata=metadata)
 
 
 @dataclass
@@ -45,7 +50,7 @@ class LearnerConfig:
     schedule: str = _setting('', "exploration schedule; '' uses the algorithm's own "
                              '(aeq: three stages, qlearning and sarsa: linear)',
                              choices=('',) + SCHEDULES)
-    episodes: int = _setting(300, 'training episodes in a run (the paper\'s Tmax)', 1, 10_000_000)
+    episodes: int = _setting(300, "training episodes in a run (the paper's Tmax)", 1, 10_000_000)
     seed: int = _setting(0, 'seed of the random generator: same seed, same Q-table and path',
                          0, 2**31 - 1)
     gamma: float = _setting(0.9, 'discount factor', 0.0, 1.0)
@@ -60,9 +65,9 @@ class LearnerConfig:
                             open_low=True, open_high=True)
     step2: float = _setting(0.2, 'AEQ stage-2 step size, in (0, 1)', 0.0, 1.0,
                             open_low=True, open_high=True)
-    step3: float = _setting(0.4, 'AEQ stage-3 step size, in (0.5, 1); the paper\'s 0.4 is '
-                            'outside its own range, so (0, 1) is accepted', 0.0, 1.0, open_low=True,
-                            open_high=True)
+    step3: float = _setting(0.4, "AEQ stage-3 step size, in (0.5, 1); the paper's 0.4 is "
+                            'outside its own range, so (0, 1) is accepted', 0.0, 1.0,
+                            open_low=True, open_high=True)
     rate: float = _setting(0.4, 'AEQ stage 2 speeds up while sRate exceeds this rate', 0.0, 1.0)
     success_window: int = _setting(10, 'episodes in sRate, the recent success rate', 1, 100_000)
     epsilon: float = _setting(0.9, 'greedy probability of the constant schedule', 0.0, 1.0)
@@ -78,20 +83,15 @@ class LearnerConfig:
 
     @property
     def schedule_name(self) -> str:
-        """The schedule in force: the explicit one, or the algorithm's own."""
+        """Return the schedule in force: the explicit one, or the algorithm's own."""
         return self.schedule or DEFAULT_SCHEDULE.get(self.algorithm, 'aeq')
 
     def problems(self) -> List[str]:
         """Every reason this configuration cannot run, one sentence each; empty when it can."""
-        found = []
-        for spec in fields(self):
-            problem = check_value(spec.name, getattr(self, spec.name), spec.metadata,
-                                  type(spec.default))
-            if problem:
-                found.append(problem)
+        found = problems_of(self)
         if not found and not math.isclose(self.step1 + self.step2 + self.step3, 1.0,
                                           abs_tol=1e-9):
-            found.append(f'step1 + step2 + step3 must be 1 (the paper\'s rule), got '
+            found.append(f"step1 + step2 + step3 must be 1 (the paper's rule), got "
                          f'{self.step1} + {self.step2} + {self.step3} = '
                          f'{self.step1 + self.step2 + self.step3:g}')
         return found
@@ -104,8 +104,27 @@ class LearnerConfig:
         return self
 
 
+def problems_of(settings_object: Any) -> List[str]:
+    """Return the range and type problems of every field of a settings dataclass."""
+    found = []
+    for name, default, meta in settings(type(settings_object)):
+        problem = check_value(name, getattr(settings_object, name), meta, type(default))
+        if problem:
+            found.append(problem)
+    return found
+
+
 def check_value(name: str, value: Any, meta: Dict[str, Any], kind: type) -> Optional[str]:
     """Return why ``value`` is not acceptable for setting ``name``, or None."""
+    if kind is list:
+        if not isinstance(value, (list, tuple)) or not all(
+                isinstance(item, (int, float)) and not isinstance(item, bool)
+                and math.isfinite(item) for item in value):
+            return f'{name} must be a list of finite numbers, got {value!r}'
+        if meta.get('lengths') and len(value) not in meta['lengths']:
+            counts = ' or '.join(str(count) for count in meta['lengths'])
+            return f'{name} must have {counts} numbers, got {len(value)}'
+        return None
     if kind is bool:
         return None if isinstance(value, bool) else f'{name} must be true or false'
     if kind is int and (isinstance(value, bool) or not isinstance(value, int)):
@@ -132,6 +151,55 @@ def check_value(name: str, value: Any, meta: Dict[str, Any], kind: type) -> Opti
     return None
 
 
-def settings() -> List[Tuple[str, Any, Dict[str, Any]]]:
-    """The (name, default, metadata) of every setting, in declaration order."""
-    return [(spec.name, spec.default, dict(spec.metadata)) for spec in fields(LearnerConfig)]
+def settings(settings_class: type = None) -> List[Tuple[str, Any, Dict[str, Any]]]:
+    """Return the (name, default, metadata) of every field of a settings dataclass, in order."""
+    result = []
+    for spec in fields(settings_class or LearnerConfig):
+        default = spec.default if spec.default is not MISSING else spec.default_factory()
+        result.append((spec.name, default, dict(spec.metadata)))
+    return result
+
+
+@dataclass
+class LearnerNodeConfig:
+    """The learner node's own settings, beside the training settings of LearnerConfig."""
+
+    episode_period_s: float = _setting(0.0, 'seconds between episodes, to watch training in '
+                                       'RViz; 0 trains as fast as it can', 0.0, 3600.0,
+                                       restarts=False)
+    exit_when_done: bool = _setting(False, 'end the node once training has finished',
+                                    restarts=False)
+    min_episode_subscribers: int = _setting(0, 'wait for this many subscribers of aeq/episode '
+                                            'before training, so none misses an episode', 0,
+                                            1000, restarts=False)
+    chunk_seconds: float = _setting(0.02, 'longest stretch of training between two turns of '
+                                    'the executor', 0.001, 10.0, open_low=False, restarts=False)
+    occupied_from: int = _setting(50, 'map cells with at least this value are obstacles', 1,
+                                  100)
+    max_cells: int = _setting(4_000_000, 'largest map accepted, in cells', 1, 2**30)
+
+
+@dataclass
+class GridmapConfig:
+    """The grid-map publisher's settings."""
+
+    scene: str = _setting('scene1', 'a built-in scene (scene1, scene2) or a scene file path')
+    map_yaml: str = _setting('', 'a map_server map YAML; wins over scene when set')
+    frame_id: str = _setting('map', 'frame of the map, start and goal')
+    resolution: float = _setting(1.0, 'metres per cell of a scene', 0.0, 1000.0, open_low=True)
+    origin: list = _setting([0.0, 0.0, 0.0], "map-frame [x, y, yaw] of a scene's bottom-left "
+                            'corner', lengths=(3,))
+    start: list = _setting([], "[x, y] of the start in metres; empty: the scene's S",
+                           lengths=(0, 2))
+    goal: list = _setting([], "[x, y] of the goal in metres; empty: the scene's G",
+                          lengths=(0, 2))
+
+
+@dataclass
+class MonitorConfig:
+    """The success-rate monitor's settings."""
+
+    window: int = _setting(10, "episodes in the windowed success rate (the paper's sRate)", 1,
+                           1_000_000)
+    log_every: int = _setting(10, 'log a line every this many episodes', 1, 1_000_000)
+    csv_path: str = _setting('', 'write every episode to this CSV file; empty: none')

@@ -16,10 +16,9 @@
 
 from typing import Optional, Tuple
 
+from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
 from numba import njit
 import numpy as np
-
-from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
 
 # READING 5: the five cases of eq. 6.
 REWARD_GOAL = 1.0
@@ -37,7 +36,8 @@ OUTCOME_BORDER = 3
 @njit(cache=True)
 def step_cell(blocked: np.ndarray, row: int, col: int, action: int, goal_row: int,
               goal_col: int) -> Tuple[int, int, float, int]:
-    """Move from (row, col); return the new row, column, the reward and an OUTCOME_* code.
+    """
+    Move from (row, col); return the new row, column, the reward and an OUTCOME_* code.
 
     A collision ends the episode and leaves the agent where it was (READING 4); so does nothing
     else. A move off the map leaves the agent in place with the "otherwise" reward.
@@ -62,7 +62,8 @@ def step_cell(blocked: np.ndarray, row: int, col: int, action: int, goal_row: in
 
 
 class GridEnv:
-    """A Gymnasium-shaped view of the same dynamics, for people and tests (not the hot loop).
+    """
+    A Gymnasium-shaped view of the same dynamics, for people and tests (not the hot loop).
 
     ``reset()`` returns the start cell; ``step(action)`` returns
     ``(cell, reward, terminated, truncated)``. Reaching the goal or colliding terminates; the step

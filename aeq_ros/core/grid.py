@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Grid maps: occupied and free cells, a start and a goal, and the paper's scene files.
+"""
+Grid maps: occupied and free cells, a start and a goal, and the paper's scene files.
 
 Cells are ``(row, column)`` with row 0 the top row as a scene file or an image draws it. (An
 OccupancyGrid stores row 0 at the origin, the bottom; the message conversion flips rows.)
@@ -72,12 +73,12 @@ class Grid:
 
     @property
     def rows(self) -> int:
-        """Number of rows."""
+        """Return the number of rows."""
         return int(self.blocked.shape[0])
 
     @property
     def cols(self) -> int:
-        """Number of columns."""
+        """Return the number of columns."""
         return int(self.blocked.shape[1])
 
     def contains(self, cell: Cell) -> bool:
@@ -94,7 +95,8 @@ class Grid:
 
 
 def parse_scene(text: str, source: str = '<scene>') -> Grid:
-    """Read a scene drawn with ``#`` occupied, ``.`` free, ``S`` start and ``G`` goal.
+    """
+    Read a scene drawn with ``#`` occupied, ``.`` free, ``S`` start and ``G`` goal.
 
     Trailing blank lines are ignored. Raises :class:`SceneError` naming the problem and the line.
     """
@@ -148,7 +150,7 @@ def check_endpoints(grid: Grid, source: str = '<grid>') -> None:
 
 
 def describe_cell(cell: Cell) -> str:
-    """A cell as a person counts it in a scene file: line and column from 1."""
+    """Describe a cell as a person counts it in a scene file: line and column from 1."""
     return f'(line {cell[0] + 1}, column {cell[1] + 1})'
 
 

@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The training kernel (compiled with numba) and the Trainer that drives it in chunks.
+"""
+The training kernel (compiled with numba) and the Trainer that drives it in chunks.
 
 One kernel serves every algorithm: Q-learning updates (eq. 1) for AEQ, Q-learning and dyna_aeq,
 SARSA's on-policy update for SARSA; dyna_aeq adds simulated updates drawn from the transitions the
@@ -24,14 +25,13 @@ from dataclasses import dataclass
 import time
 from typing import List, Optional
 
-from numba import njit
-import numpy as np
-
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import OUTCOME_COLLISION, OUTCOME_GOAL, step_cell
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.paths import count_turns, first_best_action, greedy_path_into
 from aeq_ros.core.schedules import learning_rate, SCHEDULE_CODES, schedule_epsilon
+from numba import njit
+import numpy as np
 
 ALGORITHM_CODES = {'aeq': 0, 'qlearning': 1, 'sarsa': 2, 'dyna_aeq': 3}
 SARSA = 2
@@ -52,7 +52,8 @@ N_COUNTERS = 6
 
 @njit(cache=True)
 def _choose_action(q_row: np.ndarray, epsilon: float, rng) -> int:
-    """Epsilon-greedy with epsilon the greedy probability (READING 1), ties broken at random.
+    """
+    Epsilon-greedy with epsilon the greedy probability (READING 1), ties broken at random.
 
     One uniform draw decides both whether to act greedily and which action: given u < epsilon,
     u / epsilon is again uniform on [0, 1) and picks among tied greedy actions; given
@@ -112,7 +113,8 @@ def train_chunk(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: i
                 rng, out_steps: np.ndarray, out_return: np.ndarray,
                 out_epsilon: np.ndarray, out_alpha: np.ndarray, out_path_moves: np.ndarray,
                 out_converged: np.ndarray) -> None:
-    """Train episodes first_episode .. first_episode + n_episodes - 1 in place.
+    """
+    Train episodes first_episode .. first_episode + n_episodes - 1 in place.
 
     After each episode the greedy path is extracted into ``path`` and compared with the one before
     it, for convergence (READING 8). Results of episode k of the chunk go to ``out_*[k]``;
@@ -202,7 +204,8 @@ def train_chunk(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: i
             same = moves >= 0 and moves == counters[C_PATH_MOVES]
         if same and policy_changed:
             for cell in range(moves + 1):
-                if scratch_path[cell, 0] != path[cell, 0] or scratch_path[cell, 1] != path[cell, 1]:
+                if scratch_path[cell, 0] != path[cell, 0] or \
+                        scratch_path[cell, 1] != path[cell, 1]:
                     same = False
                     break
         if moves >= 0 and not same:
@@ -237,7 +240,8 @@ class EpisodeResult:
 
 
 class Trainer:
-    """Train one algorithm on one grid, a chunk of episodes at a time.
+    """
+    Train one algorithm on one grid, a chunk of episodes at a time.
 
     The Q-table, the Generator's state and every counter live here, so that a caller (the learner
     node, the experiment command) can stop between chunks and go on, or save and resume.
@@ -298,19 +302,20 @@ class Trainer:
         return int(self.counters[C_ENV_STEPS])
 
     def greedy_path(self) -> Optional[List[Cell]]:
-        """The greedy path after the last episode trained, or None if it misses the goal."""
+        """Return the greedy path after the last episode trained, or None if it misses the goal."""
         moves = int(self.counters[C_PATH_MOVES])
         if self.episode == 0 or moves < 0:
             return None
         return [(int(row), int(col)) for row, col in self.path[:moves + 1]]
 
     def path_turns(self) -> Optional[int]:
-        """Turns of the current greedy path, or None."""
+        """Count the turns of the current greedy path, or return None if there is none."""
         path = self.greedy_path()
         return None if path is None else count_turns(path)
 
     def train(self, max_episodes: Optional[int] = None) -> range:
-        """Train up to ``max_episodes`` more episodes (all that are left by default).
+        """
+        Train up to ``max_episodes`` more episodes (all that are left by default).
 
         Returns the range of episodes trained; :meth:`results` describes them.
         """

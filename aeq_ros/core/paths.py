@@ -17,15 +17,14 @@
 from collections import deque
 from typing import List, Optional
 
+from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
 from numba import njit
 import numpy as np
-
-from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
 
 
 @njit(cache=True)
 def first_best_action(q_row: np.ndarray) -> int:
-    """The greedy action of one state; ties go to the first action, so the path is unique."""
+    """Return the greedy action of one state; ties go to the first action, so paths are unique."""
     best = 0
     for action in range(1, q_row.shape[0]):
         if q_row[action] > q_row[best]:
@@ -37,7 +36,8 @@ def first_best_action(q_row: np.ndarray) -> int:
 def greedy_path_into(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: int,
                      goal_row: int, goal_col: int, cells_out: np.ndarray,
                      visited: np.ndarray) -> int:
-    """Follow the greedy action from the start; write the cells into ``cells_out``.
+    """
+    Follow the greedy action from the start; write the cells into ``cells_out``.
 
     Returns the number of moves to the goal, or -1 when the path collides, leaves the map (and so
     stays in place) or revisits a cell (a loop). ``visited`` is scratch space of rows * cols.
@@ -65,7 +65,7 @@ def greedy_path_into(q: np.ndarray, blocked: np.ndarray, start_row: int, start_c
 
 
 def greedy_path(q: np.ndarray, grid: Grid) -> Optional[List[Cell]]:
-    """The greedy path from start to goal as a list of cells, or None if it does not get there."""
+    """Return the greedy path from start to goal as a cell list, or None if it misses the goal."""
     cells = np.empty((grid.rows * grid.cols, 2), dtype=np.int64)
     visited = np.empty(grid.rows * grid.cols, dtype=np.bool_)
     moves = greedy_path_into(q, grid.blocked, grid.start[0], grid.start[1], grid.goal[0],
@@ -76,7 +76,7 @@ def greedy_path(q: np.ndarray, grid: Grid) -> Optional[List[Cell]]:
 
 
 def count_turns(path: List[Cell]) -> int:
-    """Changes of direction along a path (the paper's "inflection points", READING 9)."""
+    """Count the changes of direction along a path (the paper's "inflection points", READING 9)."""
     turns = 0
     for before, here, after in zip(path, path[1:], path[2:]):
         if (here[0] - before[0], here[1] - before[1]) != (after[0] - here[0], after[1] - here[1]):
@@ -85,7 +85,7 @@ def count_turns(path: List[Cell]) -> int:
 
 
 def shortest_path(grid: Grid) -> Optional[List[Cell]]:
-    """A shortest 4-connected path by breadth-first search: the yardstick, never used to act."""
+    """Find a shortest 4-connected path by BFS: the yardstick, never used to act."""
     previous = {grid.start: grid.start}
     frontier = deque([grid.start])
     while frontier:
@@ -105,7 +105,7 @@ def shortest_path(grid: Grid) -> Optional[List[Cell]]:
 
 
 def shortest_path_length(grid: Grid) -> Optional[int]:
-    """Moves on a shortest path from start to goal (READING 9), or None if there is none."""
+    """Return the number of moves of a shortest path from start to goal (READING 9), or None."""
     path = shortest_path(grid)
     return None if path is None else len(path) - 1
 

@@ -25,7 +25,8 @@ from aeq_ros.core.paths import count_turns
 
 
 def run_once(grid: Grid, config: LearnerConfig) -> Dict[str, Any]:
-    """Train one run to the end of its budget and describe it as the experiment's JSON does.
+    """
+    Train one run to the end of its budget and describe it as the experiment's JSON does.
 
     The whole budget is one kernel call, timed. The time to convergence (READING 8) is measured
     by replaying the same seed up to the end of the convergence episode, also in one call: the

@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Exploration schedules: epsilon, the probability of the greedy action (READING 1), per episode.
+"""
+Exploration schedules: epsilon, the probability of the greedy action (READING 1), per episode.
 
 These are numba-compiled so the training kernel calls them directly; Python calls them too.
 """
@@ -30,7 +31,7 @@ SCHEDULE_CODES = {'aeq': SCHEDULE_AEQ, 'linear': SCHEDULE_LINEAR, 'constant': SC
 @njit(cache=True)
 def aeq_epsilon(episode: int, success_rate: float, t1: int, t2: int, t3: int, step1: float,
                 step2: float, step3: float, rate: float) -> float:
-    """AEQ's three-stage epsilon for ``episode`` (from 0), given sRate (READING 2)."""
+    """Return AEQ's three-stage epsilon for ``episode`` (from 0), given sRate (READING 2)."""
     if episode < t1:
         fraction = episode / t1
         return step1 * fraction * fraction  # eq. 3
@@ -49,7 +50,7 @@ def aeq_epsilon(episode: int, success_rate: float, t1: int, t2: int, t3: int, st
 
 @njit(cache=True)
 def linear_epsilon(episode: int, episodes: int) -> float:
-    """The baselines' epsilon, rising linearly from 0 over the run (READING 7)."""
+    """Return the baselines' epsilon, rising linearly from 0 over the run (READING 7)."""
     return min(1.0, episode / episodes)
 
 
