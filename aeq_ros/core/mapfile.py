@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""nav2 map_server map files (a YAML file and an image), read and written without ROS.
+"""
+nav2 map_server map files (a YAML file and an image), read and written without ROS.
 
 ``load_map_yaml`` gives the cell values nav2's map_server (``nav2_map_server/src/map_io.cpp``,
 ``loadMapYaml`` and ``loadMapFromFile``) puts in the OccupancyGrid it publishes:
@@ -46,6 +47,7 @@ from dataclasses import dataclass
 import math
 import os
 import re
+import reprlib
 from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
@@ -57,16 +59,17 @@ OCCUPIED = 100
 UNKNOWN = -1
 MODES = ('trinary', 'scale', 'raw')
 
-# What nav2's map_saver writes and assumes when saving (its defaults for unset thresholds).
+# Thresholds save_map writes. nav2's map_saver defaults to 0.65 and 0.25, but with 0.25 its own
+# unknown level 205 (occ = 50 / 255 = 0.196) loads back as free (slam_toolbox issue 587,
+# navigation2 PR 5138); ROS 1's map_saver wrote 0.196, which keeps 205 unknown.
 SAVE_OCCUPIED_THRESH = 0.65
-SAVE_FREE_THRESH = 0.25
+SAVE_FREE_THRESH = 0.196
 # map_saver's trinary image levels.
 PIXEL_FREE = 254
 PIXEL_OCCUPIED = 0
 PIXEL_UNKNOWN = 205
 
 _QUANTUM_MAX = 65535.0  # GraphicsMagick Q16: an 8-bit sample v is the quantum 257 * v.
-_Q8_TO_Q16 = 257.0
 _INT_MAX = 2 ** 31 - 1
 # A number as yaml-cpp's as<double>() reads it from a scalar that PyYAML leaves a string
 # (PyYAML's YAML 1.1 resolver wants a dot in a float: '1e-3' and '5E2' stay strings).
@@ -87,10 +90,15 @@ class MapFileError(ValueError):
         self.path = path
         self.problem = problem
 
+    def __reduce__(self):
+        """Pickle with the constructor's arguments (the default would pass the message)."""
+        return (type(self), (self.path, self.problem))
+
 
 @dataclass(frozen=True)
 class MapData:
-    """A loaded map: the OccupancyGrid's cells and metadata.
+    """
+    A loaded map: the OccupancyGrid's cells and metadata.
 
     ``values`` is int8 of shape ``(height, width)`` in the OccupancyGrid's order: row 0 is the
     bottom row of the image, so ``values.ravel()`` is exactly ``OccupancyGrid.data``. It is
@@ -116,11 +124,12 @@ class MapData:
 
 # --- YAML -----------------------------------------------------------------------------------
 
+_REPR = reprlib.Repr()  # short and safe on deep or huge values (Python 3.11 takes no kwargs)
+_REPR.maxlevel, _REPR.maxstring, _REPR.maxother, _REPR.maxlist, _REPR.maxdict = 2, 40, 40, 4, 4
+
+
 def _describe(value: Any) -> str:
-    text = repr(value)
-    if len(text) > 60:
-        text = text[:57] + '...'
-    return f'{type(value).__name__} {text}'
+    return f'{type(value).__name__} {_REPR.repr(value)}'
 
 
 def _as_number(value: Any) -> Optional[float]:
@@ -181,14 +190,16 @@ def _negate(doc: Dict[Any, Any], yaml_path: str) -> bool:
 
 
 def _read_yaml(yaml_path: str) -> Dict[Any, Any]:
+    if os.path.isdir(yaml_path):
+        raise MapFileError(yaml_path, 'is a directory, not a map YAML file')
+    if os.path.exists(yaml_path) and not os.path.isfile(yaml_path):
+        raise MapFileError(yaml_path, 'is not a regular file')
     try:
         with open(yaml_path, 'rb') as stream:
             text = stream.read()
     except FileNotFoundError:
         raise MapFileError(yaml_path, 'the map YAML file does not exist') from None
-    except IsADirectoryError:
-        raise MapFileError(yaml_path, 'is a directory, not a map YAML file') from None
-    except OSError as exc:
+    except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
         raise MapFileError(yaml_path, f'cannot read the map YAML file: {exc}') from None
     # Like yaml-cpp's LoadFile, take the first document of the stream.
     try:
@@ -199,7 +210,7 @@ def _read_yaml(yaml_path: str) -> Dict[Any, Any]:
             documents.close()
     except yaml.YAMLError as exc:
         raise MapFileError(yaml_path, f'not valid YAML: {exc}') from None
-    except Exception as exc:  # noqa: B902 (PyYAML raises others too, e.g. ValueError on a date)
+    except Exception as exc:  # PyYAML raises others too, e.g. ValueError on a bad date.
         raise MapFileError(yaml_path, f'not valid YAML: {type(exc).__name__}: {exc}') from None
     if not isinstance(doc, dict):
         raise MapFileError(yaml_path, f'a map YAML file must be a mapping of keys to values, '
@@ -256,54 +267,54 @@ def _image_path(image: str, yaml_path: str) -> str:
 
 # --- image ----------------------------------------------------------------------------------
 
-def _quanta(img: Image.Image) -> Tuple[np.ndarray, Optional[np.ndarray]]:
-    """Return the image's red, green, blue quanta (h, w, 3) and alpha quanta (h, w) or None.
+def _samples(img: Image.Image) -> Tuple[np.ndarray, Optional[np.ndarray], int]:
+    """
+    Return (sum of red, green and blue samples, alpha samples or None, sample maximum).
 
-    Quanta are float64 in 0..65535; alpha is 65535 for opaque (the usual sense, not
-    GraphicsMagick's opacity) and None for an image without an alpha channel.
+    The sum and alpha are integer arrays of shape (h, w); the maximum is 255 for 8-bit samples
+    and 65535 for 16-bit ones. Alpha is in the usual sense (the maximum is opaque) and None for
+    an image without an alpha channel.
     """
     mode = img.mode
     transparent = 'transparency' in img.info
     if mode in ('I', 'I;16', 'I;16B', 'I;16L', 'I;16N', 'F'):
         samples = np.asarray(img, dtype=np.float64)
-        if mode == 'F':
-            samples = samples * _QUANTUM_MAX
-        samples = np.clip(np.nan_to_num(samples), 0.0, _QUANTUM_MAX)
         if samples.ndim != 2:
             raise ValueError(f'unexpected {mode} image layout {samples.shape}')
-        return np.repeat(samples[:, :, None], 3, axis=2), None
+        if mode == 'F':
+            samples = samples * _QUANTUM_MAX
+        samples = np.rint(np.clip(np.nan_to_num(samples), 0.0, _QUANTUM_MAX))
+        return samples.astype(np.int64) * 3, None, int(_QUANTUM_MAX)
     if mode in ('1', 'L') and not transparent:
-        gray = np.asarray(img.convert('L'), dtype=np.float64) * _Q8_TO_Q16
-        return np.repeat(gray[:, :, None], 3, axis=2), None
+        gray = np.asarray(img.convert('L'), dtype=np.int32)
+        return gray * 3, None, 255
     if mode in ('1', 'L', 'LA', 'La'):
-        gray_alpha = np.asarray(img.convert('LA'), dtype=np.float64) * _Q8_TO_Q16
-        return np.repeat(gray_alpha[:, :, :1], 3, axis=2), gray_alpha[:, :, 1]
-    has_alpha = mode in ('RGBA', 'RGBa', 'PA', 'LA') or transparent
-    if has_alpha:
-        rgba = np.asarray(img.convert('RGBA'), dtype=np.float64) * _Q8_TO_Q16
-        return rgba[:, :, :3], rgba[:, :, 3]
-    rgb = np.asarray(img.convert('RGB'), dtype=np.float64) * _Q8_TO_Q16
-    return rgb, None
+        gray_alpha = np.asarray(img.convert('LA'), dtype=np.int32)
+        return gray_alpha[:, :, 0] * 3, gray_alpha[:, :, 1], 255
+    if mode in ('RGBA', 'RGBa', 'PA') or transparent:
+        rgba = np.asarray(img.convert('RGBA'), dtype=np.int32)
+        return rgba[:, :, :3].sum(axis=2), rgba[:, :, 3], 255
+    rgb = np.asarray(img.convert('RGB'), dtype=np.int32)
+    return rgb.sum(axis=2), None, 255
 
 
-def _read_image(image_path: str, yaml_path: str) -> Tuple[np.ndarray, Optional[np.ndarray]]:
+def _read_image(image_path: str,
+                yaml_path: str) -> Tuple[np.ndarray, Optional[np.ndarray], int]:
     if not os.path.exists(image_path):
         raise MapFileError(yaml_path, f'its image file {image_path!r} is missing '
                            '(no such file)')
-    if os.path.isdir(image_path):
-        raise MapFileError(yaml_path, f'its image {image_path!r} is a directory, not a file')
+    if not os.path.isfile(image_path):
+        raise MapFileError(yaml_path, f'its image {image_path!r} is not a regular file')
     try:
         with Image.open(image_path) as img:
             img.load()
-            rgb, alpha = _quanta(img)
-    except MapFileError:
-        raise
-    except Exception as exc:  # noqa: B902 (Pillow raises many types on a corrupt file)
+            total, alpha, top = _samples(img)
+    except Exception as exc:  # Pillow raises many exception types on a corrupt file.
         raise MapFileError(yaml_path, f'cannot read its image file {image_path!r}: '
                            f'{type(exc).__name__}: {exc}') from None
-    if rgb.ndim != 3 or rgb.shape[0] == 0 or rgb.shape[1] == 0:
+    if total.ndim != 2 or total.shape[0] == 0 or total.shape[1] == 0:
         raise MapFileError(yaml_path, f'its image file {image_path!r} has no pixels')
-    return rgb, alpha
+    return total, alpha, top
 
 
 def _round_half_away(x: np.ndarray) -> np.ndarray:
@@ -312,55 +323,62 @@ def _round_half_away(x: np.ndarray) -> np.ndarray:
     return np.where(x - low >= 0.5, low + 1.0, low)
 
 
-def occupancy_from_quanta(rgb: np.ndarray, alpha: Optional[np.ndarray], mode: str,
-                          negate: bool, occupied_thresh: float,
-                          free_thresh: float) -> np.ndarray:
-    """Turn pixel quanta into cell values as map_server does, in image row order (no flip).
-
-    ``rgb`` is (h, w, 3) and ``alpha`` (h, w) or None, both in 0..65535 (alpha 65535 is
-    opaque). Returns int8 of shape (h, w). Raises ValueError where map_server's scale-mode
-    formula is undefined (a cell exactly on equal thresholds, or infinite thresholds).
+def _cell_table(channels: int, top: int, mode: str, negate: bool, occupied_thresh: float,
+                free_thresh: float) -> np.ndarray:
     """
-    rgb = np.asarray(rgb, dtype=np.float64)
-    total = rgb[:, :, 0] + rgb[:, :, 1] + rgb[:, :, 2]
-    channels = 3.0
-    if mode == 'trinary' and alpha is not None:
-        total = total + np.asarray(alpha, dtype=np.float64)
-        channels = 4.0
-    shade = (total / channels) / _QUANTUM_MAX
+    Return the cell value for every possible sum of ``channels`` samples of 0..``top``.
+
+    This is map_server's per-pixel formula, done once per possible channel sum. Samples are
+    scaled to GraphicsMagick's 16-bit quanta first. The result is float64; NaN marks a sum for
+    which scale mode's in-between formula is undefined.
+    """
+    sums = np.arange(channels * top + 1, dtype=np.float64) * (_QUANTUM_MAX / top)
+    shade = (sums / channels) / _QUANTUM_MAX
     if mode == 'raw':
         level = _round_half_away(shade * 255.0)
-        return np.where((level >= FREE) & (level <= OCCUPIED), level, UNKNOWN).astype(np.int8)
+        return np.where((level >= FREE) & (level <= OCCUPIED), level, float(UNKNOWN))
     occ = shade if negate else 1.0 - shade
     occupied = occupied_thresh < occ
     free = ~occupied & (occ < free_thresh)
-    out = np.full(occ.shape, UNKNOWN, dtype=np.int8)
-    out[occupied] = OCCUPIED
-    out[free] = FREE
-    if mode == 'trinary':
-        return out
-    if mode != 'scale':
-        raise ValueError(f'unknown map mode {mode!r}')
-    between = ~occupied & ~free
-    if alpha is not None:
-        between &= np.asarray(alpha) == _QUANTUM_MAX
-    with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
-        scaled = np.rint((occ[between] - free_thresh) / (occupied_thresh - free_thresh) * 100.0)
-    if scaled.size and not (np.all(np.isfinite(scaled)) and scaled.min() >= FREE
-                            and scaled.max() <= OCCUPIED):
-        raise ValueError('scale mode is undefined for these thresholds (free_thresh '
-                         f'{free_thresh!r}, occupied_thresh {occupied_thresh!r}): a cell '
-                         'between them has no value')
-    out[between] = scaled.astype(np.int8)
-    if alpha is not None:
-        out[np.asarray(alpha) != _QUANTUM_MAX] = UNKNOWN
-    return out
+    table = np.full(occ.shape, float(UNKNOWN))
+    table[occupied] = OCCUPIED
+    table[free] = FREE
+    if mode == 'scale':
+        between = ~occupied & ~free
+        with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
+            scaled = np.rint(
+                (occ[between] - free_thresh) / (occupied_thresh - free_thresh) * 100.0)
+        scaled[~((scaled >= FREE) & (scaled <= OCCUPIED))] = np.nan
+        table[between] = scaled
+    return table
+
+
+def _cells(total: np.ndarray, alpha: Optional[np.ndarray], top: int,
+           params: Dict[str, Any]) -> np.ndarray:
+    """Cell values (int8) in image row order, or ValueError where scale mode is undefined."""
+    mode = params['mode']
+    channels = 3
+    if mode == 'trinary' and alpha is not None:
+        # map_server averages alpha in as a fourth channel in trinary mode only.
+        total = total + alpha
+        channels = 4
+    table = _cell_table(channels, top, mode, params['negate'], params['occupied_thresh'],
+                        params['free_thresh'])
+    cells = table[total]
+    if mode == 'scale' and alpha is not None:
+        cells[alpha != top] = UNKNOWN  # not fully opaque
+    if np.isnan(table).any() and np.isnan(cells).any():
+        raise ValueError(f"scale mode is undefined for free_thresh {params['free_thresh']!r} "
+                         f"and occupied_thresh {params['occupied_thresh']!r}: map_server's "
+                         'in-between formula divides 0 by 0 for some pixels')
+    return cells.astype(np.int8)
 
 
 # --- public API -----------------------------------------------------------------------------
 
 def load_map_yaml(path: str) -> MapData:
-    """Load a map_server map (YAML + image) with the cell values map_server would publish.
+    """
+    Load a map_server map (YAML + image) with the cell values map_server would publish.
 
     Raises MapFileError, naming the file and the problem, for any file that cannot be loaded.
     """
@@ -373,10 +391,9 @@ def load_map_yaml(path: str) -> MapData:
         yaml_path = os.path.expanduser(yaml_path)
     params = _parse(_read_yaml(yaml_path), yaml_path)
     image_path = _image_path(params['image'], yaml_path)
-    rgb, alpha = _read_image(image_path, yaml_path)
+    total, alpha, top = _read_image(image_path, yaml_path)
     try:
-        cells = occupancy_from_quanta(rgb, alpha, params['mode'], params['negate'],
-                                      params['occupied_thresh'], params['free_thresh'])
+        cells = _cells(total, alpha, top, params)
     except ValueError as exc:
         raise MapFileError(yaml_path, str(exc)) from None
     values = np.ascontiguousarray(cells[::-1])
@@ -387,10 +404,8 @@ def load_map_yaml(path: str) -> MapData:
 
 def _scale_gray_levels() -> np.ndarray:
     """Gray level (0..255) to write for each value 0..100 so that scale mode reads it back."""
-    grays = np.arange(256, dtype=np.float64)
-    rgb = np.repeat((grays * _Q8_TO_Q16)[None, :, None], 3, axis=2)
-    read = occupancy_from_quanta(rgb, None, 'scale', False, SAVE_OCCUPIED_THRESH,
-                                 SAVE_FREE_THRESH)[0].astype(np.int64)
+    table = _cell_table(3, 255, 'scale', False, SAVE_OCCUPIED_THRESH, SAVE_FREE_THRESH)
+    read = table[np.arange(256) * 3]
     levels = np.zeros(OCCUPIED + 1, dtype=np.uint8)
     for value in range(FREE, OCCUPIED + 1):
         candidates = np.nonzero(read == value)[0]
@@ -404,20 +419,24 @@ def _scale_gray_levels() -> np.ndarray:
 
 def save_map(values: Any, resolution: float, origin: Sequence[float], yaml_path: str,
              mode: str = 'trinary') -> None:
-    """Write ``values`` as a map_server YAML file and image that load_map_yaml reads back.
+    """
+    Write ``values`` as a map_server YAML file and image that load_map_yaml reads back.
 
     ``values`` is (height, width) in OccupancyGrid order (row 0 at the bottom). The image goes
     beside the YAML file, with its name and ``.pgm`` (``.png`` in scale mode, which needs an
-    alpha channel). Thresholds are map_saver's 0.65 and 0.25. As with map_saver, trinary keeps
-    -1, 0 and 100 (1..25 save as free, 65..99 as occupied, the rest as unknown); scale keeps
-    every value in -1..100; raw keeps 0..100 and -1. Values outside 0..100 save as unknown.
+    alpha channel). The YAML gets ``occupied_thresh: 0.65`` and ``free_thresh: 0.196`` (not
+    map_saver's 0.25, with which its unknown gray 205 loads as free). As with map_saver,
+    trinary keeps -1, 0 and 100 (1..20 save as free, 65..99 as occupied, the rest as
+    unknown); scale keeps every value in -1..100; raw keeps 0..100 and -1. Values outside
+    0..100 save as unknown.
     """
     cells = np.asarray(values)
     if cells.ndim != 2 or cells.shape[0] == 0 or cells.shape[1] == 0:
         raise ValueError(f'values must be a non-empty 2-D array, not shape {cells.shape}')
     if not (np.issubdtype(cells.dtype, np.integer) or np.issubdtype(cells.dtype, np.floating)):
         raise ValueError(f'values must be numbers, not {cells.dtype}')
-    if np.issubdtype(cells.dtype, np.floating) and not np.array_equal(cells, np.rint(cells)):
+    if np.issubdtype(cells.dtype, np.floating) and not (
+            np.all(np.isfinite(cells)) and np.array_equal(cells, np.rint(cells))):
         raise ValueError('values must be whole numbers (cell values -1..100)')
     cells = cells.astype(np.int64)
     mode_name = str(mode).lower()
