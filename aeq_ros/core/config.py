@@ -54,9 +54,11 @@ class LearnerConfig:
     seed: int = _setting(0, 'seed of the random generator: same seed, same Q-table and path',
                          0, 2**31 - 1)
     gamma: float = _setting(0.9, 'discount factor', 0.0, 1.0)
-    alpha_start: float = _setting(0.5, 'learning rate at the first episode (decays linearly)',
+    # READING 6: the paper gives no values; docs/learning_rate.md shows the sweep that chose
+    # these (scripts/sweep_learning_rate.py, on seeds the experiment does not report).
+    alpha_start: float = _setting(0.3, 'learning rate at the first episode (decays linearly)',
                                   0.0, 1.0, open_low=True)
-    alpha_end: float = _setting(0.05, 'learning rate at the last episode', 0.0, 1.0,
+    alpha_end: float = _setting(0.1, 'learning rate at the last episode', 0.0, 1.0,
                                 open_low=True)
     T1: int = _setting(100, 'episodes of AEQ stage 1 (exploration)', 1, 10_000_000)
     T2: int = _setting(100, 'episodes of AEQ stage 2 (explore while exploiting)', 1, 10_000_000)

@@ -1,0 +1,119 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""ROS parameters from the core's settings dataclasses: descriptors, ranges and validation."""
+
+from dataclasses import replace
+from typing import Any, Dict, List, Tuple, Type, TypeVar
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType, SetParametersResult)
+from rclpy.exceptions import ParameterUninitializedException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from aeq_ros.core.config import check_value, settings
+
+Settings = TypeVar('Settings')
+_TYPES = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEGER,
+          float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
+          list: ParameterType.PARAMETER_DOUBLE_ARRAY}
+
+
+class SettingsError(ValueError):
+    """Parameters a node cannot start with; the message names each problem."""
+
+
+def descriptor(name: str, default: Any, meta: Dict[str, Any]) -> ParameterDescriptor:
+    """A ParameterDescriptor with the setting's description, type and range."""
+    kind = type(default)
+    result = ParameterDescriptor(name=name, type=_TYPES[kind], description=meta['description'])
+    bounds = []
+    if meta.get('open_low'):
+        bounds.append('exclusive lower bound')
+    if meta.get('open_high'):
+        bounds.append('exclusive upper bound')
+    if meta.get('choices'):
+        bounds.append('one of ' + ', '.join(repr(choice) for choice in meta['choices']))
+    result.additional_constraints = '; '.join(bounds)
+    if meta.get('low') is not None and kind is float:
+        result.floating_point_range = [FloatingPointRange(
+            from_value=float(meta['low']), to_value=float(meta['high']), step=0.0)]
+    elif meta.get('low') is not None and kind is int:
+        result.integer_range = [IntegerRange(
+            from_value=int(meta['low']), to_value=int(meta['high']), step=1)]
+    return result
+
+
+def declare_settings(node: Node, settings_class: Type[Settings]) -> Settings:
+    """Declare one parameter per field and return the values they start with.
+
+    Raises SettingsError, naming every problem, when a start-up value is out of range or the
+    values break a rule across settings (the dataclass's own ``problems()``).
+    """
+    values, problems = {}, []
+    for name, default, meta in settings(settings_class):
+        try:
+            if isinstance(default, list) and not default:
+                # An empty list has no type of its own in ROS: declare the type, unset.
+                node.declare_parameter(name, Parameter.Type.DOUBLE_ARRAY,
+                                       descriptor(name, default, meta))
+                try:
+                    values[name] = list(node.get_parameter(name).value)
+                except ParameterUninitializedException:
+                    values[name] = []
+            else:
+                values[name] = node.declare_parameter(
+                    name, default, descriptor(name, default, meta)).value
+        except Exception as error:  # rclpy raises several types for a bad start-up value
+            problems.append(f'{name}: {error}')
+            continue
+        if isinstance(default, list):
+            values[name] = [float(item) for item in values[name]]
+        problem = check_value(name, values[name], meta, type(default))
+        if problem:
+            problems.append(problem)
+    if problems:
+        raise SettingsError('; '.join(problems))
+    result = settings_class(**values)
+    extra = getattr(result, 'problems', lambda: [])()
+    if extra:
+        raise SettingsError('; '.join(extra))
+    return result
+
+
+def apply_changes(current: Settings, parameters: List[Parameter]) -> Tuple[Settings, List[str]]:
+    """The settings with ``parameters`` applied, and why they are refused (empty if accepted)."""
+    known = {name: (default, meta) for name, default, meta in settings(type(current))}
+    changes, problems = {}, []
+    for parameter in parameters:
+        if parameter.name not in known:
+            continue
+        default, meta = known[parameter.name]
+        value = parameter.value
+        if isinstance(default, list) and value is not None:
+            value = [float(item) for item in value]
+        problem = check_value(parameter.name, value, meta, type(default))
+        if problem:
+            problems.append(problem)
+        changes[parameter.name] = value
+    candidate = replace(current, **changes)
+    if not problems:
+        problems = getattr(candidate, 'problems', lambda: [])()
+    return candidate, problems
+
+
+def refusal(problems: List[str]) -> SetParametersResult:
+    """A set-parameters answer: accepted when there is no problem, else refused with the reason."""
+    return SetParametersResult(successful=not problems, reason='; '.join(problems))

@@ -1,0 +1,144 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Shared fixtures: the network rule, real node processes, and a test client on real DDS.
+
+Importing this file claims a free ROS domain for the whole test session and keeps discovery on
+localhost, before anything initialises ROS, so that no test can forget it.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from aeq_ros.rosenv import ensure_local_ros_env
+
+DOMAIN_ID = ensure_local_ros_env()
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SHARED_MAPS = os.path.join(REPO, os.pardir, 'shared', 'maps')
+
+
+class NodeProcess:
+    """A node started as its own process (``python -m aeq_ros.nodes.NAME``), output to a file."""
+
+    def __init__(self, name, parameters=None, namespace=None, log_dir='.', module=None):
+        arguments = [sys.executable, '-m', module or f'aeq_ros.nodes.{name}', '--ros-args']
+        for key, value in (parameters or {}).items():
+            arguments += ['-p', f'{key}:={value}']
+        if namespace:
+            arguments += ['-r', f'__ns:={namespace}']
+        self.log_path = os.path.join(log_dir, f'{name}-{(namespace or "").strip("/")}-'
+                                     f'{time.monotonic_ns()}.log')
+        self.log_file = open(self.log_path, 'w')
+        env = dict(os.environ, PYTHONUNBUFFERED='1', RCUTILS_COLORIZED_OUTPUT='0')
+        self.process = subprocess.Popen(arguments, stdout=self.log_file,
+                                        stderr=subprocess.STDOUT, env=env, cwd=REPO)
+
+    def output(self) -> str:
+        """Everything the process printed so far."""
+        self.log_file.flush()
+        with open(self.log_path) as log:
+            return log.read()
+
+    def alive(self) -> bool:
+        """Whether the process is still running."""
+        return self.process.poll() is None
+
+    def stop(self, timeout=10.0) -> int:
+        """Interrupt the node as Ctrl-C would, and return its exit code."""
+        if self.alive():
+            self.process.send_signal(signal.SIGINT)
+            try:
+                self.process.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        self.log_file.close()
+        return self.process.returncode
+
+
+@pytest.fixture
+def start_node(tmp_path):
+    """Start node processes; every one is stopped when the test ends."""
+    started = []
+
+    def start(name, parameters=None, namespace=None, module=None):
+        node = NodeProcess(name, parameters, namespace, str(tmp_path), module)
+        started.append(node)
+        return node
+
+    yield start
+    for node in started:
+        node.stop()
+
+
+@pytest.fixture(scope='session')
+def ros_context():
+    """One rclpy context for the session's test clients."""
+    import rclpy
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    yield context
+    rclpy.try_shutdown(context=context)
+
+
+class Client:
+    """A test client node: subscribe, publish, and spin until a condition holds."""
+
+    def __init__(self, context, name, namespace=None):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        self.node = rclpy.create_node(name, namespace=namespace or '', context=context)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+        self.received = {}
+
+    def subscribe(self, msg_type, topic, qos):
+        """Record every message of ``topic`` in ``self.received[topic]``."""
+        messages = self.received.setdefault(topic, [])
+        self.node.create_subscription(msg_type, topic, messages.append, qos)
+        return messages
+
+    def wait_for(self, condition, timeout=30.0, what='the condition'):
+        """Spin until ``condition()`` is true; fail the test after ``timeout`` seconds."""
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                pytest.fail(f'timed out after {timeout} s waiting for {what}')
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def close(self):
+        """Destroy the node."""
+        self.executor.remove_node(self.node)
+        self.node.destroy_node()
+
+
+@pytest.fixture
+def client(ros_context, request):
+    """A fresh test client node in the session's context."""
+    made = []
+
+    def make(namespace=None):
+        name = f'test_client_{len(made)}_{os.getpid()}'
+        made.append(Client(ros_context, name, namespace))
+        return made[-1]
+
+    yield make
+    for each in made:
+        each.close()

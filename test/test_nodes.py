@@ -1,0 +1,207 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The node suite over real DDS: gridmap, learner and monitor in their own processes."""
+
+import math
+import os
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid, Path
+import numpy as np
+import pytest
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float32
+
+from aeq_ros import conversions
+from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.grid import Grid, load_scene
+from aeq_ros.core.learners import Trainer
+from aeq_ros.core.mapfile import load_map_yaml
+from aeq_ros.core.paths import is_valid_path
+from conftest import SHARED_MAPS
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+EVERY = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                   reliability=ReliabilityPolicy.RELIABLE)
+RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def core_greedy_path(scene, **settings):
+    """The greedy path the core learns for these settings, without ROS."""
+    trainer = Trainer(load_scene(scene), LearnerConfig(**settings))
+    trainer.train()
+    return trainer.greedy_path()
+
+
+def learner_states(client):
+    """The learner's state messages on diagnostics so far."""
+    return [status.message for array in client.received.get('diagnostics', [])
+            for status in array.status if status.name == 'learner']
+
+
+def finished(client):
+    """Whether the learner has said that its run finished."""
+    return any(state.startswith('finished') for state in learner_states(client))
+
+
+def plan_cells(client):
+    """The cells of the latest plan, in the latest map (None before both have come)."""
+    if not client.received.get('plan') or not client.received.get('map'):
+        return None
+    return conversions.path_cells(client.received['plan'][-1], client.received['map'][-1].info)
+
+
+def grid_of(grid_map, start, goal):
+    """The core grid of a received map."""
+    blocked = conversions.blocked_cells(conversions.occupancy_values(grid_map), False, 50)
+    return Grid(blocked, start, goal)
+
+
+def test_suite_plans_the_core_greedy_path_and_reports_every_episode(start_node, client):
+    watcher = client()
+    episodes = watcher.subscribe(DiagnosticStatus, 'aeq/episode', EVERY)
+    rates = watcher.subscribe(Float32, 'aeq/success_rate', RELIABLE)
+    watcher.subscribe(Path, 'plan', LATCHED)
+    maps = watcher.subscribe(OccupancyGrid, 'map', LATCHED)
+    watcher.subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
+    start_node('monitor')
+    watcher.wait_for(lambda: watcher.node.count_publishers('aeq/success_rate') >= 1,
+                     what='the monitor')
+    # The learner waits for two subscribers of aeq/episode (monitor and this client), so that
+    # neither misses an episode.
+    learner = start_node('learner', {'seed': 4, 'min_episode_subscribers': 2})
+    watcher.wait_for(lambda: watcher.node.count_publishers('aeq/episode') >= 1,
+                     what='the learner')
+    start_node('gridmap', {'scene': 'scene1'})
+    expected = core_greedy_path('scene1', seed=4)
+    watcher.wait_for(lambda: finished(watcher) and watcher.received['plan']
+                     and plan_cells(watcher) == expected and len(rates) >= 300,
+                     what='the final plan and 300 success rates')
+
+    grid = grid_of(maps[-1], (0, 0), (9, 11))
+    assert np.array_equal(grid.blocked, load_scene('scene1').blocked)
+    assert is_valid_path(plan_cells(watcher), grid)
+    plan = watcher.received['plan'][-1]
+    assert plan.header.frame_id == 'map' and plan.header.stamp.sec > 0
+    for pose, after in zip(plan.poses, plan.poses[1:]):
+        heading = math.atan2(after.pose.position.y - pose.pose.position.y,
+                             after.pose.position.x - pose.pose.position.x)
+        assert conversions.quaternion_to_yaw(pose.pose.orientation) == pytest.approx(heading)
+
+    fields = [conversions.episode_fields(status) for status in episodes]
+    assert [each['episode'] for each in fields] == list(range(300))
+    assert len({each['run_id'] for each in fields}) == 1
+    assert all(status.name == 'learner' and status.message for status in episodes)
+    assert fields[-1]['path_length'] == len(expected) - 1 and fields[-1]['optimal_length'] == 22
+    successes = [each['success'] for each in fields]
+    windowed = [float(np.mean(successes[max(0, i - 9):i + 1])) for i in range(300)]
+    assert [rate.data for rate in rates[:300]] == pytest.approx(windowed, abs=1e-6)
+    assert learner.alive()
+
+
+def test_late_subscriber_gets_map_and_plan(start_node, client):
+    watcher = client()
+    watcher.subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
+    start_node('learner', {'seed': 1})
+    start_node('gridmap', {'scene': 'scene2'})
+    watcher.wait_for(lambda: finished(watcher), what='the end of training')
+    late = client()
+    late.subscribe(OccupancyGrid, 'map', LATCHED)
+    late.subscribe(Path, 'plan', LATCHED)
+    late.wait_for(lambda: late.received['map'] and late.received['plan'],
+                  what='the latched map and plan')
+    assert plan_cells(late) == core_greedy_path('scene2', seed=1)
+
+
+def test_a_new_goal_pose_gives_a_plan_to_it(start_node, client):
+    watcher = client()
+    watcher.subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
+    watcher.subscribe(Path, 'plan', LATCHED)
+    maps = watcher.subscribe(OccupancyGrid, 'map', LATCHED)
+    episodes = watcher.subscribe(DiagnosticStatus, 'aeq/episode', EVERY)
+    start_node('learner', {'seed': 2, 'episodes': 400})
+    start_node('gridmap', {'scene': 'scene2'})
+    watcher.wait_for(lambda: finished(watcher) and maps and watcher.received['plan'],
+                     what='the first plan')
+    assert plan_cells(watcher)[-1] == (11, 12)
+    new_goal = (4, 12)  # free, on the right edge, row 4 from the top
+    publisher = watcher.node.create_publisher(PoseStamped, 'goal_pose', 10)
+    watcher.wait_for(lambda: publisher.get_subscription_count() >= 1, what='the learner')
+    publisher.publish(conversions.cell_pose(new_goal, maps[-1].info, 'map',
+                                            watcher.node.get_clock().now().to_msg()))
+    watcher.wait_for(lambda: (plan_cells(watcher) or [])[-1:] == [new_goal],
+                     what='a plan that ends at the new goal')
+    assert is_valid_path(plan_cells(watcher), grid_of(maps[-1], (0, 0), new_goal))
+    assert len({conversions.episode_fields(status)['run_id'] for status in episodes}) == 2
+
+
+def test_two_namespaced_suites_do_not_see_each_other(start_node, client):
+    for namespace, scene in (('/r1', 'scene1'), ('/r2', 'scene2')):
+        start_node('learner', {'seed': 3}, namespace=namespace)
+        start_node('gridmap', {'scene': scene}, namespace=namespace)
+    clients = {}
+    for namespace in ('/r1', '/r2'):
+        clients[namespace] = client(namespace)
+        clients[namespace].subscribe(OccupancyGrid, 'map', LATCHED)
+        clients[namespace].subscribe(Path, 'plan', LATCHED)
+        clients[namespace].subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
+    for namespace, scene in (('/r1', 'scene1'), ('/r2', 'scene2')):
+        each = clients[namespace]
+        expected = core_greedy_path(scene, seed=3)
+        each.wait_for(lambda: finished(each) and each.received['plan']
+                      and plan_cells(each) == expected, what=f'the plan in {namespace}')
+        assert (each.received['map'][-1].info.width, len(each.received['map'])) == \
+            (load_scene(scene).cols, 1)
+    topics = {name for name, _ in clients['/r1'].node.get_topic_names_and_types()}
+    assert {'/r1/plan', '/r2/plan', '/r1/map', '/r2/map'} <= topics
+    assert '/plan' not in topics and '/map' not in topics
+
+
+@pytest.mark.parametrize('name, start, goal', [
+    ('tb3_sandbox', [-2.0, -0.5], [1.5, 0.5]),
+    ('depot', [2.0, 2.0], [5.0, 3.0]),
+])
+def test_gridmap_publishes_map_server_maps_as_map_server_would(start_node, client, name,
+                                                                start, goal):
+    yaml_path = os.path.join(SHARED_MAPS, f'{name}.yaml')
+    watcher = client()
+    maps = watcher.subscribe(OccupancyGrid, 'map', LATCHED)
+    starts = watcher.subscribe(PoseStamped, 'aeq/start', LATCHED)
+    goals = watcher.subscribe(PoseStamped, 'aeq/goal', LATCHED)
+    start_node('gridmap', {'map_yaml': yaml_path, 'start': start, 'goal': goal})
+    watcher.wait_for(lambda: maps and starts and goals, what='map, start and goal')
+    data = load_map_yaml(yaml_path)
+    grid_map = maps[-1]
+    assert (grid_map.info.width, grid_map.info.height) == (data.width, data.height)
+    assert grid_map.info.resolution == pytest.approx(data.resolution)
+    assert (grid_map.info.origin.position.x, grid_map.info.origin.position.y) == \
+        pytest.approx(data.origin[:2])
+    assert np.array_equal(np.asarray(grid_map.data, dtype=np.int8), data.values.ravel())
+    assert set(np.unique(grid_map.data)) <= {-1, 0, 100}
+    assert (starts[-1].pose.position.x, starts[-1].pose.position.y) == pytest.approx(start)
+    assert grid_map.header.frame_id == 'map'
+
+
+def test_gridmap_reports_a_missing_map_image_and_keeps_running(start_node, client):
+    gridmap = start_node('gridmap', {'map_yaml': os.path.join(SHARED_MAPS, 'empty_room.yaml')})
+    watcher = client()
+    watcher.wait_for(lambda: 'cannot publish a map' in gridmap.output() or not gridmap.alive(),
+                     what='the error line')
+    output = gridmap.output()
+    assert 'empty.pgm' in output and 'missing' in output
+    assert 'Traceback' not in output
+    assert gridmap.alive()
