@@ -248,13 +248,19 @@ class Trainer:
     """
 
     def __init__(self, grid: Grid, config: LearnerConfig,
-                 rng: Optional[np.random.Generator] = None):
+                 rng: Optional[np.random.Generator] = None,
+                 initial_q: Optional[np.ndarray] = None):
         config.validated()
         self.grid = grid
         self.config = config
         self.rng = rng if rng is not None else np.random.default_rng(config.seed)
         cells = grid.rows * grid.cols
         self.q = np.full((cells, N_ACTIONS), config.q_init, dtype=np.float64)
+        if initial_q is not None:  # a warm start: what an earlier run on this shape learned
+            if initial_q.shape != self.q.shape:
+                raise ValueError(f'a warm start needs a Q-table of shape {self.q.shape}, got '
+                                 f'{initial_q.shape}')
+            self.q[:] = initial_q
         self.float_settings = np.array([
             config.gamma, config.alpha_start, config.alpha_end, config.step1, config.step2,
             config.step3, config.rate, config.epsilon], dtype=np.float64)
