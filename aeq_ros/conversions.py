@@ -22,12 +22,13 @@ Cell centres map to the map frame through the grid's resolution and origin (posi
 import math
 from typing import Dict, List, Optional, Sequence
 
+from aeq_ros.core import validation
+from aeq_ros.core.grid import Cell, Grid
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Pose, PoseStamped, Quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
 import numpy as np
 
-from aeq_ros.core.grid import Cell, Grid
 
 FREE = 0
 OCCUPIED = 100
@@ -68,6 +69,23 @@ def grid_to_occupancy(grid: Grid, resolution: float, origin: Sequence[float], fr
     """An OccupancyGrid of a scene: 100 where blocked, 0 where free."""
     values = np.where(grid.blocked, OCCUPIED, FREE).astype(np.int8)
     return values_to_occupancy(np.flipud(values), resolution, origin, frame_id, stamp)
+
+
+def map_problem(msg: OccupancyGrid, max_cells: int) -> Optional[str]:
+    """Say what makes a received map unusable (None when it is usable)."""
+    origin, orientation = msg.info.origin.position, msg.info.origin.orientation
+    return validation.map_problem(
+        msg.info.width, msg.info.height, len(msg.data), msg.info.resolution,
+        (origin.x, origin.y, origin.z), (orientation.x, orientation.y, orientation.z,
+                                         orientation.w), msg.header.frame_id, max_cells)
+
+
+def pose_cell(pose: Optional[Pose], info: Optional[MapMetaData]) -> Optional[Cell]:
+    """Find the map cell of a pose; (-1, -1), which the session reports, when off the map."""
+    if pose is None or info is None:
+        return None
+    cell = xy_to_cell(pose.position.x, pose.position.y, info)
+    return cell if cell is not None else (-1, -1)
 
 
 def occupancy_values(msg: OccupancyGrid) -> np.ndarray:

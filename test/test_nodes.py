@@ -133,7 +133,7 @@ def test_a_new_goal_pose_gives_a_plan_to_it(start_node, client):
     watcher.subscribe(Path, 'plan', LATCHED)
     maps = watcher.subscribe(OccupancyGrid, 'map', LATCHED)
     episodes = watcher.subscribe(DiagnosticStatus, 'aeq/episode', EVERY)
-    start_node('learner', {'seed': 2, 'episodes': 400})
+    start_node('learner', {'seed': 2, 'episodes': 400, 'min_episode_subscribers': 1})
     start_node('gridmap', {'scene': 'scene2'})
     watcher.wait_for(lambda: finished(watcher) and maps and watcher.received['plan'],
                      what='the first plan')
@@ -143,10 +143,13 @@ def test_a_new_goal_pose_gives_a_plan_to_it(start_node, client):
     watcher.wait_for(lambda: publisher.get_subscription_count() >= 1, what='the learner')
     publisher.publish(conversions.cell_pose(new_goal, maps[-1].info, 'map',
                                             watcher.node.get_clock().now().to_msg()))
-    watcher.wait_for(lambda: (plan_cells(watcher) or [])[-1:] == [new_goal],
-                     what='a plan that ends at the new goal')
+
+    def run_ids():
+        return {conversions.episode_fields(status)['run_id'] for status in episodes}
+
+    watcher.wait_for(lambda: (plan_cells(watcher) or [])[-1:] == [new_goal]
+                     and len(run_ids()) == 2, what='a new run and a plan to the new goal')
     assert is_valid_path(plan_cells(watcher), grid_of(maps[-1], (0, 0), new_goal))
-    assert len({conversions.episode_fields(status)['run_id'] for status in episodes}) == 2
 
 
 def test_two_namespaced_suites_do_not_see_each_other(start_node, client):

@@ -179,6 +179,14 @@ class LearnerNodeConfig:
     occupied_from: int = _setting(50, 'map cells with at least this value are obstacles', 1,
                                   100)
     max_cells: int = _setting(4_000_000, 'largest map accepted, in cells', 1, 2**30)
+    warm_start: bool = _setting(True, 'after a new map of the same shape, start from the '
+                                'Q-table learned so far (same start and goal)')
+    checkpoint_path: str = _setting('', 'save the learned state to this file and resume from '
+                                    'it at start-up when it matches; empty: no checkpoints')
+    checkpoint_every: int = _setting(50, 'episodes between checkpoints', 1, 100_000_000)
+    restart_delay_s: float = _setting(0.05, 'wait this long after a new map, start or goal '
+                                      'before restarting, so that a burst restarts once', 0.0,
+                                      10.0, restarts=False)
 
 
 @dataclass

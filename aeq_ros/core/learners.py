@@ -22,8 +22,9 @@ bit-identical results, because every random number comes from the NumPy Generato
 """
 
 from dataclasses import dataclass
+import json
 import time
-from typing import List, Optional
+from typing import Dict, List, Optional
 
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import OUTCOME_COLLISION, OUTCOME_GOAL, step_cell
@@ -290,6 +291,46 @@ class Trainer:
         self.seen_pairs = np.zeros(model_cells * N_ACTIONS, dtype=np.int64)
         self.episode = 0
         self.elapsed_s = 0.0
+
+    LEARNED_STATE = ('q', 'counters', 'path', 'model_next', 'model_reward', 'model_terminal',
+                     'seen_pairs')
+
+    def state_arrays(self) -> Dict[str, np.ndarray]:
+        """
+        Return everything a resumed run needs, as arrays (no pickling needed to save them).
+
+        The Generator's state goes in as its JSON text, so that a resumed run draws the same
+        numbers the uninterrupted one would have.
+        """
+        arrays = {name: getattr(self, name) for name in self.LEARNED_STATE}
+        arrays.update({f'history_{key}': value for key, value in self.history.items()})
+        arrays['episode'] = np.array(self.episode, dtype=np.int64)
+        arrays['rng_state'] = np.array(json.dumps(self.rng.bit_generator.state))
+        return arrays
+
+    def load_state_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
+        """Continue from :meth:`state_arrays` of a run with the same grid and settings."""
+        for name in self.LEARNED_STATE:
+            if arrays[name].shape != getattr(self, name).shape:
+                raise ValueError(f'saved {name} has shape {arrays[name].shape}, this run needs '
+                                 f'{getattr(self, name).shape}')
+        for key in self.history:
+            if arrays[f'history_{key}'].shape != self.history[key].shape:
+                raise ValueError(f'saved history has {arrays[f"history_{key}"].shape[0]} '
+                                 f'episodes, this run has {self.history[key].shape[0]}')
+        episode = int(arrays['episode'])
+        if not 0 <= episode <= self.config.episodes:
+            raise ValueError(f'saved episode {episode} is outside this run\'s budget')
+        state = json.loads(str(arrays['rng_state']))
+        if state.get('bit_generator') != type(self.rng.bit_generator).__name__:
+            raise ValueError(f'saved random state is of {state.get("bit_generator")!r}')
+        for name in self.LEARNED_STATE:
+            getattr(self, name)[...] = arrays[name]
+        for key in self.history:
+            self.history[key][...] = arrays[f'history_{key}']
+        self.rng.bit_generator.state = state
+        self.episode = episode
+        self.elapsed_s = float(self.history['elapsed_s'][episode - 1]) if episode else 0.0
 
     @property
     def finished(self) -> bool:

@@ -12,11 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""A planning session: the learner node's state and decisions, without ROS.
+"""
+A planning session: the learner node's state and decisions, without ROS.
 
 It holds the last map, start and goal; checks them with the error names nav2's
 ComputePathToPose uses; starts a training run (a Trainer and a new run id) when all three are
-there; trains in time-boxed chunks; and says when the greedy path changed.
+there, warm from the last Q-table after a map change or resumed from a matching checkpoint;
+trains in time-boxed chunks; checkpoints; and says when the greedy path changed.
 """
 
 from dataclasses import dataclass
@@ -24,12 +26,12 @@ import time
 from typing import List, Optional
 import uuid
 
-import numpy as np
-
-from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.checkpoint import CheckpointError, resume, save_checkpoint, set_aside
+from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.learners import EpisodeResult, Trainer
 from aeq_ros.core.paths import shortest_path_length
+import numpy as np
 
 START_OUTSIDE_MAP = 'START_OUTSIDE_MAP'
 GOAL_OUTSIDE_MAP = 'GOAL_OUTSIDE_MAP'
@@ -53,13 +55,26 @@ class Chunk:
     results: List[EpisodeResult]
     path_changed: bool
     finished: bool
+    checkpoint_error: Optional[str] = None
+
+
+@dataclass
+class RunStart:
+    """How a run began: its id, and whether it was warm, resumed or trivial."""
+
+    run_id: str
+    warm: bool = False
+    resumed_from: Optional[int] = None
+    checkpoint_note: str = ''
+    trivial: bool = False
 
 
 class PlanningSession:
     """The map, start and goal a learner has, and the training run on them."""
 
-    def __init__(self, config: LearnerConfig):
+    def __init__(self, config: LearnerConfig, node_config: LearnerNodeConfig):
         self.config = config
+        self.node_config = node_config
         self.blocked: Optional[np.ndarray] = None
         self.start: Optional[Cell] = None
         self.goal: Optional[Cell] = None
@@ -67,14 +82,15 @@ class PlanningSession:
         self.run_id = ''
         self.optimal_length: Optional[int] = None
         self._published_path: Optional[List[Cell]] = None
+        self._last_run = None  # (trainer, start, goal, config) of the last run, for warm starts
 
     def missing(self) -> List[str]:
-        """What is still needed before a run can start: 'map', 'start', 'goal'."""
+        """List what is still needed before a run can start: 'map', 'start', 'goal'."""
         return [name for name, value in (('map', self.blocked), ('start', self.start),
                                          ('goal', self.goal)) if value is None]
 
     def check(self) -> Grid:
-        """The grid to train on; raises PlanError when start or goal cannot be used."""
+        """Return the grid to train on; raise PlanError when start or goal cannot be used."""
         rows, cols = self.blocked.shape
         for cell, what in ((self.start, 'START'), (self.goal, 'GOAL')):
             if cell is None or not (0 <= cell[0] < rows and 0 <= cell[1] < cols):
@@ -90,14 +106,35 @@ class PlanningSession:
                             'goal, so training would be hopeless')
         return grid
 
-    def begin(self) -> str:
-        """Start a new run on the current map, start and goal; return its run id."""
+    def begin(self) -> RunStart:
+        """Start a new run on the current map, start and goal."""
+        if self.trainer is not None:
+            self._last_run = (self.trainer, self.trainer.grid.start, self.trainer.grid.goal,
+                              self.trainer.config)
         self.trainer = None
         grid = self.check()
-        self.trainer = Trainer(grid, self.config)
-        self.run_id = uuid.uuid4().hex[:12]
-        self._published_path = None
-        return self.run_id
+        run = RunStart(run_id=uuid.uuid4().hex[:12])
+        self.run_id, self._published_path = run.run_id, None
+        if self.optimal_length == 0:
+            run.trivial = True  # start == goal: a one-pose plan, nothing to learn
+            return run
+        initial_q = None
+        last = self._last_run
+        if self.node_config.warm_start and last is not None and \
+                last[0].q.shape == (grid.rows * grid.cols, 4) and \
+                (last[1], last[2], last[3]) == (grid.start, grid.goal, self.config):
+            initial_q, run.warm = last[0].q.copy(), True
+        self.trainer = Trainer(grid, self.config, initial_q=initial_q)
+        path = self.node_config.checkpoint_path
+        if path and not run.warm:
+            try:
+                run.resumed_from = resume(path, self.trainer)
+            except FileNotFoundError:
+                pass
+            except CheckpointError as error:
+                self.trainer = Trainer(grid, self.config)
+                run.checkpoint_note = f'{error}; set aside as {set_aside(path)}, starting fresh'
+        return run
 
     @property
     def training(self) -> bool:
@@ -110,18 +147,48 @@ class PlanningSession:
         deadline = time.perf_counter() + seconds
         results: List[EpisodeResult] = []
         batch = 1
+        every = self.node_config.checkpoint_every
         while not trainer.finished and (max_episodes is None or len(results) < max_episodes):
             if max_episodes is not None:
                 batch = min(batch, max_episodes - len(results))
+            # Stop each batch at the next checkpoint episode.
+            batch = min(batch, every - trainer.episode % every)
             began = time.perf_counter()
             results.extend(trainer.results(trainer.train(batch)))
+            if trainer.episode % every == 0 or trainer.finished:
+                error = self.save()
+                if error:
+                    return Chunk(results, self._path_changed(), trainer.finished, error)
             if time.perf_counter() >= deadline:
                 break
             # Grow the batch while one takes well under the time left.
             if time.perf_counter() - began < (deadline - time.perf_counter()) / 4:
                 batch *= 2
-        path = trainer.greedy_path()
+        return Chunk(results, self._path_changed(), trainer.finished)
+
+    def _path_changed(self) -> bool:
+        path = self.trainer.greedy_path()
         changed = path != self._published_path
-        if changed:
-            self._published_path = path
-        return Chunk(results, changed, trainer.finished)
+        self._published_path = path
+        return changed
+
+    def save(self) -> Optional[str]:
+        """Write a checkpoint if one is configured; return why it failed, or None."""
+        if not self.node_config.checkpoint_path or self.trainer is None:
+            return None
+        try:
+            save_checkpoint(self.node_config.checkpoint_path, self.trainer)
+        except OSError as error:
+            return f'cannot write the checkpoint {self.node_config.checkpoint_path}: {error}'
+        return None
+
+    def summary(self) -> str:
+        """Describe the run in one line: episodes, greedy path against the optimum, convergence."""
+        trainer = self.trainer
+        if trainer is None:
+            return f'run {self.run_id}: the start is the goal, the plan is one pose'
+        path = trainer.greedy_path()
+        length = 'no path to the goal' if path is None else f'{len(path) - 1} moves'
+        return (f'run {self.run_id} finished {trainer.episode} episodes: greedy path {length} '
+                f'(optimum {self.optimal_length}), converged at episode '
+                f'{trainer.convergence_episode}; path {path}')

@@ -12,13 +12,18 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The learner node: trains on the map, start and goal it receives and publishes the greedy path.
+"""
+The learner node: trains on the map, start and goal it receives and publishes the greedy path.
 
-Topics (relative names): subscribes map, aeq/start, aeq/goal, goal_pose, initialpose; publishes
-plan, aeq/episode and diagnostics. Training runs in time-boxed chunks on a timer, so the node
-keeps answering parameter and topic traffic while it trains.
+Subscribes map, aeq/start, aeq/goal, goal_pose, initialpose; publishes plan, aeq/episode and
+diagnostics (relative names). Training runs in time-boxed chunks on a timer, so the node keeps
+answering parameter and topic traffic while it trains.
 """
 
+from aeq_ros import conversions
+from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
+from aeq_ros.core.session import PlanError, PlanningSession
+from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
@@ -28,15 +33,11 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from aeq_ros import conversions
-from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
-from aeq_ros.core.session import PlanError, PlanningSession
-from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
-
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 EVERY_EPISODE = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
                            reliability=ReliabilityPolicy.RELIABLE)
+OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 
 
 class Learner(Node):
@@ -46,9 +47,8 @@ class Learner(Node):
         super().__init__('learner')
         self.config = declare_settings(self, LearnerConfig)
         self.node_config = declare_settings(self, LearnerNodeConfig)
-        self.session = PlanningSession(self.config)
+        self.session = PlanningSession(self.config, self.node_config)
         self.map_info = self.start_pose = self.goal_pose = None
-        self.frame_id = 'map'
         self.plan_pub = self.create_publisher(Path, 'plan', LATCHED)
         self.episode_pub = self.create_publisher(DiagnosticStatus, 'aeq/episode', EVERY_EPISODE)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
@@ -60,61 +60,67 @@ class Learner(Node):
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.after_set_parameters)
         self.train_timer = self.create_timer(self.node_config.episode_period_s, self.on_train)
-        self.train_timer.cancel()
+        # Restarts wait restart_delay_s, so a burst of maps restarts once, on the latest.
+        self.restart_timer = self.create_timer(self.node_config.restart_delay_s, self.restart)
+        for timer in (self.train_timer, self.restart_timer):
+            timer.cancel()
         self.create_timer(1.0, self.publish_state)
-        self.state = (DiagnosticStatus.OK, 'waiting for a map, a start and a goal')
-        self.publish_state()
+        self.set_state(OK, 'waiting for a map, a start and a goal')
 
     def on_map(self, msg: OccupancyGrid) -> None:
-        values = conversions.occupancy_values(msg)
+        problem = conversions.map_problem(msg, self.node_config.max_cells)
+        if problem:  # the last good map, run and plan stay
+            self.get_logger().error(f'map refused: {problem}')
+            return self.set_state(ERROR, f'map refused: {problem}')
         self.session.blocked = conversions.blocked_cells(
-            values, self.config.unknown_is_free, self.node_config.occupied_from)
-        self.map_info, self.frame_id = msg.info, msg.header.frame_id or 'map'
-        self.get_logger().info(f'map {msg.info.width} x {msg.info.height} cells received')
-        self.restart('a new map')
+            conversions.occupancy_values(msg), self.config.unknown_is_free,
+            self.node_config.occupied_from)
+        self.map_info = msg.info
+        self.schedule_restart(f'a new {msg.info.width} x {msg.info.height} map')
 
     def on_start(self, msg) -> None:
         self.start_pose = msg.pose.pose if hasattr(msg.pose, 'pose') else msg.pose
-        self.restart('a new start')
+        self.schedule_restart('a new start')
 
     def on_goal(self, msg: PoseStamped) -> None:
         self.goal_pose = msg.pose
-        self.restart('a new goal')
+        self.schedule_restart('a new goal')
 
-    def to_cell(self, pose):
-        """The map cell of a pose; (-1, -1), which check() reports, when it is off the map."""
-        if pose is None or self.map_info is None:
-            return None
-        cell = conversions.xy_to_cell(pose.position.x, pose.position.y, self.map_info)
-        return cell if cell is not None else (-1, -1)
-
-    def restart(self, why: str) -> None:
+    def schedule_restart(self, why: str) -> None:
+        self.restart_why = why
         self.train_timer.cancel()
-        self.session.trainer = None
-        self.session.start = self.to_cell(self.start_pose)
-        self.session.goal = self.to_cell(self.goal_pose)
-        missing = self.session.missing()
-        if missing:
-            self.set_state(DiagnosticStatus.OK, f'waiting for {", ".join(missing)}')
-            return
+        self.restart_timer.reset()
+
+    def restart(self) -> None:
+        self.restart_timer.cancel()
+        self.session.start = conversions.pose_cell(self.start_pose, self.map_info)
+        self.session.goal = conversions.pose_cell(self.goal_pose, self.map_info)
+        if self.session.missing():
+            return self.set_state(OK, f'waiting for {", ".join(self.session.missing())}')
         try:
-            run_id = self.session.begin()
+            run = self.session.begin()
         except PlanError as error:
-            self.set_state(DiagnosticStatus.ERROR, str(error))
-            self.get_logger().error(f'cannot plan after {why}: {error}')
-            return
+            self.get_logger().error(f'cannot plan after {self.restart_why}: {error}')
+            return self.set_state(ERROR, str(error))
+        if run.checkpoint_note:
+            self.get_logger().warn(f'checkpoint not used: {run.checkpoint_note}')
+        how = ('warm, from the last Q-table' if run.warm else
+               f'resumed from checkpoint at episode {run.resumed_from}'
+               if run.resumed_from is not None else 'fresh')
         self.get_logger().info(
-            f'{self.config.algorithm} run {run_id} starts after {why}: {self.session.start} -> '
-            f'{self.session.goal}, shortest path {self.session.optimal_length} moves')
-        self.set_state(DiagnosticStatus.OK, 'training')
+            f'{self.config.algorithm} run {run.run_id} starts {how} after {self.restart_why}: '
+            f'{self.session.start} -> {self.session.goal}, shortest path '
+            f'{self.session.optimal_length} moves')
+        if run.trivial:
+            self.publish_plan([self.session.start])
+            return self.finish()
+        self.set_state(OK, 'training')
         self.train_timer.reset()
 
     def on_train(self) -> None:
         if not self.session.training:
-            self.train_timer.cancel()
-            return
-        wanted = self.node_config.min_episode_subscribers
-        if self.episode_pub.get_subscription_count() < wanted:
+            return self.train_timer.cancel()
+        if self.episode_pub.get_subscription_count() < self.node_config.min_episode_subscribers:
             return
         paced = self.node_config.episode_period_s > 0
         chunk = self.session.train_for(self.node_config.chunk_seconds, 1 if paced else None)
@@ -122,29 +128,24 @@ class Learner(Node):
             self.episode_pub.publish(conversions.episode_status(
                 self.get_name(), self.session.run_id, result, self.session.optimal_length,
                 self.config.algorithm))
+        if chunk.checkpoint_error:
+            self.get_logger().error(chunk.checkpoint_error)
         if chunk.path_changed or chunk.finished:
-            self.publish_plan()
+            self.publish_plan(self.session.trainer.greedy_path())
         if chunk.results and chunk.results[-1].converged and self.state[1] == 'training':
-            self.set_state(DiagnosticStatus.OK, 'converged')
+            self.set_state(OK, 'converged')
         if chunk.finished:
             self.train_timer.cancel()
             self.finish()
 
-    def publish_plan(self) -> None:
-        path = self.session.trainer.greedy_path()
-        msg = conversions.path_to_msg(path or [], self.map_info, self.frame_id,
-                                      self.get_clock().now().to_msg())
-        self.plan_pub.publish(msg)
+    def publish_plan(self, path) -> None:
+        self.plan_pub.publish(conversions.path_to_msg(
+            path or [], self.map_info, 'map', self.get_clock().now().to_msg()))
 
     def finish(self) -> None:
-        trainer = self.session.trainer
-        path = trainer.greedy_path()
-        length = 'no path to the goal' if path is None else f'{len(path) - 1} moves'
-        self.set_state(DiagnosticStatus.OK, f'finished: {length}')
-        self.get_logger().info(
-            f'run {self.session.run_id} finished {trainer.episode} episodes: greedy path '
-            f'{length} (optimum {self.session.optimal_length}), converged at episode '
-            f'{trainer.convergence_episode}; path {path}')
+        summary = self.session.summary()
+        self.get_logger().info(summary)
+        self.set_state(OK, 'finished: ' + summary)
         if self.node_config.exit_when_done:
             for publisher in (self.episode_pub, self.plan_pub):
                 publisher.wait_for_all_acked(Duration(seconds=5.0))
@@ -156,32 +157,36 @@ class Learner(Node):
 
     def publish_state(self) -> None:
         trainer = self.session.trainer
-        values = {'algorithm': self.config.algorithm, 'run_id': self.session.run_id,
-                  'episode': trainer.episode if trainer else 0}
         self.diagnostics_pub.publish(conversions.state_array(
-            self.get_name(), self.state[0], self.state[1], values,
-            self.get_clock().now().to_msg()))
+            self.get_name(), self.state[0], self.state[1],
+            {'algorithm': self.config.algorithm, 'run_id': self.session.run_id,
+             'episode': trainer.episode if trainer else 0}, self.get_clock().now().to_msg()))
 
     def on_set_parameters(self, parameters):
         self.pending_config, problems = apply_changes(self.config, parameters)
-        node_config, node_problems = apply_changes(self.node_config, parameters)
-        self.pending_node_config = node_config
+        self.pending_node_config, node_problems = apply_changes(self.node_config, parameters)
         return refusal(problems + node_problems)
 
     def after_set_parameters(self, parameters) -> None:
-        restart = self.pending_config != self.config
+        restart = self.pending_config != self.config  # training settings start a new run
         self.config, self.node_config = self.pending_config, self.pending_node_config
-        self.session.config = self.config
+        self.session.config, self.session.node_config = self.config, self.node_config
         self.train_timer.timer_period_ns = int(self.node_config.episode_period_s * 1e9)
-        if restart:  # a training setting changed: the run starts again with it
-            self.restart('changed parameters')
+        self.restart_timer.timer_period_ns = int(self.node_config.restart_delay_s * 1e9)
+        if restart:
+            self.schedule_restart('changed parameters')
+
+    def save_checkpoint(self) -> None:
+        error = self.session.save()
+        if error:
+            self.get_logger().error(error)
 
 
 def main(args=None):
     rclpy.init(args=args)
     try:
         node = Learner()
-    except SettingsError as error:
+    except SettingsError as error:  # a bad parameter at start-up: say why, exit non-zero
         rclpy.logging.get_logger('learner').fatal(f'refusing to start: {error}')
         rclpy.try_shutdown()
         raise SystemExit(1)
@@ -190,6 +195,7 @@ def main(args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        node.save_checkpoint()
         node.destroy_node()
         rclpy.try_shutdown()
 
