@@ -30,6 +30,7 @@ from nav_msgs.msg import OccupancyGrid, Path
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -125,9 +126,10 @@ class Learner(Node):
         paced = self.node_config.episode_period_s > 0
         chunk = self.session.train_for(self.node_config.chunk_seconds, 1 if paced else None)
         for result in chunk.results:
-            self.episode_pub.publish(conversions.episode_status(
-                self.get_name(), self.session.run_id, result, self.session.optimal_length,
-                self.config.algorithm))
+            if not self.send(self.episode_pub, conversions.episode_status(
+                    self.get_name(), self.session.run_id, result, self.session.optimal_length,
+                    self.config.algorithm)):
+                return
         if chunk.checkpoint_error:
             self.get_logger().error(chunk.checkpoint_error)
         if chunk.path_changed or chunk.finished:
@@ -139,7 +141,7 @@ class Learner(Node):
             self.finish()
 
     def publish_plan(self, path) -> None:
-        self.plan_pub.publish(conversions.path_to_msg(
+        self.send(self.plan_pub, conversions.path_to_msg(
             path or [], self.map_info, 'map', self.get_clock().now().to_msg()))
 
     def finish(self) -> None:
@@ -155,9 +157,19 @@ class Learner(Node):
         self.state = (level, message)
         self.publish_state()
 
+    def send(self, publisher, msg) -> bool:
+        """Publish; return False when a signal has just shut the context down."""
+        try:
+            publisher.publish(msg)
+        except rclpy_implementation.RCLError:
+            if self.context.ok():
+                raise
+            return False  # SIGTERM's handler shuts down from another thread: no traceback
+        return True
+
     def publish_state(self) -> None:
         trainer = self.session.trainer
-        self.diagnostics_pub.publish(conversions.state_array(
+        self.send(self.diagnostics_pub, conversions.state_array(
             self.get_name(), self.state[0], self.state[1],
             {'algorithm': self.config.algorithm, 'run_id': self.session.run_id,
              'episode': trainer.episode if trainer else 0}, self.get_clock().now().to_msg()))

@@ -1,0 +1,388 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Robustness over real DDS: bad maps, start and goal errors, parameters, checkpoints, signals.
+
+Every learner here runs in its own process; the tests talk to it only through its topics,
+services and signals, as another node would.
+"""
+
+import os
+import signal
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from hypothesis import given, settings, strategies
+from nav_msgs.msg import OccupancyGrid, Path
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+
+from aeq_ros import conversions
+from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.grid import Grid, load_scene, parse_scene, SceneError
+from aeq_ros.core.learners import Trainer
+from aeq_ros.core.paths import is_valid_path
+from aeq_ros.core.validation import map_problem
+from test_nodes import EVERY, LATCHED, RELIABLE
+
+SCENE1 = load_scene('scene1')
+
+
+def states(client):
+    """Return the learner's diagnostics messages so far."""
+    return [status for array in client.received.get('diagnostics', [])
+            for status in array.status if status.name == 'learner']
+
+
+def latest_state(client):
+    """Return the learner's latest state message, or ''."""
+    found = states(client)
+    return found[-1].message if found else ''
+
+
+def map_msg(grid, client, resolution=1.0):
+    """Return an OccupancyGrid of a core grid, stamped now."""
+    return conversions.grid_to_occupancy(grid, resolution, [0.0, 0.0, 0.0], 'map',
+                                         client.node.get_clock().now().to_msg())
+
+
+def pose_at(cell, client, rows):
+    """Return a PoseStamped at a cell centre of a 1 m grid with ``rows`` rows."""
+    pose = PoseStamped()
+    pose.header.frame_id = 'map'
+    pose.pose.position.x = cell[1] + 0.5
+    pose.pose.position.y = rows - 1 - cell[0] + 0.5
+    pose.pose.orientation.w = 1.0
+    return pose
+
+
+class Feeder:
+    """A test client that publishes map, start and goal to one learner and watches it."""
+
+    def __init__(self, client):
+        self.client = client
+        node = client.node
+        self.map_pub = node.create_publisher(OccupancyGrid, 'map', LATCHED)
+        self.start_pub = node.create_publisher(PoseStamped, 'aeq/start', LATCHED)
+        self.goal_pub = node.create_publisher(PoseStamped, 'aeq/goal', LATCHED)
+        client.subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
+        self.plans = client.subscribe(Path, 'plan', LATCHED)
+        self.episodes = client.subscribe(DiagnosticStatus, 'aeq/episode', EVERY)
+
+    def plan(self, grid=SCENE1):
+        """Return the cells of the latest plan on a 1 m grid like ``grid``, or None."""
+        if not self.plans:
+            return None
+        return conversions.path_cells(self.plans[-1], map_msg(grid, self.client).info)
+
+    def connect(self):
+        """Wait until the learner listens to the map."""
+        self.client.wait_for(lambda: self.map_pub.get_subscription_count() >= 1,
+                             what='the learner')
+
+    def send(self, grid, start=None, goal=None):
+        """Publish a map and its start and goal."""
+        self.map_pub.publish(map_msg(grid, self.client))
+        self.start_pub.publish(pose_at(start or grid.start, self.client, grid.rows))
+        self.goal_pub.publish(pose_at(goal or grid.goal, self.client, grid.rows))
+
+    def wait_state(self, words, what=None):
+        """Wait until the learner's latest state contains ``words``."""
+        self.client.wait_for(lambda: words in latest_state(self.client),
+                             what=what or f'a state with {words!r}')
+        return latest_state(self.client)
+
+
+def bad_maps(client):
+    """Yield (what, message) for each kind of bad map."""
+    good = map_msg(SCENE1, client)
+
+    def changed(change):
+        msg = map_msg(SCENE1, client)
+        change(msg)
+        return msg
+
+    yield 'width and height', changed(lambda m: (setattr(m.info, 'width', 0),
+                                                setattr(m, 'data', [])))
+    yield 'data values', changed(lambda m: setattr(m, 'data', list(good.data[:-1])))
+    yield 'resolution', changed(lambda m: setattr(m.info, 'resolution', float('nan')))
+    yield 'resolution', changed(lambda m: setattr(m.info, 'resolution', -0.5))
+    yield 'origin', changed(lambda m: setattr(m.info.origin.position, 'x', float('inf')))
+    yield 'unit quaternion', changed(lambda m: setattr(m.info.origin.orientation, 'w', 2.0))
+    yield 'frame_id', changed(lambda m: setattr(m.header, 'frame_id', ''))
+    yield 'max_cells', changed(lambda m: (setattr(m.info, 'width', 1000),
+                                          setattr(m.info, 'height', 3),
+                                          setattr(m, 'data', [0] * 3000)))
+    yield 'no side may exceed', changed(lambda m: (setattr(m.info, 'width', 2 ** 15 + 1),
+                                                   setattr(m.info, 'height', 1),
+                                                   setattr(m, 'data', [0] * (2 ** 15 + 1))))
+
+
+def test_bad_maps_are_refused_and_the_next_good_one_is_used(start_node, client):
+    learner = start_node('learner', {'seed': 1, 'max_cells': 2000})
+    feeder = Feeder(client())
+    feeder.connect()
+    feeder.send(SCENE1)
+    feeder.wait_state('finished', 'the first plan')
+    first_plan = feeder.plan()
+    for words, msg in bad_maps(feeder.client):
+        feeder.map_pub.publish(msg)
+        state = feeder.wait_state('map refused', f'the refusal of a map with bad {words}')
+        assert words in state
+        assert states(feeder.client)[-1].level == DiagnosticStatus.ERROR
+        assert learner.alive()
+        feeder.client.received['diagnostics'].clear()
+        assert feeder.plan() == first_plan  # the last good plan stays
+    scene2 = load_scene('scene2')
+    feeder.send(scene2)
+    feeder.wait_state('finished', 'a plan on the good map')
+    feeder.client.wait_for(lambda: (feeder.plan(scene2) or [])[-1:] == [scene2.goal],
+                           what='the plan on scene2')
+    assert learner.alive() and 'Traceback' not in learner.output()
+
+
+@pytest.mark.parametrize('start, goal, code', [
+    ((-5, 0), None, 'START_OUTSIDE_MAP'),
+    (None, (3, 40), 'GOAL_OUTSIDE_MAP'),
+    ((0, 6), None, 'START_OCCUPIED'),
+    (None, (2, 2), 'GOAL_OCCUPIED'),
+])
+def test_start_and_goal_errors_have_nav2_names(start_node, client, start, goal, code):
+    learner = start_node('learner')
+    feeder = Feeder(client())
+    feeder.connect()
+    feeder.send(SCENE1, start, goal)
+    state = feeder.wait_state(code)
+    assert states(feeder.client)[-1].level == DiagnosticStatus.ERROR
+    assert feeder.episodes == []  # no budget spent
+    learner_log = learner.output()
+    assert code in learner_log and learner.alive()
+
+
+def test_unreachable_goal_and_start_on_goal(start_node, client):
+    start_node('learner')
+    feeder = Feeder(client())
+    feeder.connect()
+    blocked = np.zeros((3, 5), dtype=bool)
+    blocked[:, 2] = True  # a wall from top to bottom between start and goal
+    walled = Grid(blocked, (0, 0), (1, 4))
+    feeder.send(walled)
+    feeder.wait_state('NO_VALID_PATH')
+    assert feeder.episodes == []
+    feeder.send(SCENE1, goal=(0, 0))
+    feeder.wait_state('finished')
+    feeder.client.wait_for(lambda: feeder.plan() == [(0, 0)],
+                           what='a one-pose plan')
+
+
+def test_parameters_are_checked_at_run_time(start_node, client):
+    start_node('learner')
+    watcher = client()
+    parameters = AsyncParameterClient(watcher.node, 'learner')
+    watcher.wait_for(parameters.services_are_ready, what='the parameter services')
+
+    def set_values(**values):
+        future = parameters.set_parameters([Parameter(name, value=value)
+                                            for name, value in values.items()])
+        watcher.wait_for(future.done, what='the set_parameters answer')
+        return future.result().results
+
+    refused = set_values(step1=0.5)
+    assert not refused[0].successful and 'step1 must be below 0.5' in refused[0].reason
+    refused = set_values(step1=0.3)
+    assert not refused[0].successful and 'step1 + step2 + step3 must be 1' in refused[0].reason
+    refused = set_values(gamma=1.5)
+    assert not refused[0].successful
+    assert set_values(seed=9, episode_period_s=0.5)[0].successful
+    future = parameters.get_parameters(['seed', 'step1', 'episode_period_s'])
+    watcher.wait_for(future.done, what='the get_parameters answer')
+    assert [value.integer_value or value.double_value for value in future.result().values] \
+        == [9, 0.4, 0.5]
+
+
+def test_a_bad_parameter_file_ends_the_node_with_a_reason(start_node, tmp_path):
+    params = tmp_path / 'bad.yaml'
+    params.write_text('learner:\n  ros__parameters:\n    step1: 0.3\n    episodes: 0\n')
+    learner = start_node('learner', module='aeq_ros.nodes.learner')
+    learner.stop()
+    bad = start_node('learner-bad-file', module='aeq_ros.nodes.learner')
+    bad.process.kill()
+    bad.process.wait()
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, '-m', 'aeq_ros.nodes.learner', '--ros-args',
+                           '--params-file', str(params)], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode != 0
+    assert 'episodes' in done.stderr + done.stdout
+    assert 'Traceback' not in done.stderr
+
+
+def core_run(scene, **settings):
+    """Return a finished Trainer for these settings, without ROS."""
+    trainer = Trainer(load_scene(scene), LearnerConfig(**settings))
+    trainer.train()
+    return trainer
+
+
+def test_sigkill_then_resume_from_the_checkpoint(start_node, client, tmp_path):
+    checkpoint = str(tmp_path / 'learner.npz')
+    paced = {'seed': 6, 'checkpoint_path': checkpoint, 'checkpoint_every': 20,
+             'episode_period_s': 0.005, 'min_episode_subscribers': 1}
+    learner = start_node('learner', paced)
+    feeder = Feeder(client())
+    feeder.connect()
+    feeder.send(SCENE1)
+    feeder.client.wait_for(lambda: len(feeder.episodes) >= 70, what='70 episodes')
+    learner.process.send_signal(signal.SIGKILL)
+    learner.process.wait()
+    with np.load(checkpoint, allow_pickle=False) as saved:
+        saved_episode, saved_q = int(saved['episode']), saved['q'].copy()
+    assert saved_episode >= 60 and saved_episode % 20 == 0
+    feeder.episodes.clear()
+    feeder.client.received['diagnostics'].clear()
+    resumed = start_node('learner', dict(paced, episode_period_s=0.0))
+    feeder.wait_state('finished', 'the resumed run to finish')
+    assert f'resumed from checkpoint at episode {saved_episode}' in resumed.output()
+    first = conversions.episode_fields(feeder.episodes[0])
+    assert first['episode'] == saved_episode
+    reference = core_run('scene1', seed=6)
+    feeder.client.wait_for(lambda: feeder.plan() == reference.greedy_path(),
+                           what='the plan of an uninterrupted run')
+    partial = Trainer(SCENE1, LearnerConfig(seed=6))
+    partial.train(saved_episode)
+    assert np.array_equal(saved_q, partial.q)  # the checkpoint held that episode's Q-table
+    resumed.stop()
+    with np.load(checkpoint, allow_pickle=False) as final:
+        assert np.array_equal(final['q'], reference.q)
+
+
+def test_a_truncated_checkpoint_is_set_aside(start_node, client, tmp_path):
+    checkpoint = tmp_path / 'learner.npz'
+    whole = Trainer(SCENE1, LearnerConfig())
+    whole.train(40)
+    from aeq_ros.core.checkpoint import save_checkpoint
+    save_checkpoint(str(checkpoint), whole)
+    checkpoint.write_bytes(checkpoint.read_bytes()[:500])
+    learner = start_node('learner', {'checkpoint_path': str(checkpoint),
+                                     'min_episode_subscribers': 1})
+    feeder = Feeder(client())
+    feeder.connect()
+    feeder.send(SCENE1)
+    feeder.wait_state('finished')
+    assert 'checkpoint not used' in learner.output()
+    assert 'not a readable checkpoint' in learner.output()
+    assert os.path.exists(str(checkpoint) + '.rejected')
+    assert conversions.episode_fields(feeder.episodes[0])['episode'] == 0
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_signals_end_the_learner_cleanly_with_a_checkpoint(start_node, client, tmp_path,
+                                                           signum):
+    checkpoint = tmp_path / 'learner.npz'
+    learner = start_node('learner', {'checkpoint_path': str(checkpoint), 'episodes': 100000,
+                                     'checkpoint_every': 1000000})
+    feeder = Feeder(client())
+    feeder.connect()
+    feeder.send(SCENE1)
+    feeder.wait_state('training')
+    feeder.client.wait_for(lambda: len(feeder.episodes) > 10, what='some episodes')
+    learner.process.send_signal(signum)
+    assert learner.process.wait(30) == 0
+    assert 'Traceback' not in learner.output()
+    with np.load(checkpoint, allow_pickle=False) as saved:
+        assert int(saved['episode']) > 0
+
+
+def rss_kib(pid):
+    """Return a process's resident memory in KiB."""
+    with open(f'/proc/{pid}/status') as status:
+        return next(int(line.split()[1]) for line in status if line.startswith('VmRSS'))
+
+
+def test_a_burst_of_maps_is_coalesced(start_node, client):
+    learner = start_node('learner', {'seed': 2})
+    feeder = Feeder(client())
+    feeder.connect()
+    feeder.send(SCENE1)
+    feeder.wait_state('finished')
+    feeder.client.wait_for(lambda: feeder.plan() is not None, what='the first plan')
+    first_plan = feeder.plan()
+    parameters = AsyncParameterClient(feeder.client.node, 'learner')
+    feeder.client.wait_for(parameters.services_are_ready, what='the parameter services')
+    before = rss_kib(learner.process.pid)
+    rng = np.random.default_rng(0)
+    began = time.monotonic()
+    for index in range(50):
+        blocked = SCENE1.blocked.copy()
+        blocked[rng.integers(0, 12, 3), rng.integers(1, 12, 3)] = True
+        blocked[0, 0] = blocked[9, 11] = False
+        feeder.map_pub.publish(map_msg(Grid(blocked, (0, 0), (9, 11)), feeder.client))
+        feeder.client.executor.spin_once(timeout_sec=0.0)
+    last = SCENE1.blocked.copy()
+    last[:10, 6] = False  # the wall moves one column left, across the first plan
+    last[:10, 5] = True
+    feeder.map_pub.publish(map_msg(Grid(last, (0, 0), (9, 11)), feeder.client))
+    assert time.monotonic() - began < 2.0
+    future = parameters.get_parameters(['seed'])
+    feeder.client.wait_for(future.done, timeout=5.0, what='an answer during the burst')
+    feeder.client.received['diagnostics'].clear()
+    feeder.wait_state('finished', 'training on the last map')
+    last_grid = Grid(last, (0, 0), (9, 11))
+    assert not is_valid_path(first_plan, last_grid)  # else the check below would prove nothing
+    feeder.client.wait_for(lambda: feeder.plan() is not None
+                           and is_valid_path(feeder.plan(), last_grid),
+                           what="a plan valid on the last map")
+    runs = {conversions.episode_fields(status)['run_id'] for status in feeder.episodes}
+    assert len(runs) <= 4  # one run per coalesced burst, not one per map
+    assert rss_kib(learner.process.pid) - before < 50_000
+
+
+# --- the validation and parsing code, fed generated garbage ---------------------------------
+
+finite = strategies.floats(allow_nan=True, allow_infinity=True, width=64)
+
+
+@settings(max_examples=700, deadline=None)
+@given(width=strategies.integers(-3, 2 ** 16), height=strategies.integers(-3, 2 ** 16),
+       cells=strategies.integers(0, 10 ** 7), resolution=finite,
+       origin=strategies.tuples(finite, finite, finite),
+       orientation=strategies.tuples(finite, finite, finite, finite),
+       frame_id=strategies.sampled_from(['', 'map', 'odom']))
+def test_generated_maps_are_refused_with_a_reason_or_valid(width, height, cells, resolution,
+                                                           origin, orientation, frame_id):
+    problem = map_problem(width, height, cells, resolution, origin, orientation, frame_id,
+                          4_000_000)
+    valid = (0 < width <= 2 ** 15 and 0 < height <= 2 ** 15 and width * height <= 4_000_000
+             and cells == width * height and np.isfinite(resolution) and resolution > 0
+             and all(np.isfinite(origin)) and all(np.isfinite(orientation))
+             and abs(np.linalg.norm(orientation) - 1) <= 1e-3 and frame_id != '')
+    assert (problem is None) == valid
+    if problem is not None:
+        assert isinstance(problem, str) and problem
+
+
+@settings(max_examples=700, deadline=None)
+@given(strategies.text(alphabet='#.SGx \n\t\r', max_size=80))
+def test_generated_scene_files_parse_or_are_refused_with_a_reason(text):
+    try:
+        grid = parse_scene(text, 'generated.txt')
+    except SceneError as error:
+        assert error.reason
+        return
+    assert grid.blocked[grid.start] == grid.blocked[grid.goal] == False  # noqa: E712
