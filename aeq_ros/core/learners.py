@@ -169,10 +169,12 @@ def train_chunk(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: i
                     target += gamma * q[next_state, next_action]
             elif not terminal:
                 target += gamma * _max_value(q[next_state])
-            greedy_before = first_best_action(q[state])
-            q[state, action] += alpha * (target - q[state, action])
-            if first_best_action(q[state]) != greedy_before:
-                policy_changed = True
+            if policy_changed:  # already known: skip the two argmax scans
+                q[state, action] += alpha * (target - q[state, action])
+            else:
+                greedy_before = first_best_action(q[state])
+                q[state, action] += alpha * (target - q[state, action])
+                policy_changed = first_best_action(q[state]) != greedy_before
             if planning_steps > 0:
                 if model_terminal[state, action] < 0:
                     seen_pairs[counters[C_SEEN_PAIRS]] = state * N_ACTIONS + action
