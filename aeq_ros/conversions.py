@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Every conversion between ROS messages and the core's types lives here.
+"""
+Every conversion between ROS messages and the core's types lives here.
 
 Grids in the core are drawn top row first (row 0 at the top, as a scene file or image shows
 them); an OccupancyGrid stores row 0 at its origin, the bottom-left. Converting flips the rows.
@@ -38,19 +39,19 @@ EPISODE_KEYS = ('run_id', 'episode', 'success', 'steps', 'return', 'epsilon', 'a
 
 
 def yaw_to_quaternion(yaw: float) -> Quaternion:
-    """A rotation about z."""
+    """Return a quaternion rotating by ``yaw`` about z."""
     return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
 
 
 def quaternion_to_yaw(orientation: Quaternion) -> float:
-    """The rotation about z of a quaternion (map origins are planar)."""
+    """Return the rotation about z of a quaternion (map origins are planar)."""
     return math.atan2(2.0 * (orientation.w * orientation.z + orientation.x * orientation.y),
                       1.0 - 2.0 * (orientation.y ** 2 + orientation.z ** 2))
 
 
 def values_to_occupancy(values_bottom_up: np.ndarray, resolution: float,
                         origin: Sequence[float], frame_id: str, stamp) -> OccupancyGrid:
-    """An OccupancyGrid from cell values already in its order (row 0 at the origin)."""
+    """Build an OccupancyGrid from cell values already in its order (row 0 at the origin)."""
     height, width = values_bottom_up.shape
     msg = OccupancyGrid()
     msg.header.frame_id = frame_id
@@ -66,7 +67,7 @@ def values_to_occupancy(values_bottom_up: np.ndarray, resolution: float,
 
 def grid_to_occupancy(grid: Grid, resolution: float, origin: Sequence[float], frame_id: str,
                       stamp) -> OccupancyGrid:
-    """An OccupancyGrid of a scene: 100 where blocked, 0 where free."""
+    """Build the OccupancyGrid of a scene: 100 where blocked, 0 where free."""
     values = np.where(grid.blocked, OCCUPIED, FREE).astype(np.int8)
     return values_to_occupancy(np.flipud(values), resolution, origin, frame_id, stamp)
 
@@ -89,13 +90,14 @@ def pose_cell(pose: Optional[Pose], info: Optional[MapMetaData]) -> Optional[Cel
 
 
 def occupancy_values(msg: OccupancyGrid) -> np.ndarray:
-    """The cell values of a (validated) OccupancyGrid, drawn top row first."""
+    """Return the cell values of a (validated) OccupancyGrid, drawn top row first."""
     values = np.asarray(msg.data, dtype=np.int8).reshape(msg.info.height, msg.info.width)
     return np.flipud(values)
 
 
 def blocked_cells(values: np.ndarray, unknown_is_free: bool, occupied_from: int) -> np.ndarray:
-    """Which cells the agent may not enter: occupied ones, and unknown ones unless told otherwise.
+    """
+    Return which cells the agent may not enter: occupied, and unknown unless told otherwise.
 
     READING 4: unknown (-1) counts as occupied unless ``unknown_is_free``.
     """
@@ -106,7 +108,7 @@ def blocked_cells(values: np.ndarray, unknown_is_free: bool, occupied_from: int)
 
 
 def cell_to_xy(cell: Cell, info: MapMetaData) -> List[float]:
-    """The map-frame position of a cell's centre."""
+    """Return the map-frame position of a cell's centre."""
     rows = info.height
     local_x = (cell[1] + 0.5) * info.resolution
     local_y = (rows - 1 - cell[0] + 0.5) * info.resolution
@@ -116,7 +118,7 @@ def cell_to_xy(cell: Cell, info: MapMetaData) -> List[float]:
 
 
 def xy_to_cell(x: float, y: float, info: MapMetaData) -> Optional[Cell]:
-    """The cell holding a map-frame position, or None when it lies outside the map."""
+    """Return the cell holding a map-frame position, or None when it lies outside the map."""
     yaw = quaternion_to_yaw(info.origin.orientation)
     dx, dy = x - info.origin.position.x, y - info.origin.position.y
     local_x = dx * math.cos(yaw) + dy * math.sin(yaw)
@@ -130,7 +132,7 @@ def xy_to_cell(x: float, y: float, info: MapMetaData) -> Optional[Cell]:
 
 def cell_pose(cell: Cell, info: MapMetaData, frame_id: str, stamp,
               yaw: Optional[float] = None) -> PoseStamped:
-    """A stamped pose at a cell's centre, facing ``yaw`` in the map frame (identity if None)."""
+    """Return a stamped pose at a cell's centre, facing ``yaw`` (identity if None)."""
     pose = PoseStamped()
     pose.header.frame_id = frame_id
     pose.header.stamp = stamp
@@ -155,7 +157,7 @@ def path_to_msg(cells: List[Cell], info: MapMetaData, frame_id: str, stamp) -> P
 
 
 def path_cells(msg: Path, info: MapMetaData) -> List[Optional[Cell]]:
-    """The cells a Path's poses lie in (None for a pose off the map)."""
+    """Return the cells a Path's poses lie in (None for a pose off the map)."""
     return [xy_to_cell(pose.pose.position.x, pose.pose.position.y, info) for pose in msg.poses]
 
 
@@ -179,7 +181,7 @@ def episode_status(node_name: str, run_id: str, result, optimal_length: Optional
         'optimal_length': optimal_length, 'converged': result.converged}
     path = 'no path yet' if result.path_length is None else \
         f'greedy path {result.path_length} moves (optimum {optimal_length})'
-    message = (f"{algorithm} run {run_id} episode {result.episode}: "
+    message = (f'{algorithm} run {run_id} episode {result.episode}: '
                f"{'reached the goal' if result.success else 'missed'} in {result.steps} steps, "
                f'epsilon {result.epsilon:.3f}, {path}'
                f"{', converged' if result.converged else ''}")
@@ -209,7 +211,7 @@ def episode_fields(status: DiagnosticStatus) -> Dict[str, object]:
 
 def state_array(node_name: str, level: bytes, message: str, values: Dict[str, object],
                 stamp) -> DiagnosticArray:
-    """A one-status DiagnosticArray for the diagnostics topic."""
+    """Build a one-status DiagnosticArray for the diagnostics topic."""
     array = DiagnosticArray()
     array.header.stamp = stamp
     array.status.append(DiagnosticStatus(

@@ -17,13 +17,12 @@
 from dataclasses import replace
 from typing import Any, Dict, List, Tuple, Type, TypeVar
 
+from aeq_ros.core.config import check_value, settings
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-
-from aeq_ros.core.config import check_value, settings
 
 Settings = TypeVar('Settings')
 _TYPES = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEGER,
@@ -36,7 +35,7 @@ class SettingsError(ValueError):
 
 
 def descriptor(name: str, default: Any, meta: Dict[str, Any]) -> ParameterDescriptor:
-    """A ParameterDescriptor with the setting's description, type and range."""
+    """Build a ParameterDescriptor with the setting's description, type and range."""
     kind = type(default)
     result = ParameterDescriptor(name=name, type=_TYPES[kind], description=meta['description'])
     bounds = []
@@ -57,7 +56,8 @@ def descriptor(name: str, default: Any, meta: Dict[str, Any]) -> ParameterDescri
 
 
 def declare_settings(node: Node, settings_class: Type[Settings]) -> Settings:
-    """Declare one parameter per field and return the values they start with.
+    """
+    Declare one parameter per field and return the values they start with.
 
     Raises SettingsError, naming every problem, when a start-up value is out of range or the
     values break a rule across settings (the dataclass's own ``problems()``).
@@ -94,7 +94,7 @@ def declare_settings(node: Node, settings_class: Type[Settings]) -> Settings:
 
 
 def apply_changes(current: Settings, parameters: List[Parameter]) -> Tuple[Settings, List[str]]:
-    """The settings with ``parameters`` applied, and why they are refused (empty if accepted)."""
+    """Apply ``parameters``; return the new settings and why they are refused (or [])."""
     known = {name: (default, meta) for name, default, meta in settings(type(current))}
     changes, problems = {}, []
     for parameter in parameters:
@@ -115,5 +115,5 @@ def apply_changes(current: Settings, parameters: List[Parameter]) -> Tuple[Setti
 
 
 def refusal(problems: List[str]) -> SetParametersResult:
-    """A set-parameters answer: accepted when there is no problem, else refused with the reason."""
+    """Answer a set-parameters request: accepted without problems, else refused with them."""
     return SetParametersResult(successful=not problems, reason='; '.join(problems))

@@ -77,8 +77,8 @@ def child_main(request: str) -> None:
 def plain_python(case: str, algorithm: str, seeds: int) -> dict:
     """Measure the same code with numba's JIT disabled, in a child process."""
     env = dict(os.environ, NUMBA_DISABLE_JIT='1')
-    done = subprocess.run([sys.executable, __file__, '--child', json.dumps([case, algorithm,
-                                                                             seeds])],
+    request = json.dumps([case, algorithm, seeds])
+    done = subprocess.run([sys.executable, __file__, '--child', request],
                           env=env, capture_output=True, text=True, check=True)
     return json.loads(done.stdout)
 

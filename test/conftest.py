@@ -25,9 +25,8 @@ import subprocess
 import sys
 import time
 
-import pytest
-
 from aeq_ros.rosenv import ensure_local_ros_env
+import pytest
 
 DOMAIN_ID = ensure_local_ros_env()
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -131,7 +130,7 @@ class Client:
 
 @pytest.fixture
 def client(ros_context, request):
-    """A fresh test client node in the session's context."""
+    """Make fresh test client nodes in the session's context."""
     made = []
 
     def make(namespace=None):

@@ -17,14 +17,6 @@
 import math
 import os
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import OccupancyGrid, Path
-import numpy as np
-import pytest
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float32
-
 from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.grid import Grid, load_scene
@@ -32,6 +24,13 @@ from aeq_ros.core.learners import Trainer
 from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.paths import is_valid_path
 from conftest import SHARED_MAPS
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid, Path
+import numpy as np
+import pytest
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float32
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -41,14 +40,14 @@ RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def core_greedy_path(scene, **settings):
-    """The greedy path the core learns for these settings, without ROS."""
+    """Return the greedy path the core learns for these settings, without ROS."""
     trainer = Trainer(load_scene(scene), LearnerConfig(**settings))
     trainer.train()
     return trainer.greedy_path()
 
 
 def learner_states(client):
-    """The learner's state messages on diagnostics so far."""
+    """Return the learner's state messages on diagnostics so far."""
     return [status.message for array in client.received.get('diagnostics', [])
             for status in array.status if status.name == 'learner']
 
@@ -59,14 +58,14 @@ def finished(client):
 
 
 def plan_cells(client):
-    """The cells of the latest plan, in the latest map (None before both have come)."""
+    """Return the cells of the latest plan in the latest map (None before both came)."""
     if not client.received.get('plan') or not client.received.get('map'):
         return None
     return conversions.path_cells(client.received['plan'][-1], client.received['map'][-1].info)
 
 
 def grid_of(grid_map, start, goal):
-    """The core grid of a received map."""
+    """Return the core grid of a received map."""
     blocked = conversions.blocked_cells(conversions.occupancy_values(grid_map), False, 50)
     return Grid(blocked, start, goal)
 
@@ -178,8 +177,8 @@ def test_two_namespaced_suites_do_not_see_each_other(start_node, client):
     ('tb3_sandbox', [-2.0, -0.5], [1.5, 0.5]),
     ('depot', [2.0, 2.0], [5.0, 3.0]),
 ])
-def test_gridmap_publishes_map_server_maps_as_map_server_would(start_node, client, name,
-                                                                start, goal):
+def test_gridmap_publishes_map_server_maps_as_map_server_would(
+        start_node, client, name, start, goal):
     yaml_path = os.path.join(SHARED_MAPS, f'{name}.yaml')
     watcher = client()
     maps = watcher.subscribe(OccupancyGrid, 'map', LATCHED)

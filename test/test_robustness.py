@@ -23,6 +23,13 @@ import os
 import signal
 import time
 
+from aeq_ros import conversions
+from aeq_ros.core.checkpoint import save_checkpoint
+from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.grid import Grid, load_scene, parse_scene, SceneError
+from aeq_ros.core.learners import Trainer
+from aeq_ros.core.paths import is_valid_path
+from aeq_ros.core.validation import map_problem
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from hypothesis import given, settings, strategies
@@ -31,13 +38,6 @@ import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-
-from aeq_ros import conversions
-from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid, load_scene, parse_scene, SceneError
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.paths import is_valid_path
-from aeq_ros.core.validation import map_problem
 from test_nodes import EVERY, LATCHED, RELIABLE
 
 SCENE1 = load_scene('scene1')
@@ -117,8 +117,8 @@ def bad_maps(client):
         change(msg)
         return msg
 
-    yield 'width and height', changed(lambda m: (setattr(m.info, 'width', 0),
-                                                setattr(m, 'data', [])))
+    yield 'width and height', changed(
+        lambda m: (setattr(m.info, 'width', 0), setattr(m, 'data', [])))
     yield 'data values', changed(lambda m: setattr(m, 'data', list(good.data[:-1])))
     yield 'resolution', changed(lambda m: setattr(m.info, 'resolution', float('nan')))
     yield 'resolution', changed(lambda m: setattr(m.info, 'resolution', -0.5))
@@ -167,7 +167,7 @@ def test_start_and_goal_errors_have_nav2_names(start_node, client, start, goal, 
     feeder = Feeder(client())
     feeder.connect()
     feeder.send(SCENE1, start, goal)
-    state = feeder.wait_state(code)
+    feeder.wait_state(code)
     assert states(feeder.client)[-1].level == DiagnosticStatus.ERROR
     assert feeder.episodes == []  # no budget spent
     learner_log = learner.output()
@@ -276,7 +276,6 @@ def test_a_truncated_checkpoint_is_set_aside(start_node, client, tmp_path):
     checkpoint = tmp_path / 'learner.npz'
     whole = Trainer(SCENE1, LearnerConfig())
     whole.train(40)
-    from aeq_ros.core.checkpoint import save_checkpoint
     save_checkpoint(str(checkpoint), whole)
     checkpoint.write_bytes(checkpoint.read_bytes()[:500])
     learner = start_node('learner', {'checkpoint_path': str(checkpoint),
@@ -347,7 +346,7 @@ def test_a_burst_of_maps_is_coalesced(start_node, client):
     assert not is_valid_path(first_plan, last_grid)  # else the check below would prove nothing
     feeder.client.wait_for(lambda: feeder.plan() is not None
                            and is_valid_path(feeder.plan(), last_grid),
-                           what="a plan valid on the last map")
+                           what='a plan valid on the last map')
     runs = {conversions.episode_fields(status)['run_id'] for status in feeder.episodes}
     assert len(runs) <= 4  # one run per coalesced burst, not one per map
     assert rss_kib(learner.process.pid) - before < 50_000

@@ -322,9 +322,9 @@ class Trainer:
                                  f'episodes, this run has {self.history[key].shape[0]}')
         episode = int(arrays['episode'])
         if not 0 <= episode <= self.config.episodes:
-            raise ValueError(f'saved episode {episode} is outside this run\'s budget')
+            raise ValueError(f'saved episode {episode} is outside the budget of this run')
         state = json.loads(str(arrays['rng_state']))
-        if state.get('bit_generator') != type(self.rng.bit_generator).__name__:
+        if state.get('bit_generator') != self.rng.bit_generator.__class__.__name__:
             raise ValueError(f'saved random state is of {state.get("bit_generator")!r}')
         for name in self.LEARNED_STATE:
             getattr(self, name)[...] = arrays[name]

@@ -182,6 +182,15 @@ class PlanningSession:
             return f'cannot write the checkpoint {self.node_config.checkpoint_path}: {error}'
         return None
 
+    def describe(self, run: RunStart, why: str) -> str:
+        """Describe in one line how a run starts."""
+        how = ('warm, from the last Q-table' if run.warm else
+               f'resumed from checkpoint at episode {run.resumed_from}'
+               if run.resumed_from is not None else 'fresh')
+        return (f'{self.config.algorithm} run {run.run_id} starts {how} after {why}: '
+                f'{self.start} -> {self.goal} (row, column from the top), shortest path '
+                f'{self.optimal_length} moves')
+
     def summary(self) -> str:
         """Describe the run in one line: episodes, greedy path against the optimum, convergence."""
         trainer = self.trainer

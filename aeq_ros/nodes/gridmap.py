@@ -12,28 +12,25 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The grid-map publisher: a built-in scene, a scene file or a map_server map, with start and goal.
+"""
+The grid-map publisher: a built-in scene, a scene file or a map_server map, with start and goal.
 
 Publishes map (OccupancyGrid), aeq/start and aeq/goal (PoseStamped at cell centres), all latched
 as nav2's map_server latches its map, and again whenever its parameters change.
 """
-
-from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import OccupancyGrid
-import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from aeq_ros import conversions
 from aeq_ros.core.config import GridmapConfig
 from aeq_ros.core.grid import load_scene, SceneError
 from aeq_ros.core.mapfile import load_map_yaml, MapFileError
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
-
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+from aeq_ros.topics import LATCHED
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
 
 
 class GridMap(Node):
@@ -50,7 +47,7 @@ class GridMap(Node):
         self.publish()
 
     def load(self):
-        """The map message and the start and goal poses (None where the source has none)."""
+        """Return the map message and the start and goal poses (None where the source has none)."""
         config, stamp = self.config, self.get_clock().now().to_msg()
         if config.map_yaml:
             data = load_map_yaml(config.map_yaml)

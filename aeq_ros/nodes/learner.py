@@ -22,23 +22,19 @@ answering parameter and topic traffic while it trains.
 
 from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
+from aeq_ros.core.learners import warm_up
 from aeq_ros.core.session import PlanError, PlanningSession
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
+from aeq_ros.topics import EVERY_MESSAGE, LATCHED, publish_while_up, RELIABLE
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
-from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-EVERY_EPISODE = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
-                           reliability=ReliabilityPolicy.RELIABLE)
-OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
+OK, ERROR = DiagnosticStatus.OK, DiagnosticStatus.ERROR
 
 
 class Learner(Node):
@@ -51,13 +47,14 @@ class Learner(Node):
         self.session = PlanningSession(self.config, self.node_config)
         self.map_info = self.start_pose = self.goal_pose = None
         self.plan_pub = self.create_publisher(Path, 'plan', LATCHED)
-        self.episode_pub = self.create_publisher(DiagnosticStatus, 'aeq/episode', EVERY_EPISODE)
+        self.episode_pub = self.create_publisher(DiagnosticStatus, 'aeq/episode', EVERY_MESSAGE)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.create_subscription(OccupancyGrid, 'map', self.on_map, LATCHED)
         self.create_subscription(PoseStamped, 'aeq/start', self.on_start, LATCHED)
         self.create_subscription(PoseStamped, 'aeq/goal', self.on_goal, LATCHED)
-        self.create_subscription(PoseStamped, 'goal_pose', self.on_goal, 10)
-        self.create_subscription(PoseWithCovarianceStamped, 'initialpose', self.on_start, 10)
+        self.create_subscription(PoseStamped, 'goal_pose', self.on_goal, RELIABLE)
+        self.create_subscription(PoseWithCovarianceStamped, 'initialpose', self.on_start,
+                                 RELIABLE)
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.after_set_parameters)
         self.train_timer = self.create_timer(self.node_config.episode_period_s, self.on_train)
@@ -66,6 +63,7 @@ class Learner(Node):
         for timer in (self.train_timer, self.restart_timer):
             timer.cancel()
         self.create_timer(1.0, self.publish_state)
+        warm_up()  # load the compiled kernel now, not when the first map arrives
         self.set_state(OK, 'waiting for a map, a start and a goal')
 
     def on_map(self, msg: OccupancyGrid) -> None:
@@ -76,7 +74,7 @@ class Learner(Node):
         self.session.blocked = conversions.blocked_cells(
             conversions.occupancy_values(msg), self.config.unknown_is_free,
             self.node_config.occupied_from)
-        self.map_info = msg.info
+        self.map_info, self.frame_id = msg.info, msg.header.frame_id
         self.schedule_restart(f'a new {msg.info.width} x {msg.info.height} map')
 
     def on_start(self, msg) -> None:
@@ -105,13 +103,7 @@ class Learner(Node):
             return self.set_state(ERROR, str(error))
         if run.checkpoint_note:
             self.get_logger().warn(f'checkpoint not used: {run.checkpoint_note}')
-        how = ('warm, from the last Q-table' if run.warm else
-               f'resumed from checkpoint at episode {run.resumed_from}'
-               if run.resumed_from is not None else 'fresh')
-        self.get_logger().info(
-            f'{self.config.algorithm} run {run.run_id} starts {how} after {self.restart_why}: '
-            f'{self.session.start} -> {self.session.goal}, shortest path '
-            f'{self.session.optimal_length} moves')
+        self.get_logger().info(self.session.describe(run, self.restart_why))
         if run.trivial:
             self.publish_plan([self.session.start])
             return self.finish()
@@ -126,7 +118,7 @@ class Learner(Node):
         paced = self.node_config.episode_period_s > 0
         chunk = self.session.train_for(self.node_config.chunk_seconds, 1 if paced else None)
         for result in chunk.results:
-            if not self.send(self.episode_pub, conversions.episode_status(
+            if not publish_while_up(self, self.episode_pub, conversions.episode_status(
                     self.get_name(), self.session.run_id, result, self.session.optimal_length,
                     self.config.algorithm)):
                 return
@@ -141,8 +133,8 @@ class Learner(Node):
             self.finish()
 
     def publish_plan(self, path) -> None:
-        self.send(self.plan_pub, conversions.path_to_msg(
-            path or [], self.map_info, 'map', self.get_clock().now().to_msg()))
+        publish_while_up(self, self.plan_pub, conversions.path_to_msg(
+            path or [], self.map_info, self.frame_id, self.get_clock().now().to_msg()))
 
     def finish(self) -> None:
         summary = self.session.summary()
@@ -157,19 +149,9 @@ class Learner(Node):
         self.state = (level, message)
         self.publish_state()
 
-    def send(self, publisher, msg) -> bool:
-        """Publish; return False when a signal has just shut the context down."""
-        try:
-            publisher.publish(msg)
-        except rclpy_implementation.RCLError:
-            if self.context.ok():
-                raise
-            return False  # SIGTERM's handler shuts down from another thread: no traceback
-        return True
-
     def publish_state(self) -> None:
         trainer = self.session.trainer
-        self.send(self.diagnostics_pub, conversions.state_array(
+        publish_while_up(self, self.diagnostics_pub, conversions.state_array(
             self.get_name(), self.state[0], self.state[1],
             {'algorithm': self.config.algorithm, 'run_id': self.session.run_id,
              'episode': trainer.episode if trainer else 0}, self.get_clock().now().to_msg()))

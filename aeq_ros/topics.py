@@ -1,0 +1,43 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The QoS of the package's topics, and publishing that tolerates a signal's shutdown."""
+
+from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+# map, aeq/start, aeq/goal and plan: as nav2's map_server latches the map, so late joiners get it.
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# aeq/episode: reliable and unbounded, so that no episode is lost to a slow subscriber.
+EVERY_MESSAGE = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                           reliability=ReliabilityPolicy.RELIABLE)
+# aeq/success_rate and the RViz tool topics (goal_pose, initialpose).
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def publish_while_up(node, publisher, msg) -> bool:
+    """
+    Publish, or return False when a signal has just shut the node's context down.
+
+    rclpy's SIGTERM handler shuts the context down from another thread, so a publish in flight
+    can fail; that is the end of the node, not an error worth a traceback.
+    """
+    try:
+        publisher.publish(msg)
+    except rclpy_implementation.RCLError:
+        if node.context.ok():
+            raise
+        return False
+    return True
