@@ -10,7 +10,7 @@ STAMP := $(VENV)/.aeq_ros-installed
 # (a free one, claimed by aeq_ros.rosenv) unless the caller chose one.
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: run test bench lint clean
+.PHONY: run test bench report clean
 
 $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -24,8 +24,14 @@ run: $(STAMP)
 test: $(STAMP)
 	$(PY) -m aeq_ros.rosenv $(PY) -m pytest -q
 
+# The figures in the README: the training kernel, then the nodes (map to plan, `make run`).
 bench: $(STAMP)
-	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_core.py
+	$(PY) scripts/benchmark_core.py
+	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_nodes.py
+
+# Regenerate docs/results/ (tables, pictures, every run) from the paper's scenes and larger maps.
+report: $(STAMP)
+	$(VENV)/bin/report
 
 clean:
 	rm -rf $(VENV) build install log .pytest_cache
