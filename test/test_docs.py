@@ -1,0 +1,45 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Documents that are generated from the code must match what the code generates today."""
+
+import os
+import subprocess
+import sys
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def test_parameter_page_is_current():
+    done = subprocess.run([sys.executable, os.path.join(REPO, 'scripts', 'parameter_tables.py'),
+                           '--check'], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+def test_shipped_parameter_files_hold_only_declared_parameters():
+    import yaml
+
+    from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig,
+                                     MonitorConfig, settings)
+    declared = {
+        'learner': {name for cls in (LearnerConfig, LearnerNodeConfig)
+                    for name, _, _ in settings(cls)},
+        'gridmap': {name for name, _, _ in settings(GridmapConfig)},
+        'monitor': {name for name, _, _ in settings(MonitorConfig)},
+    }
+    for node, names in declared.items():
+        with open(os.path.join(REPO, 'msg_configs', f'{node}.yaml')) as params_file:
+            document = yaml.safe_load(params_file)
+        assert list(document) == [node]
+        assert set(document[node]['ros__parameters']) <= names, node
