@@ -172,7 +172,10 @@ def scenes_dir() -> str:
 
 
 def load_scene(name_or_path: str) -> Grid:
-    """Load a built-in scene by name (``scene1``) or a scene file by path."""
+    """Load a built-in scene (``scene1``), a generated map (``random:``, ``maze:``) or a file."""
+    if name_or_path.startswith(('random:', 'maze:')):
+        from aeq_ros.core.generators import generate  # generators imports this module
+        return generate(name_or_path)
     builtin = os.path.join(scenes_dir(), name_or_path + '.txt')
     if os.path.isfile(name_or_path):
         path = name_or_path
