@@ -1117,7 +1117,8 @@ def report_text(args, rows, results, scale_rows, qstar, figures, compute_s, tota
     n = args.seeds
     lines = ["# Results: the paper's experiments, with statistics, and beyond them", '',
              f'Written by `report{"" if n == 100 else f" --seeds {n}"}` (from the repository '
-             f'root: `.venv/bin/report`), which took {total_s:.1f} s of wall time on {args.jobs} '
+             f'root: `.venv/bin/report`, or `.venv/bin/python -m aeq_ros.report`), which took '
+             f'{total_s:.1f} s of wall time on {args.jobs} '
              f'worker process(es) ({_cpu_name()}, {os.cpu_count()} CPUs, Python '
              f'{platform.python_version()}); code: {_code_version()}. Seeds 0..{n - 1} per '
              f'algorithm and scene; every run is seeded, so everything but the timings repeats '
@@ -1286,8 +1287,11 @@ def readme_text(args, rows, figures, total_s, scale_rows) -> str:
     """Compose README.md: the command, the pictures and the main table."""
     lines = ['# Results', '',
              'Everything in this folder is written by one command, from the repository root:',
-             '', '```', '.venv/bin/report            # or: report --seeds 100 --out '
-             'docs/results', '```', '',
+             '', '```', '.venv/bin/report    # the same as: .venv/bin/python -m aeq_ros.report '
+             '--seeds 100 --out docs/results', '```', '',
+             'Options: `--seeds N` (default 100), `--out DIR` (default docs/results), '
+             '`--jobs J` (worker processes, default one per CPU), `--no-scaling` and '
+             '`--no-tuning` (skip the two slow parts).', '',
              f'It took {total_s:.1f} s here. [table.md](table.md) has every table, the '
              'rank tests, the verdict on each claim of the paper, the faster learner, the '
              'scaling table and warm restarts; [results.json](results.json) has every run.', '',
