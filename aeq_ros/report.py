@@ -1258,7 +1258,8 @@ def scaling_section(rows, qstar, cpu_s) -> List[str]:
              "50 x 50, 20833 on 100 x 100); the variants with the paper's stages scale them "
              'with it (T1 = T2 = T3 = budget / 3, the linear baseline over the whole budget, '
              'the learning rate decays over the whole budget); the fast and admissible '
-             'variants keep T1 = T2 = T3 = 2. The step cap of an episode stays rows x cols. '
+             f'variants keep their short stages (T1 = T2 = T3 = {FAST["T1"]} and '
+             f'{SHORT_STAGES["T1"]}). The step cap of an episode stays rows x cols. '
              f'A run also stops after {ENV_STEPS_PER_CELL} x cells environment steps (the '
              'last column says how many did), to keep the report under a minute; such a run '
              'counts with the path it had then. Learner seeds per map size (fewer on large '
@@ -1267,7 +1268,7 @@ def scaling_section(rows, qstar, cpu_s) -> List[str]:
              '(value iteration, reading the whole map as BFS does): its length at gamma 0.9 '
              'and 0.99, or "loops" when it never reaches the goal. Where it is longer than the '
              "shortest path or loops, the paper's reward itself prefers something else, and a "
-             'learner that converges cannot end on the shortest path.', '',
+             'learner whose Q-table converges to Q* cannot end on the shortest path.', '',
              'Summary: optimal seeds (median episodes to convergence of the converged runs):',
              '']
     lines += scaling_pivot_lines(rows)
