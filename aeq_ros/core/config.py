@@ -179,8 +179,9 @@ class LearnerNodeConfig:
     occupied_from: int = _setting(50, 'map cells with at least this value are obstacles', 1,
                                   100)
     max_cells: int = _setting(4_000_000, 'largest map accepted, in cells', 1, 2**30)
-    warm_start: bool = _setting(True, 'after a new map of the same shape, start from the '
-                                'Q-table learned so far (same start and goal)')
+    warm_start: bool = _setting(True, 'after a new map of the same shape (same start, goal and '
+                                'settings), start from the Q-table learned so far and explore '
+                                'with the constant schedule (greedy with probability epsilon)')
     checkpoint_path: str = _setting('', 'save the learned state to this file and resume from '
                                     'it at start-up when it matches; empty: no checkpoints')
     checkpoint_every: int = _setting(50, 'episodes between checkpoints', 1, 100_000_000)

@@ -21,7 +21,7 @@ there, warm from the last Q-table after a map change or resumed from a matching 
 trains in time-boxed chunks; checkpoints; and says when the greedy path changed.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import time
 from typing import List, Optional
 import uuid
@@ -83,6 +83,7 @@ class PlanningSession:
         self.optimal_length: Optional[int] = None
         self._published_path: Optional[List[Cell]] = None
         self._last_run = None  # (trainer, start, goal, config) of the last run, for warm starts
+        self._run_config = config
 
     def missing(self) -> List[str]:
         """List what is still needed before a run can start: 'map', 'start', 'goal'."""
@@ -110,7 +111,7 @@ class PlanningSession:
         """Start a new run on the current map, start and goal."""
         if self.trainer is not None:
             self._last_run = (self.trainer, self.trainer.grid.start, self.trainer.grid.goal,
-                              self.trainer.config)
+                              self._run_config)
         self.trainer = None
         grid = self.check()
         run = RunStart(run_id=uuid.uuid4().hex[:12])
@@ -124,7 +125,11 @@ class PlanningSession:
                 last[0].q.shape == (grid.rows * grid.cols, 4) and \
                 (last[1], last[2], last[3]) == (grid.start, grid.goal, self.config):
             initial_q, run.warm = last[0].q.copy(), True
-        self.trainer = Trainer(grid, self.config, initial_q=initial_q)
+        self._run_config = self.config
+        # A warm run explores little: restarting AEQ's stage 1 would wash the learned table out
+        # (docs/results/table.md, warm restarts: 300 episodes to re-converge against 21).
+        config = replace(self.config, schedule='constant') if run.warm else self.config
+        self.trainer = Trainer(grid, config, initial_q=initial_q)
         path = self.node_config.checkpoint_path
         if path and not run.warm:
             try:
@@ -184,7 +189,8 @@ class PlanningSession:
 
     def describe(self, run: RunStart, why: str) -> str:
         """Describe in one line how a run starts."""
-        how = ('warm, from the last Q-table' if run.warm else
+        how = (f'warm, from the last Q-table, greedy with probability {self.config.epsilon}'
+               if run.warm else
                f'resumed from checkpoint at episode {run.resumed_from}'
                if run.resumed_from is not None else 'fresh')
         return (f'{self.config.algorithm} run {run.run_id} starts {how} after {why}: '
