@@ -1203,7 +1203,7 @@ def report_text(args, rows, results, scale_rows, qstar, figures, compute_s, tota
               'initial_q=old.q)`) with the exploration schedule starting again from episode 0; '
               '*warm, greedy* from the learned Q-table with a constant schedule, greedy with '
               "probability 0.9 (`schedule='constant', epsilon=0.9`), which is what the learner "
-              'node does with warm_start after a map change. On scene1 the moves are fixed; on "
+              'node does with warm_start after a map change. On scene1 the moves are fixed; on '
               f'{RECONVERGENCE_RANDOM} three random obstacles move onto random cells of its old '
               'shortest path (numpy seed 0). *Old path blocked*: seeds whose learned path '
               'crosses a moved obstacle. p: two-sided Mann-Whitney U against cold, on episodes '
