@@ -16,7 +16,8 @@
 The experiment command: every algorithm on one scene for many seeds, no ROS graph needed.
 
     experiment --scene {scene1|scene2|PATH} [--algorithms aeq,qlearning,sarsa] [--seeds N]
-               [--first-seed S] [--episodes N] [--json PATH]
+               [--first-seed S] [--episodes N] [--json PATH] [--params-file PATH]
+               [--set NAME=VALUE ...]
 """
 
 import argparse
@@ -24,11 +25,15 @@ import json
 import sys
 from typing import Any, Dict, List, Optional
 
-from aeq_ros.core.config import ALGORITHMS, LearnerConfig
+from aeq_ros.core.config import ALGORITHMS, LearnerConfig, LearnerNodeConfig, settings
 from aeq_ros.core.grid import Grid, load_scene, SceneError
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.paths import shortest_path_length
 from aeq_ros.core.runs import run_once, summarize
+import yaml
+
+# Settings of the learner node that are not about training: a parameters file may hold them.
+NODE_ONLY = {name for name, _, _ in settings(LearnerNodeConfig)}
 
 
 def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
@@ -45,7 +50,18 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     parser.add_argument('--episodes', type=int, default=LearnerConfig.episodes,
                         help=f'episodes per run (default {LearnerConfig.episodes})')
     parser.add_argument('--json', metavar='PATH', help='write every run to this JSON file')
+    parser.add_argument('--params-file', metavar='PATH',
+                        help="a learner parameters file (the node's 'learner: ros__parameters:' "
+                        'layout, e.g. msg_configs/learner_dyna_fast.yaml); its training '
+                        'settings apply to every algorithm run')
+    parser.add_argument('--set', metavar='NAME=VALUE', action='append', default=[],
+                        help='a training setting for every run, e.g. --set gamma=0.99 '
+                        '(repeatable; after --params-file)')
     args = parser.parse_args(argv)
+    try:
+        args.settings = training_settings(args.params_file, args.set)
+    except ValueError as error:
+        parser.error(str(error))
     args.algorithms = [name.strip() for name in args.algorithms.split(',') if name.strip()]
     unknown = [name for name in args.algorithms if name not in ALGORITHMS]
     if unknown or not args.algorithms:
@@ -56,14 +72,46 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     return args
 
 
-def run_experiment(grid: Grid, algorithms: List[str], seeds: range,
-                   episodes: int) -> Dict[str, Any]:
+def training_settings(params_file: Optional[str], assignments: List[str]) -> Dict[str, Any]:
+    """Read training settings from a learner parameters file and NAME=VALUE assignments."""
+    known = {name: default for name, default, _ in settings(LearnerConfig)}
+    found: Dict[str, Any] = {}
+    if params_file:
+        try:
+            with open(params_file, encoding='utf-8') as params:
+                document = yaml.safe_load(params)
+            found.update(document['learner']['ros__parameters'])
+        except (OSError, yaml.YAMLError, KeyError, TypeError) as error:
+            raise ValueError(f'{params_file}: not a readable learner parameters file ({error})')
+    for assignment in assignments:
+        name, equals, text = assignment.partition('=')
+        if not equals:
+            raise ValueError(f'--set takes NAME=VALUE, got {assignment!r}')
+        found[name] = yaml.safe_load(text) if text else ''
+    chosen = {name: value for name, value in found.items() if name in known}
+    unknown = sorted(set(found) - set(known) - NODE_ONLY)
+    if unknown:
+        raise ValueError(f'unknown training setting {", ".join(unknown)}')
+    for name in ('algorithm', 'seed', 'episodes'):
+        chosen.pop(name, None)  # the command's own options set these
+    for name, value in chosen.items():
+        if isinstance(known[name], float) and isinstance(value, int):
+            chosen[name] = float(value)
+    problems = LearnerConfig(**chosen).problems()
+    if problems:
+        raise ValueError('; '.join(problems))
+    return chosen
+
+
+def run_experiment(grid: Grid, algorithms: List[str], seeds: range, episodes: int,
+                   overrides: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
     """Run every algorithm for every seed; return the JSON document of the experiment."""
     warm_up()
     runs = []
     for algorithm in algorithms:
         for seed in seeds:
-            config = LearnerConfig(algorithm=algorithm, seed=seed, episodes=episodes)
+            config = LearnerConfig(algorithm=algorithm, seed=seed, episodes=episodes,
+                                   **(overrides or {}))
             runs.append(run_once(grid, config))
     return {'scene': grid.name, 'optimal_length': shortest_path_length(grid), 'runs': runs}
 
@@ -100,7 +148,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f'experiment: {error}', file=sys.stderr)
         return 2
     seeds = range(args.first_seed, args.first_seed + args.seeds)
-    document = run_experiment(grid, args.algorithms, seeds, args.episodes)
+    document = run_experiment(grid, args.algorithms, seeds, args.episodes, args.settings)
     print(f"{grid.name}: {grid.rows} x {grid.cols}, shortest path {document['optimal_length']} "
           f'moves; {args.seeds} seeds (from {args.first_seed}), {args.episodes} episodes each')
     print(format_table(document, args.algorithms))

@@ -409,3 +409,19 @@ def test_experiment_command_refuses_a_malformed_scene(tmp_path):
     assert done.returncode == 2
     assert 'ragged.txt:2: ragged rows' in done.stderr
     assert 'Traceback' not in done.stderr
+
+
+def test_experiment_takes_a_learner_parameters_file_and_settings(tmp_path):
+    preset = os.path.join(os.path.dirname(__file__), '..', 'msg_configs',
+                          'learner_dyna_fast.yaml')
+    out = tmp_path / 'runs.json'
+    done = subprocess.run(
+        [sys.executable, '-m', 'aeq_ros.experiment', '--scene', 'scene2', '--seeds', '5',
+         '--algorithms', 'dyna_aeq', '--params-file', preset, '--set', 'planning_steps=3',
+         '--json', str(out)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    runs = json.loads(out.read_text())['runs']
+    assert all(run['path_length'] == 23 and run['convergence_episode'] < 60 for run in runs)
+    refused = subprocess.run([sys.executable, '-m', 'aeq_ros.experiment', '--set', 'gamma=2'],
+                             capture_output=True, text=True)
+    assert refused.returncode == 2 and 'gamma must be at most 1.0' in refused.stderr
