@@ -1,0 +1,167 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The success-rate monitor: windowed and overall success rates of the learner's episodes.
+
+Subscribes aeq/episode; publishes aeq/success_rate (the windowed rate, after every episode) and
+its summary on diagnostics with each log line; optionally writes every episode to a CSV file.
+"""
+
+import contextlib
+import csv
+
+from aeq_ros import conversions
+from aeq_ros.core.config import MonitorConfig
+from aeq_ros.core.success import RunTally, SuccessTracker
+from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float32
+
+# The learner publishes aeq/episode reliable and KEEP_ALL; match it so that no episode is lost.
+EVERY_EPISODE = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.VOLATILE)
+# The last 100 rates stay for subscribers that come late (or whose discovery was slow).
+RATES = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
+CSV_COLUMNS = conversions.EPISODE_KEYS + ('windowed_success_rate', 'overall_success_rate')
+
+
+def _csv_word(value) -> str:
+    return '' if value is None else str(value).lower() if isinstance(value, bool) else str(value)
+
+
+class Monitor(Node):
+    """Follow the learner's episodes and report how often they reach the goal."""
+
+    def __init__(self):
+        super().__init__('monitor')
+        self.config = declare_settings(self, MonitorConfig)
+        self.tracker = SuccessTracker(self.config.window)
+        self.pending_config = self.config
+        self.csv_file = self.csv_writer = None
+        self.open_csv()
+        self.rate_pub = self.create_publisher(Float32, 'aeq/success_rate', RATES)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
+        self.create_subscription(DiagnosticStatus, 'aeq/episode', self.on_episode, EVERY_EPISODE)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
+        self.add_post_set_parameters_callback(self.after_set_parameters)
+
+    def on_episode(self, msg: DiagnosticStatus) -> None:
+        try:
+            fields = conversions.episode_fields(msg)
+        except ValueError as error:
+            self.get_logger().warn(f'ignoring a malformed aeq/episode message: {error}')
+            return
+        update = self.tracker.record(fields['run_id'], fields['episode'], fields['success'],
+                                     fields['path_length'], fields['optimal_length'],
+                                     fields['converged'])
+        if update.run_change():
+            self.get_logger().info(update.run_change())
+        for anomaly in update.anomalies():
+            self.get_logger().warn(anomaly)
+        tally = update.tally
+        self.write_row([_csv_word(fields[key]) for key in conversions.EPISODE_KEYS]
+                       + [f'{tally.windowed_rate:.6g}', f'{tally.overall_rate:.6g}'])
+        if tally.episodes % self.config.log_every == 0:
+            self.report(tally)
+        # Last, so that whoever has the rate knows that the row and the log line are written.
+        self.rate_pub.publish(Float32(data=float(tally.windowed_rate)))
+
+    def report(self, tally: RunTally) -> None:
+        """Log the run's rates and path, and publish the same on diagnostics."""
+        line = tally.progress()
+        self.get_logger().info(line)
+        self.diagnostics_pub.publish(conversions.state_array(
+            self.get_name(), DiagnosticStatus.OK, line, tally.values(),
+            self.get_clock().now().to_msg()))
+
+    def log_summary(self) -> None:
+        """Log how the latest run ended up (on a logger of its own: Ctrl-C has closed rosout)."""
+        rclpy.logging.get_logger(f'{self.get_logger().name}.summary').info(
+            self.tracker.summary())
+
+    def open_csv(self) -> None:
+        self.close_csv()
+        if self.config.csv_path:
+            try:
+                self.csv_file = open(self.config.csv_path, 'w', newline='', encoding='utf-8')
+            except OSError as error:
+                return self.csv_failed(error)
+            self.csv_writer = csv.writer(self.csv_file)
+            self.write_row(CSV_COLUMNS)
+
+    def write_row(self, row) -> None:
+        """Write one CSV row and flush it; on failure report it and go on without CSV."""
+        if self.csv_writer is not None:
+            try:
+                self.csv_writer.writerow(row)
+                self.csv_file.flush()
+            except OSError as error:
+                self.csv_failed(error)
+
+    def csv_failed(self, error: OSError) -> None:
+        self.get_logger().error(f'cannot write {self.config.csv_path!r}, going on without CSV: '
+                                f'{error.strerror or error}')
+        self.close_csv()
+
+    def close_csv(self) -> None:
+        with contextlib.suppress(OSError, AttributeError):
+            self.csv_file.close()
+        self.csv_file = self.csv_writer = None
+
+    def on_set_parameters(self, parameters):
+        self.pending_config, problems = apply_changes(self.config, parameters)
+        return refusal(problems)
+
+    def after_set_parameters(self, parameters) -> None:
+        previous, self.config = self.config, self.pending_config
+        self.tracker.set_window(self.config.window)
+        if self.config.csv_path != previous.csv_path:
+            self.open_csv()
+
+    def destroy_node(self) -> None:
+        """Close the CSV file, then destroy the node."""
+        self.close_csv()
+        super().destroy_node()
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = Monitor()
+    except SettingsError as error:
+        rclpy.logging.get_logger('monitor').fatal(f'refusing to start: {error}')
+        rclpy.try_shutdown()
+        raise SystemExit(1)
+    except (KeyboardInterrupt, ExternalShutdownException):  # Ctrl-C while starting up
+        rclpy.try_shutdown()
+        return
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.log_summary()
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,29 @@
+# Parameters of the learner (aeq_ros learner); these are its defaults, the paper's constants.
+# Use: ros2 run aeq_ros learner --ros-args --params-file learner.yaml
+learner:
+  ros__parameters:
+    algorithm: aeq            # aeq, qlearning, sarsa or dyna_aeq
+    schedule: ''              # exploration schedule (aeq, linear, constant); '' the algorithm's own
+    episodes: 300             # training episodes in a run (the paper's Tmax)
+    seed: 0                   # same seed, same Q-table and path
+    gamma: 0.9                # discount factor
+    alpha_start: 0.3          # learning rate at the first episode (decays linearly)
+    alpha_end: 0.1            # learning rate at the last episode
+    T1: 100                   # episodes of AEQ stage 1 (exploration)
+    T2: 100                   # episodes of AEQ stage 2 (explore while exploiting)
+    T3: 100                   # episodes of AEQ stage 3 (exploitation)
+    step1: 0.4                # AEQ stage step sizes; step1 + step2 + step3 must be 1
+    step2: 0.2
+    step3: 0.4
+    rate: 0.4                 # AEQ stage 2 speeds up while sRate exceeds this rate
+    success_window: 10        # episodes in sRate, the recent success rate
+    epsilon: 0.9              # greedy probability of the constant schedule
+    max_steps: 0              # step cap of an episode; 0 means rows * cols
+    convergence_window: 20    # converged once the greedy path stays the same this many episodes
+    planning_steps: 10        # dyna_aeq: simulated updates after each real step
+    q_init: 0.0               # initial value of every Q-table entry
+    unknown_is_free: false    # treat unknown map cells (-1) as free
+    episode_period_s: 0.0     # seconds between episodes, to watch in RViz; 0: as fast as it can
+    exit_when_done: false     # end the node once training has finished
+    min_episode_subscribers: 0  # wait for this many aeq/episode subscribers before training
+    occupied_from: 50         # map cells with at least this value are obstacles

@@ -1,0 +1,7 @@
+# Parameters of the success-rate monitor (aeq_ros monitor); these are its defaults.
+# Use: ros2 run aeq_ros monitor --ros-args --params-file monitor.yaml
+monitor:
+  ros__parameters:
+    window: 10                # episodes in the windowed success rate (the paper's sRate)
+    log_every: 10             # log a line every this many episodes
+    csv_path: ''              # write every episode to this CSV file; empty: none
