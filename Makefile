@@ -18,8 +18,9 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps -e .
 	touch $@
 
+# The three nodes on scene1 with AEQ, started without a launch file; ends by itself.
 run: $(STAMP)
-	$(PY) -m aeq_ros.rosenv $(VENV)/bin/experiment --scene scene1 --seeds 20
+	$(PY) -m aeq_ros.rosenv $(VENV)/bin/bringup --scene scene1 --algorithm aeq
 
 test: $(STAMP)
 	$(PY) -m aeq_ros.rosenv $(PY) -m pytest -q

@@ -197,16 +197,29 @@ def episode_fields(status: DiagnosticStatus) -> Dict[str, object]:
     if missing:
         raise ValueError(f'episode message from {status.name!r} lacks {", ".join(missing)}')
 
-    def optional_int(text: str) -> Optional[int]:
-        return int(text) if text else None
+    kinds = {'run_id': str, 'episode': int, 'success': bool, 'steps': int, 'return': float,
+             'epsilon': float, 'alpha': float, 'path_length': Optional[int],
+             'optimal_length': Optional[int], 'converged': bool}
+    fields = {}
+    for key, kind in kinds.items():
+        text = raw[key]
+        try:
+            if kind is bool:
+                if text not in ('true', 'false'):
+                    raise ValueError
+                fields[key] = text == 'true'
+            elif kind is Optional[int]:
+                fields[key] = int(text) if text else None
+            else:
+                fields[key] = kind(text)
+        except ValueError:
+            raise ValueError(f'episode message from {status.name!r}: {key} {text!r} is not '
+                             f'{_KIND_WORDS[kind]}') from None
+    return fields
 
-    return {
-        'run_id': raw['run_id'], 'episode': int(raw['episode']),
-        'success': raw['success'] == 'true', 'steps': int(raw['steps']),
-        'return': float(raw['return']), 'epsilon': float(raw['epsilon']),
-        'alpha': float(raw['alpha']), 'path_length': optional_int(raw['path_length']),
-        'optimal_length': optional_int(raw['optimal_length']),
-        'converged': raw['converged'] == 'true'}
+
+_KIND_WORDS = {str: 'text', int: 'a whole number', bool: "'true' or 'false'",
+               float: 'a number', Optional[int]: 'a whole number or empty'}
 
 
 def state_array(node_name: str, level: bytes, message: str, values: Dict[str, object],

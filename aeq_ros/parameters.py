@@ -72,6 +72,8 @@ def declare_settings(node: Node, settings_class: Type[Settings]) -> Settings:
                 try:
                     values[name] = list(node.get_parameter(name).value)
                 except ParameterUninitializedException:
+                    # Set it to an empty list of its type, so that it reads back as one.
+                    node.set_parameters([Parameter(name, Parameter.Type.DOUBLE_ARRAY, [])])
                     values[name] = []
             else:
                 values[name] = node.declare_parameter(

@@ -84,6 +84,15 @@ def count_turns(path: List[Cell]) -> int:
     return turns
 
 
+def draw_path(grid: Grid, path: Optional[List[Cell]]) -> str:
+    """Draw a grid as a scene file does, with the path's cells as ``*`` between S and G."""
+    chars = np.where(grid.blocked, '#', '.').astype('<U1')
+    for cell in path or []:
+        chars[cell] = '*'
+    chars[grid.start], chars[grid.goal] = 'S', 'G'
+    return '\n'.join(''.join(row) for row in chars)
+
+
 def shortest_path(grid: Grid) -> Optional[List[Cell]]:
     """Find a shortest 4-connected path by BFS: the yardstick, never used to act."""
     previous = {grid.start: grid.start}

@@ -30,7 +30,7 @@ from aeq_ros.core.checkpoint import CheckpointError, resume, save_checkpoint, se
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.learners import EpisodeResult, Trainer
-from aeq_ros.core.paths import shortest_path_length
+from aeq_ros.core.paths import draw_path, shortest_path_length
 import numpy as np
 
 START_OUTSIDE_MAP = 'START_OUTSIDE_MAP'
@@ -38,6 +38,7 @@ GOAL_OUTSIDE_MAP = 'GOAL_OUTSIDE_MAP'
 START_OCCUPIED = 'START_OCCUPIED'
 GOAL_OCCUPIED = 'GOAL_OCCUPIED'
 NO_VALID_PATH = 'NO_VALID_PATH'
+DRAWN_COLUMNS = 80
 
 
 class PlanError(ValueError):
@@ -204,6 +205,9 @@ class PlanningSession:
             return f'run {self.run_id}: the start is the goal, the plan is one pose'
         path = trainer.greedy_path()
         length = 'no path to the goal' if path is None else f'{len(path) - 1} moves'
-        return (f'run {self.run_id} finished {trainer.episode} episodes: greedy path {length} '
+        text = (f'run {self.run_id} finished {trainer.episode} episodes: greedy path {length} '
                 f'(optimum {self.optimal_length}), converged at episode '
                 f'{trainer.convergence_episode}; path {path}')
+        if trainer.grid.cols <= DRAWN_COLUMNS:  # small enough to read in a terminal
+            text += '\n' + draw_path(trainer.grid, path)
+        return text

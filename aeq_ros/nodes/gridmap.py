@@ -107,6 +107,9 @@ def main(args=None):
         rclpy.logging.get_logger('gridmap').fatal(f'refusing to start: {error}')
         rclpy.try_shutdown()
         raise SystemExit(1)
+    except (KeyboardInterrupt, ExternalShutdownException):  # stopped while starting up
+        rclpy.try_shutdown()
+        return
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):

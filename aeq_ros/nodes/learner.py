@@ -139,10 +139,12 @@ class Learner(Node):
     def finish(self) -> None:
         summary = self.session.summary()
         self.get_logger().info(summary)
-        self.set_state(OK, 'finished: ' + summary)
+        self.set_state(OK, 'finished: ' + summary.split('\n')[0])
         if self.node_config.exit_when_done:
-            for publisher in (self.episode_pub, self.plan_pub):
-                publisher.wait_for_all_acked(Duration(seconds=5.0))
+            # Every episode must reach the monitor; the latched plan's readers (RViz) may ack
+            # only at Fast DDS's next heartbeat, seconds away, so that wait is short.
+            self.episode_pub.wait_for_all_acked(Duration(seconds=5.0))
+            self.plan_pub.wait_for_all_acked(Duration(seconds=0.5))
             rclpy.try_shutdown(context=self.context)
 
     def set_state(self, level: bytes, message: str) -> None:
@@ -184,6 +186,9 @@ def main(args=None):
         rclpy.logging.get_logger('learner').fatal(f'refusing to start: {error}')
         rclpy.try_shutdown()
         raise SystemExit(1)
+    except (KeyboardInterrupt, ExternalShutdownException):  # stopped while starting up
+        rclpy.try_shutdown()
+        return
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
