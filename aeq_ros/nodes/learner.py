@@ -71,9 +71,7 @@ class Learner(Node):
         if problem:  # the last good map, run and plan stay
             self.get_logger().error(f'map refused: {problem}')
             return self.set_state(ERROR, f'map refused: {problem}')
-        self.session.blocked = conversions.blocked_cells(
-            conversions.occupancy_values(msg), self.config.unknown_is_free,
-            self.node_config.occupied_from)
+        self.map_values = conversions.occupancy_values(msg)
         self.map_info, self.frame_id = msg.info, msg.header.frame_id
         self.schedule_restart(f'a new {msg.info.width} x {msg.info.height} map')
 
@@ -92,6 +90,9 @@ class Learner(Node):
 
     def restart(self) -> None:
         self.restart_timer.cancel()
+        if self.map_info is not None:  # from the values, as unknown_is_free may have changed
+            self.session.blocked = conversions.blocked_cells(
+                self.map_values, self.config.unknown_is_free, self.node_config.occupied_from)
         self.session.start = conversions.pose_cell(self.start_pose, self.map_info)
         self.session.goal = conversions.pose_cell(self.goal_pose, self.map_info)
         if self.session.missing():
