@@ -25,7 +25,7 @@ from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.paths import is_valid_path
 from conftest import SHARED_MAPS
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
 import numpy as np
 import pytest
@@ -126,7 +126,7 @@ def test_late_subscriber_gets_map_and_plan(start_node, client):
     assert plan_cells(late) == core_greedy_path('scene2', seed=1)
 
 
-def test_a_new_goal_pose_gives_a_plan_to_it(start_node, client):
+def test_rviz_goal_and_pose_estimate_give_new_plans(start_node, client):
     watcher = client()
     watcher.subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
     watcher.subscribe(Path, 'plan', LATCHED)
@@ -149,6 +149,18 @@ def test_a_new_goal_pose_gives_a_plan_to_it(start_node, client):
     watcher.wait_for(lambda: (plan_cells(watcher) or [])[-1:] == [new_goal]
                      and len(run_ids()) == 2, what='a new run and a plan to the new goal')
     assert is_valid_path(plan_cells(watcher), grid_of(maps[-1], (0, 0), new_goal))
+
+    new_start = (11, 0)  # RViz's 2D Pose Estimate: the bottom-left corner
+    estimate = watcher.node.create_publisher(PoseWithCovarianceStamped, 'initialpose', 10)
+    watcher.wait_for(lambda: estimate.get_subscription_count() >= 1, what='the learner')
+    pose = PoseWithCovarianceStamped()
+    pose.header.frame_id = 'map'
+    pose.pose.pose = conversions.cell_pose(new_start, maps[-1].info, 'map',
+                                           watcher.node.get_clock().now().to_msg()).pose
+    estimate.publish(pose)
+    watcher.wait_for(lambda: (plan_cells(watcher) or [None])[0] == new_start
+                     and len(run_ids()) == 3, what='a plan from the new start')
+    assert is_valid_path(plan_cells(watcher), grid_of(maps[-1], new_start, new_goal))
 
 
 def test_two_namespaced_suites_do_not_see_each_other(start_node, client):
