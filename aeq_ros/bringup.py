@@ -261,7 +261,7 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     if failures:
         print(f"bringup: failed: {'; '.join(failures)}", flush=True)
         return 1
-    print(f"bringup: done: the learner finished training in {namespace or '/'}; "
+    print(f"bringup: done: the learner finished training (namespace {namespace or '/'}); "
           f"{', '.join(name for name in NODES if name != 'learner')} stopped cleanly", flush=True)
     return 0
 

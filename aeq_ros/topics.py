@@ -23,7 +23,11 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 # aeq/episode: reliable and unbounded, so that no episode is lost to a slow subscriber.
 EVERY_MESSAGE = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
                            reliability=ReliabilityPolicy.RELIABLE)
-# aeq/success_rate and the RViz tool topics (goal_pose, initialpose).
+# aeq/success_rate: the last 100 rates stay for subscribers that come late (or whose discovery
+# was slow), so `ros2 topic echo` starts with that history.
+SUCCESS_RATES = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# The RViz tool topics (goal_pose, initialpose).
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 

@@ -26,20 +26,13 @@ from aeq_ros import conversions
 from aeq_ros.core.config import MonitorConfig
 from aeq_ros.core.success import RunTally, SuccessTracker
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
+from aeq_ros.topics import EVERY_MESSAGE, publish_while_up, SUCCESS_RATES
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32
 
-# The learner publishes aeq/episode reliable and KEEP_ALL; match it so that no episode is lost.
-EVERY_EPISODE = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
-                           reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.VOLATILE)
-# The last 100 rates stay for subscribers that come late (or whose discovery was slow).
-RATES = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
 CSV_COLUMNS = conversions.EPISODE_KEYS + ('windowed_success_rate', 'overall_success_rate')
 
 
@@ -57,9 +50,9 @@ class Monitor(Node):
         self.pending_config = self.config
         self.csv_file = self.csv_writer = None
         self.open_csv()
-        self.rate_pub = self.create_publisher(Float32, 'aeq/success_rate', RATES)
+        self.rate_pub = self.create_publisher(Float32, 'aeq/success_rate', SUCCESS_RATES)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
-        self.create_subscription(DiagnosticStatus, 'aeq/episode', self.on_episode, EVERY_EPISODE)
+        self.create_subscription(DiagnosticStatus, 'aeq/episode', self.on_episode, EVERY_MESSAGE)
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.after_set_parameters)
 
@@ -82,13 +75,13 @@ class Monitor(Node):
         if tally.episodes % self.config.log_every == 0:
             self.report(tally)
         # Last, so that whoever has the rate knows that the row and the log line are written.
-        self.rate_pub.publish(Float32(data=float(tally.windowed_rate)))
+        publish_while_up(self, self.rate_pub, Float32(data=float(tally.windowed_rate)))
 
     def report(self, tally: RunTally) -> None:
         """Log the run's rates and path, and publish the same on diagnostics."""
         line = tally.progress()
         self.get_logger().info(line)
-        self.diagnostics_pub.publish(conversions.state_array(
+        publish_while_up(self, self.diagnostics_pub, conversions.state_array(
             self.get_name(), DiagnosticStatus.OK, line, tally.values(),
             self.get_clock().now().to_msg()))
 
