@@ -88,12 +88,31 @@ def check_map_source(args: argparse.Namespace) -> None:
             load_map_yaml(args.map_yaml)
         except MapFileError as error:
             raise BringupError(str(error)) from None
+        if not gridmap_endpoints(args.params_file):  # else the learner would wait for ever
+            raise BringupError('a map file has no start and goal: give them in --params-file '
+                               '(gridmap: ros__parameters: start: [x, y], goal: [x, y], in '
+                               'metres in the map frame)')
     elif args.scene:
         from aeq_ros.core.grid import load_scene, SceneError
         try:
             load_scene(args.scene)
         except SceneError as error:
             raise BringupError(str(error)) from None
+
+
+def gridmap_endpoints(params_file: Optional[str]) -> bool:
+    """Whether a parameters file gives the gridmap node both a start and a goal."""
+    try:
+        with open(params_file or '', encoding='utf-8') as params:
+            document = yaml.safe_load(params) or {}
+    except (OSError, yaml.YAMLError):
+        return False
+    for key, value in (document.items() if isinstance(document, dict) else []):
+        if str(key).split('/')[-1] in ('gridmap', '*', '**') and isinstance(value, dict):
+            found = value.get('ros__parameters') or {}
+            if isinstance(found, dict) and found.get('start') and found.get('goal'):
+                return True
+    return False
 
 
 def namespace_of(text: str) -> str:

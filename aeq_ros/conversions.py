@@ -81,6 +81,16 @@ def map_problem(msg: OccupancyGrid, max_cells: int) -> Optional[str]:
                                          orientation.w), msg.header.frame_id, max_cells)
 
 
+def pose_problem(msg, map_frame: Optional[str]) -> Optional[str]:
+    """Say what makes a start or goal pose unusable (None when it is usable)."""
+    position = (msg.pose.pose if hasattr(msg.pose, 'pose') else msg.pose).position
+    if not all(math.isfinite(value) for value in (position.x, position.y)):
+        return f'its position ({position.x}, {position.y}) is not finite'
+    if msg.header.frame_id and map_frame and msg.header.frame_id != map_frame:
+        return f'it is in frame {msg.header.frame_id!r}; the map is in {map_frame!r}'
+    return None
+
+
 def pose_cell(pose: Optional[Pose], info: Optional[MapMetaData]) -> Optional[Cell]:
     """Find the map cell of a pose; (-1, -1), which the session reports, when off the map."""
     if pose is None or info is None:
@@ -123,6 +133,8 @@ def xy_to_cell(x: float, y: float, info: MapMetaData) -> Optional[Cell]:
     dx, dy = x - info.origin.position.x, y - info.origin.position.y
     local_x = dx * math.cos(yaw) + dy * math.sin(yaw)
     local_y = -dx * math.sin(yaw) + dy * math.cos(yaw)
+    if not (math.isfinite(local_x / info.resolution) and math.isfinite(local_y / info.resolution)):
+        return None
     col = math.floor(local_x / info.resolution)
     row_from_bottom = math.floor(local_y / info.resolution)
     if not (0 <= col < info.width and 0 <= row_from_bottom < info.height):

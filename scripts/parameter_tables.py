@@ -32,8 +32,9 @@ PAGE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                     'parameters.md')
 SECTIONS = (
     ('learner', LearnerConfig, 'training settings: a change at run time starts a new run'),
-    ('learner', LearnerNodeConfig, 'node settings: those marked "no" apply at once, without a '
-     'new run; the others apply from the next run'),
+    ('learner', LearnerNodeConfig, 'node settings: a change to one marked "yes" starts a new '
+     'run; the others apply at once (the checkpoint and warm-start settings, and max_cells, at '
+     'the next run or map)'),
     ('gridmap', GridmapConfig, 'a change at run time republishes the map, start and goal'),
     ('monitor', MonitorConfig, 'a change at run time applies from the next episode'),
 )
@@ -63,7 +64,7 @@ def page() -> str:
         lines += [f'## {node}: {settings_class.__name__}', '', f'{note.capitalize()}.', '']
         restarts = settings_class is LearnerNodeConfig
         header = '| parameter | default | allowed | description |'
-        lines += [header[:-1] + ' new run |' if restarts else header,
+        lines += [header + ' new run |' if restarts else header,
                   '|---|---|---|---|' + ('---|' if restarts else '')]
         for name, default, meta in settings(settings_class):
             row = f"| `{name}` | `{default!r}` | {allowed(meta)} | {meta['description']} |"

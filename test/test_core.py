@@ -64,9 +64,9 @@ def test_reward_cases(row, col, action, expected):
     assert reward == pytest.approx(expected[2])
 
 
-def test_sideways_move_at_equal_distance_is_otherwise():
-    # The only 4-connected move that keeps the distance is a border move; a sideways move to a
-    # cell at the same distance cannot happen, but a goal straight above makes left/right farther.
+def test_a_sideways_move_under_the_goal_is_farther():
+    # Every 4-connected move on the map changes the distance to the goal, so only a border move
+    # gets "otherwise" (READING 4): with the goal straight above, a sideways move is farther.
     blocked = np.zeros((3, 3), dtype=bool)
     assert step_cell(blocked, 2, 1, RIGHT, 0, 1)[2] == pytest.approx(-0.2)
 

@@ -21,7 +21,8 @@ services and signals, as another node would.
 
 import os
 import signal
-import time
+import subprocess
+import sys
 
 from aeq_ros import conversions
 from aeq_ros.core.checkpoint import save_checkpoint
@@ -191,10 +192,14 @@ def test_unreachable_goal_and_start_on_goal(start_node, client):
 
 
 def test_parameters_are_checked_at_run_time(start_node, client):
-    start_node('learner')
-    watcher = client()
+    start_node('learner', {'seed': 1})
+    feeder = Feeder(client())
+    watcher = feeder.client
     parameters = AsyncParameterClient(watcher.node, 'learner')
     watcher.wait_for(parameters.services_are_ready, what='the parameter services')
+    feeder.connect()
+    feeder.send(SCENE1)
+    feeder.wait_state('finished', 'the first run')
 
     def set_values(**values):
         future = parameters.set_parameters([Parameter(name, value=value)
@@ -208,29 +213,93 @@ def test_parameters_are_checked_at_run_time(start_node, client):
     assert not refused[0].successful and 'step1 + step2 + step3 must be 1' in refused[0].reason
     refused = set_values(gamma=1.5)
     assert not refused[0].successful
-    assert set_values(seed=9, episode_period_s=0.5)[0].successful
+    watcher.received['diagnostics'].clear()
+    assert set_values(seed=9)[0].successful
+    # The accepted seed starts a new run with it; a new period alone would not.
+    feeder.wait_state('finished', 'the run with seed 9')
+    run_ids = {conversions.episode_fields(status)['run_id'] for status in feeder.episodes}
+    assert len(run_ids) == 2
+    watcher.wait_for(lambda: feeder.plan() == core_run('scene1', seed=9).greedy_path(),
+                     what='the plan of seed 9')
+    assert set_values(episode_period_s=0.5)[0].successful
     future = parameters.get_parameters(['seed', 'step1', 'episode_period_s'])
     watcher.wait_for(future.done, what='the get_parameters answer')
     assert [value.integer_value or value.double_value for value in future.result().values] \
         == [9, 0.4, 0.5]
+    assert {conversions.episode_fields(status)['run_id'] for status in feeder.episodes} == \
+        run_ids
 
 
-def test_a_bad_parameter_file_ends_the_node_with_a_reason(start_node, tmp_path):
+@pytest.mark.parametrize('lines, words', [
+    ('    episodes: 0\n', 'Parameter episodes out of range. Min: 1'),
+    ('    step1: 0.3\n', 'step1 + step2 + step3 must be 1'),
+    ('    algorithm: dqn\n', 'algorithm must be one of'),
+])
+def test_a_bad_parameter_file_ends_the_node_with_a_reason(tmp_path, lines, words):
     params = tmp_path / 'bad.yaml'
-    params.write_text('learner:\n  ros__parameters:\n    step1: 0.3\n    episodes: 0\n')
-    learner = start_node('learner', module='aeq_ros.nodes.learner')
-    learner.stop()
-    bad = start_node('learner-bad-file', module='aeq_ros.nodes.learner')
-    bad.process.kill()
-    bad.process.wait()
-    import subprocess
-    import sys
+    params.write_text('learner:\n  ros__parameters:\n' + lines)
     done = subprocess.run([sys.executable, '-m', 'aeq_ros.nodes.learner', '--ros-args',
                            '--params-file', str(params)], capture_output=True, text=True,
                           timeout=60)
-    assert done.returncode != 0
-    assert 'episodes' in done.stderr + done.stdout
+    assert done.returncode == 1
+    assert words in done.stderr + done.stdout
     assert 'Traceback' not in done.stderr
+
+
+@pytest.mark.parametrize('pose, words', [
+    ((float('nan'), 1.0, 'map'), 'is not finite'),
+    ((1e308, 1e308, 'map'), 'GOAL_OUTSIDE_MAP'),
+    ((3.5, 3.5, 'odom'), "in frame 'odom'"),
+])
+def test_unusable_goal_poses_are_refused(start_node, client, pose, words):
+    learner = start_node('learner')
+    feeder = Feeder(client())
+    feeder.connect()
+    feeder.send(SCENE1)
+    feeder.wait_state('finished', 'the first run')
+    goal = node_pose(*pose)
+    publisher = feeder.client.node.create_publisher(PoseStamped, 'goal_pose', 10)
+    feeder.client.wait_for(lambda: publisher.get_subscription_count() >= 1, what='the learner')
+    publisher.publish(goal)
+    feeder.wait_state(words)
+    assert states(feeder.client)[-1].level == DiagnosticStatus.ERROR
+    assert learner.alive() and 'Traceback' not in learner.output()
+
+
+def node_pose(x, y, frame_id):
+    """Return a PoseStamped at (x, y) in ``frame_id``."""
+    pose = PoseStamped()
+    pose.header.frame_id = frame_id
+    pose.pose.position.x, pose.pose.position.y = x, y
+    pose.pose.orientation.w = 1.0
+    return pose
+
+
+def test_a_finished_checkpoint_gives_its_plan_at_once(start_node, client, tmp_path):
+    checkpoint = tmp_path / 'learner.npz'
+    finished = core_run('scene1', seed=4)
+    save_checkpoint(str(checkpoint), finished)
+    learner = start_node('learner', {'seed': 4, 'checkpoint_path': str(checkpoint),
+                                     'exit_when_done': True})
+    feeder = Feeder(client())
+    feeder.connect()
+    feeder.send(SCENE1)
+    assert learner.process.wait(30) == 0
+    assert 'resumed from checkpoint at episode 300' in learner.output()
+    feeder.client.wait_for(lambda: feeder.plan() == finished.greedy_path(),
+                           what="the finished run's plan")
+    assert feeder.episodes == []
+
+
+def test_an_unplannable_map_ends_a_scripted_bringup_with_an_error(tmp_path):
+    params = tmp_path / 'goal_on_a_wall.yaml'
+    params.write_text('gridmap:\n  ros__parameters:\n    goal: [6.5, 11.5]\n')
+    done = subprocess.run([sys.executable, '-m', 'aeq_ros.bringup', '--scene', 'scene1',
+                           '--params-file', str(params)], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 1
+    assert 'GOAL_OCCUPIED' in done.stdout + done.stderr
+    assert 'learner' in done.stdout.splitlines()[-1]
 
 
 def core_run(scene, **settings):
@@ -314,8 +383,8 @@ def rss_kib(pid):
         return next(int(line.split()[1]) for line in status if line.startswith('VmRSS'))
 
 
-def test_a_burst_of_maps_is_coalesced(start_node, client):
-    learner = start_node('learner', {'seed': 2})
+def test_a_burst_of_maps_is_coalesced_into_one_run(start_node, client):
+    learner = start_node('learner', {'seed': 2, 'restart_delay_s': 0.5})
     feeder = Feeder(client())
     feeder.connect()
     feeder.send(SCENE1)
@@ -324,20 +393,16 @@ def test_a_burst_of_maps_is_coalesced(start_node, client):
     first_plan = feeder.plan()
     parameters = AsyncParameterClient(feeder.client.node, 'learner')
     feeder.client.wait_for(parameters.services_are_ready, what='the parameter services')
-    before = rss_kib(learner.process.pid)
     rng = np.random.default_rng(0)
-    began = time.monotonic()
-    for index in range(50):
+    for _ in range(50):
         blocked = SCENE1.blocked.copy()
         blocked[rng.integers(0, 12, 3), rng.integers(1, 12, 3)] = True
         blocked[0, 0] = blocked[9, 11] = False
         feeder.map_pub.publish(map_msg(Grid(blocked, (0, 0), (9, 11)), feeder.client))
-        feeder.client.executor.spin_once(timeout_sec=0.0)
     last = SCENE1.blocked.copy()
     last[:10, 6] = False  # the wall moves one column left, across the first plan
     last[:10, 5] = True
     feeder.map_pub.publish(map_msg(Grid(last, (0, 0), (9, 11)), feeder.client))
-    assert time.monotonic() - began < 2.0
     future = parameters.get_parameters(['seed'])
     feeder.client.wait_for(future.done, timeout=5.0, what='an answer during the burst')
     feeder.client.received['diagnostics'].clear()
@@ -348,8 +413,29 @@ def test_a_burst_of_maps_is_coalesced(start_node, client):
                            and is_valid_path(feeder.plan(), last_grid),
                            what='a plan valid on the last map')
     runs = {conversions.episode_fields(status)['run_id'] for status in feeder.episodes}
-    assert len(runs) <= 4  # one run per coalesced burst, not one per map
-    assert rss_kib(learner.process.pid) - before < 50_000
+    assert len(runs) == 2  # the first map's run, and one for the whole burst
+    assert learner.alive()
+
+
+def test_memory_stays_flat_over_bursts_of_large_maps(start_node, client):
+    learner = start_node('learner', {'episodes': 20})
+    feeder = Feeder(client())
+    feeder.connect()
+    rng = np.random.default_rng(1)
+    resident = []
+    for burst in range(4):
+        feeder.client.received.get('diagnostics', []).clear()
+        for _ in range(50):
+            blocked = rng.random((200, 200)) < 0.1
+            blocked[0, 0] = blocked[199, 199] = False
+            feeder.send(Grid(blocked, (0, 0), (199, 199)))
+        feeder.client.wait_for(lambda: any(word in latest_state(feeder.client) for word in
+                                           ('finished', 'NO_VALID_PATH')), timeout=60,
+                               what=f'the end of burst {burst}')
+        resident.append(rss_kib(learner.process.pid))
+    # 150 maps of 40,000 cells after the first burst: keeping them would cost well over 10 MB.
+    assert resident[-1] - resident[0] < 10_000, resident
+    assert learner.alive()
 
 
 # --- the validation and parsing code, fed generated garbage ---------------------------------

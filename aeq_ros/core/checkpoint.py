@@ -51,13 +51,13 @@ def identity(trainer: Trainer) -> Dict[str, Any]:
     """Return what a checkpoint must match to be resumed by this trainer."""
     return {'format': FORMAT, 'map_hash': map_hash(trainer.grid),
             'shape': list(trainer.grid.blocked.shape), 'start': list(trainer.grid.start),
-            'goal': list(trainer.grid.goal), 'algorithm': trainer.config.algorithm,
-            'seed': trainer.config.seed, 'config': asdict(trainer.config)}
+            'goal': list(trainer.grid.goal), 'config': asdict(trainer.config)}
 
 
 def save_checkpoint(path: str, trainer: Trainer) -> None:
     """Write the trainer's state to ``path`` atomically."""
-    meta = dict(identity(trainer), episode=trainer.episode)
+    meta = dict(identity(trainer), episode=trainer.episode,
+                algorithm=trainer.config.algorithm, seed=trainer.config.seed)
     arrays = trainer.state_arrays()
     arrays['meta'] = np.array(json.dumps(meta))
     folder = os.path.dirname(os.path.abspath(path))
@@ -116,7 +116,10 @@ def resume(path: str, trainer: Trainer) -> int:
 
 
 def set_aside(path: str) -> str:
-    """Move a rejected checkpoint out of the way (keeping it for a person) and return where."""
+    """Move a rejected checkpoint out of the way (keeping it for a person); say where."""
     target = path + '.rejected'
-    os.replace(path, target)
-    return target
+    try:
+        os.replace(path, target)
+    except OSError as error:
+        return f'could not be set aside ({error.strerror or error})'
+    return f'set aside as {target}'

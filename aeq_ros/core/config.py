@@ -153,6 +153,12 @@ def check_value(name: str, value: Any, meta: Dict[str, Any], kind: type) -> Opti
     return None
 
 
+def restarting_changes(old: Any, new: Any) -> List[str]:
+    """List the fields that differ between two settings objects and start a new run."""
+    return [name for name, _, meta in settings(type(old))
+            if meta['restarts'] and getattr(old, name) != getattr(new, name)]
+
+
 def settings(settings_class: type = None) -> List[Tuple[str, Any, Dict[str, Any]]]:
     """Return the (name, default, metadata) of every field of a settings dataclass, in order."""
     result = []
@@ -178,15 +184,20 @@ class LearnerNodeConfig:
                                     'the executor', 0.001, 10.0, open_low=False, restarts=False)
     occupied_from: int = _setting(50, 'map cells with at least this value are obstacles', 1,
                                   100)
-    max_cells: int = _setting(4_000_000, 'largest map accepted, in cells', 1, 2**30)
+    max_cells: int = _setting(4_000_000, 'largest map accepted, in cells', 1, 2**30,
+                              restarts=False)
     warm_start: bool = _setting(True, 'after a new map of the same shape (same start, goal and '
                                 'settings), start from the Q-table learned so far and explore '
-                                'with the constant schedule (greedy with probability epsilon)')
-    checkpoint_path: str = _setting('', 'save the learned state to this file and resume from '
-                                    'it at start-up when it matches; empty: no checkpoints')
-    checkpoint_every: int = _setting(50, 'episodes between checkpoints', 1, 100_000_000)
+                                'with the constant schedule (greedy with probability epsilon)',
+                                restarts=False)
+    checkpoint_path: str = _setting('', 'save the learned state to this file; the first run '
+                                    'after start-up resumes from it when it matches; empty: no '
+                                    'checkpoints', restarts=False)
+    checkpoint_every: int = _setting(50, 'episodes between checkpoints', 1, 100_000_000,
+                                     restarts=False)
     restart_delay_s: float = _setting(0.05, 'wait this long after a new map, start or goal '
-                                      'before restarting, so that a burst restarts once', 0.0,
+                                      'before restarting, so that a burst restarts once (at '
+                                      'most 10 times this after its first message)', 0.0,
                                       10.0, restarts=False)
 
 

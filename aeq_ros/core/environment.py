@@ -39,8 +39,9 @@ def step_cell(blocked: np.ndarray, row: int, col: int, action: int, goal_row: in
     """
     Move from (row, col); return the new row, column, the reward and an OUTCOME_* code.
 
-    A collision ends the episode and leaves the agent where it was (READING 4); so does nothing
-    else. A move off the map leaves the agent in place with the "otherwise" reward.
+    A collision (moving into a blocked cell) leaves the agent where it was and ends the episode
+    (READING 4); so does reaching the goal. A move off the map leaves the agent in place with
+    the "otherwise" reward and does not end the episode.
     """
     next_row = row + ACTION_ROW_OFFSETS[action]
     next_col = col + ACTION_COL_OFFSETS[action]

@@ -311,25 +311,37 @@ class Trainer:
         return arrays
 
     def load_state_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
-        """Continue from :meth:`state_arrays` of a run with the same grid and settings."""
-        for name in self.LEARNED_STATE:
-            if arrays[name].shape != getattr(self, name).shape:
-                raise ValueError(f'saved {name} has shape {arrays[name].shape}, this run needs '
-                                 f'{getattr(self, name).shape}')
-        for key in self.history:
-            if arrays[f'history_{key}'].shape != self.history[key].shape:
-                raise ValueError(f'saved history has {arrays[f"history_{key}"].shape[0]} '
-                                 f'episodes, this run has {self.history[key].shape[0]}')
-        episode = int(arrays['episode'])
+        """
+        Continue from :meth:`state_arrays` of a run with the same grid and settings.
+
+        Everything is checked before anything is copied: a ValueError leaves the trainer as it
+        was.
+        """
+        targets = {name: getattr(self, name) for name in self.LEARNED_STATE}
+        targets.update({f'history_{key}': value for key, value in self.history.items()})
+        for name, target in targets.items():
+            saved = arrays.get(name)
+            if not isinstance(saved, np.ndarray) or saved.shape != target.shape or \
+                    saved.dtype != target.dtype:
+                found = 'nothing' if saved is None else f'{getattr(saved, "dtype", "?")} ' \
+                    f'{getattr(saved, "shape", "?")}'
+                raise ValueError(f'saved {name} is {found}, this run needs {target.dtype} '
+                                 f'{target.shape}')
+        episode_array = arrays.get('episode')
+        if not isinstance(episode_array, np.ndarray) or episode_array.shape != () or \
+                episode_array.dtype.kind not in 'iu':
+            raise ValueError('saved episode is not one whole number')
+        episode = int(episode_array)
         if not 0 <= episode <= self.config.episodes:
             raise ValueError(f'saved episode {episode} is outside the budget of this run')
-        state = json.loads(str(arrays['rng_state']))
-        if state.get('bit_generator') != self.rng.bit_generator.__class__.__name__:
-            raise ValueError(f'saved random state is of {state.get("bit_generator")!r}')
-        for name in self.LEARNED_STATE:
-            getattr(self, name)[...] = arrays[name]
-        for key in self.history:
-            self.history[key][...] = arrays[f'history_{key}']
+        try:
+            state = json.loads(str(arrays['rng_state']))
+            probe = np.random.Generator(type(self.rng.bit_generator)())
+            probe.bit_generator.state = state  # raises on a state of another kind or shape
+        except (KeyError, TypeError, ValueError, AttributeError) as error:
+            raise ValueError(f'saved random state is unusable ({error})') from None
+        for name, target in targets.items():
+            target[...] = arrays[name]
         self.rng.bit_generator.state = state
         self.episode = episode
         self.elapsed_s = float(self.history['elapsed_s'][episode - 1]) if episode else 0.0

@@ -14,7 +14,6 @@
 
 """Paths: the greedy path of a Q-table (eq. 2), its length and turns, and the BFS yardstick."""
 
-from collections import deque
 from typing import List, Optional
 
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
@@ -93,24 +92,51 @@ def draw_path(grid: Grid, path: Optional[List[Cell]]) -> str:
     return '\n'.join(''.join(row) for row in chars)
 
 
+@njit(cache=True)
+def _bfs_parents(blocked: np.ndarray, start_row: int, start_col: int, goal_row: int,
+                 goal_col: int, parent: np.ndarray) -> bool:
+    """Breadth-first search in the order left, right, up, down; fill ``parent`` (-1: unseen)."""
+    rows, cols = blocked.shape
+    parent[:] = -1
+    queue = np.empty(rows * cols, dtype=np.int64)
+    start, goal = start_row * cols + start_col, goal_row * cols + goal_col
+    parent[start] = start
+    queue[0] = start
+    head, tail = 0, 1
+    while head < tail:
+        cell = queue[head]
+        head += 1
+        if cell == goal:
+            return True
+        row, col = cell // cols, cell % cols
+        for action in range(4):
+            next_row = row + ACTION_ROW_OFFSETS[action]
+            next_col = col + ACTION_COL_OFFSETS[action]
+            if 0 <= next_row < rows and 0 <= next_col < cols and \
+                    not blocked[next_row, next_col]:
+                neighbour = next_row * cols + next_col
+                if parent[neighbour] < 0:
+                    parent[neighbour] = cell
+                    queue[tail] = neighbour
+                    tail += 1
+    return False
+
+
 def shortest_path(grid: Grid) -> Optional[List[Cell]]:
     """Find a shortest 4-connected path by BFS: the yardstick, never used to act."""
-    previous = {grid.start: grid.start}
-    frontier = deque([grid.start])
-    while frontier:
-        cell = frontier.popleft()
-        if cell == grid.goal:
-            path = [cell]
-            while cell != grid.start:
-                cell = previous[cell]
-                path.append(cell)
-            return path[::-1]
-        for d_row, d_col in zip(ACTION_ROW_OFFSETS, ACTION_COL_OFFSETS):
-            neighbour = (cell[0] + int(d_row), cell[1] + int(d_col))
-            if neighbour not in previous and grid.is_free(neighbour):
-                previous[neighbour] = cell
-                frontier.append(neighbour)
-    return None
+    if not (grid.is_free(grid.start) and grid.is_free(grid.goal)):
+        return None
+    parent = np.empty(grid.rows * grid.cols, dtype=np.int64)
+    if not _bfs_parents(grid.blocked, grid.start[0], grid.start[1], grid.goal[0], grid.goal[1],
+                        parent):
+        return None
+    cell, start = grid.goal[0] * grid.cols + grid.goal[1], grid.start[0] * grid.cols + \
+        grid.start[1]
+    path = [cell]
+    while cell != start:
+        cell = int(parent[cell])
+        path.append(cell)
+    return [divmod(cell, grid.cols) for cell in reversed(path)]
 
 
 def shortest_path_length(grid: Grid) -> Optional[int]:

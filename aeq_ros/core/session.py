@@ -83,8 +83,9 @@ class PlanningSession:
         self.run_id = ''
         self.optimal_length: Optional[int] = None
         self._published_path: Optional[List[Cell]] = None
-        self._last_run = None  # (trainer, start, goal, config) of the last run, for warm starts
+        self._last_run = None  # (Q-table, start, goal, settings) of the last run, for warm starts
         self._run_config = config
+        self._resume_pending = True
 
     def missing(self) -> List[str]:
         """List what is still needed before a run can start: 'map', 'start', 'goal'."""
@@ -108,39 +109,59 @@ class PlanningSession:
                             'goal, so training would be hopeless')
         return grid
 
+    def unchanged(self) -> bool:
+        """Whether the map, start, goal and settings are those of the current run already."""
+        trainer = self.trainer
+        return (trainer is not None and self.blocked is not None
+                and (self.start, self.goal, self.config) ==
+                (trainer.grid.start, trainer.grid.goal, self._run_config)
+                and np.array_equal(self.blocked, trainer.grid.blocked))
+
     def begin(self) -> RunStart:
         """Start a new run on the current map, start and goal."""
-        if self.trainer is not None:
-            self._last_run = (self.trainer, self.trainer.grid.start, self.trainer.grid.goal,
+        if self.trainer is not None:  # what a warm start needs of it, and nothing more
+            self._last_run = (self.trainer.q, self.trainer.grid.start, self.trainer.grid.goal,
                               self._run_config)
         self.trainer = None
         grid = self.check()
         run = RunStart(run_id=uuid.uuid4().hex[:12])
         self.run_id, self._published_path = run.run_id, None
+        self._run_config = self.config
         if self.optimal_length == 0:
             run.trivial = True  # start == goal: a one-pose plan, nothing to learn
             return run
-        initial_q = None
         last = self._last_run
-        if self.node_config.warm_start and last is not None and \
-                last[0].q.shape == (grid.rows * grid.cols, 4) and \
-                (last[1], last[2], last[3]) == (grid.start, grid.goal, self.config):
-            initial_q, run.warm = last[0].q.copy(), True
-        self._run_config = self.config
+        run.warm = bool(self.node_config.warm_start and last is not None
+                        and last[0].shape == (grid.rows * grid.cols, 4)
+                        and (last[1], last[2], last[3]) == (grid.start, grid.goal, self.config))
+        self.trainer = Trainer(grid, self._config_for(run.warm),
+                               initial_q=last[0].copy() if run.warm else None)
+        path = self.node_config.checkpoint_path
+        if path and self._resume_pending:  # only the first run after start-up resumes
+            self._resume(grid, run)
+        self._resume_pending = False
+        return run
+
+    def _config_for(self, warm: bool) -> LearnerConfig:
         # A warm run explores little: restarting AEQ's stage 1 would wash the learned table out
         # (docs/results/table.md, warm restarts: 300 episodes to re-converge against 21).
-        config = replace(self.config, schedule='constant') if run.warm else self.config
-        self.trainer = Trainer(grid, config, initial_q=initial_q)
-        path = self.node_config.checkpoint_path
-        if path and not run.warm:
+        return replace(self.config, schedule='constant') if warm else self.config
+
+    def _resume(self, grid: Grid, run: RunStart) -> None:
+        """Resume from the checkpoint if it holds this run, cold or warm; else set it aside."""
+        path, first_error = self.node_config.checkpoint_path, None
+        for warm in (False, True):
+            trainer = Trainer(grid, self._config_for(warm))
             try:
-                run.resumed_from = resume(path, self.trainer)
+                run.resumed_from = resume(path, trainer)
             except FileNotFoundError:
-                pass
+                return
             except CheckpointError as error:
-                self.trainer = Trainer(grid, self.config)
-                run.checkpoint_note = f'{error}; set aside as {set_aside(path)}, starting fresh'
-        return run
+                first_error = first_error or error
+                continue
+            self.trainer, run.warm = trainer, warm
+            return
+        run.checkpoint_note = f'{first_error}; {set_aside(path)}, starting fresh'
 
     @property
     def training(self) -> bool:
@@ -190,10 +211,10 @@ class PlanningSession:
 
     def describe(self, run: RunStart, why: str) -> str:
         """Describe in one line how a run starts."""
-        how = (f'warm, from the last Q-table, greedy with probability {self.config.epsilon}'
-               if run.warm else
-               f'resumed from checkpoint at episode {run.resumed_from}'
-               if run.resumed_from is not None else 'fresh')
+        how = (f'resumed from checkpoint at episode {run.resumed_from}'
+               if run.resumed_from is not None else
+               f'warm, from the last Q-table, greedy with probability {self.config.epsilon}'
+               if run.warm else 'fresh')
         return (f'{self.config.algorithm} run {run.run_id} starts {how} after {why}: '
                 f'{self.start} -> {self.goal} (row, column from the top), shortest path '
                 f'{self.optimal_length} moves')

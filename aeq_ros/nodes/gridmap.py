@@ -46,9 +46,9 @@ class GridMap(Node):
         self.add_post_set_parameters_callback(lambda parameters: self.publish())
         self.publish()
 
-    def load(self):
+    def load(self, config: GridmapConfig):
         """Return the map message and the start and goal poses (None where the source has none)."""
-        config, stamp = self.config, self.get_clock().now().to_msg()
+        stamp = self.get_clock().now().to_msg()
         if config.map_yaml:
             data = load_map_yaml(config.map_yaml)
             msg = conversions.values_to_occupancy(data.values, data.resolution, data.origin,
@@ -74,14 +74,16 @@ class GridMap(Node):
 
     def publish(self) -> None:
         try:
-            msg, start, goal = self.load()
+            msg, start, goal = self.load(self.config)
         except (SceneError, MapFileError) as error:
             self.get_logger().error(f'cannot publish a map: {error}')
             return
         self.map_pub.publish(msg)
         values = np.asarray(msg.data)
         summary = (f'{msg.info.width} x {msg.info.height} cells at {msg.info.resolution} m, '
-                   f'{int(np.sum(values == 100))} occupied, {int(np.sum(values < 0))} unknown')
+                   f'{int(np.sum(values == 100))} at 100 (occupied), '
+                   f'{int(np.sum((values > 0) & (values < 100)))} between 1 and 99, '
+                   f'{int(np.sum(values < 0))} unknown')
         for pose, publisher, what in ((start, self.start_pub, 'start'),
                                       (goal, self.goal_pub, 'goal')):
             if pose is None:
@@ -94,6 +96,11 @@ class GridMap(Node):
 
     def on_set_parameters(self, parameters):
         candidate, problems = apply_changes(self.config, parameters)
+        if not problems:
+            try:  # refuse a scene or map file that cannot be loaded, keeping the old one
+                self.load(candidate)
+            except (SceneError, MapFileError) as error:
+                problems = [str(error)]
         if not problems:
             self.config = candidate
         return refusal(problems)

@@ -21,7 +21,7 @@ answering parameter and topic traffic while it trains.
 """
 
 from aeq_ros import conversions
-from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
+from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.session import PlanError, PlanningSession
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
@@ -35,10 +35,11 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 OK, ERROR = DiagnosticStatus.OK, DiagnosticStatus.ERROR
+MAX_WAIT_FACTOR = 10  # a burst restarts at most this many restart_delay_s after its first event
 
 
 class Learner(Node):
-    """Train AEQ, Q-learning or SARSA on the received map and publish the greedy path."""
+    """Train AEQ, Q-learning, SARSA or Dyna-AEQ on the received map; publish the greedy path."""
 
     def __init__(self):
         super().__init__('learner')
@@ -46,6 +47,7 @@ class Learner(Node):
         self.node_config = declare_settings(self, LearnerNodeConfig)
         self.session = PlanningSession(self.config, self.node_config)
         self.map_info = self.start_pose = self.goal_pose = None
+        self.exit_code, self.restart_reasons, self.restart_deadline = 0, [], None
         self.plan_pub = self.create_publisher(Path, 'plan', LATCHED)
         self.episode_pub = self.create_publisher(DiagnosticStatus, 'aeq/episode', EVERY_MESSAGE)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
@@ -69,27 +71,46 @@ class Learner(Node):
     def on_map(self, msg: OccupancyGrid) -> None:
         problem = conversions.map_problem(msg, self.node_config.max_cells)
         if problem:  # the last good map, run and plan stay
-            self.get_logger().error(f'map refused: {problem}')
-            return self.set_state(ERROR, f'map refused: {problem}')
+            return self.refuse(f'map refused: {problem}')
         self.map_values = conversions.occupancy_values(msg)
         self.map_info, self.frame_id = msg.info, msg.header.frame_id
-        self.schedule_restart(f'a new {msg.info.width} x {msg.info.height} map')
+        self.schedule_restart('a new map')
 
     def on_start(self, msg) -> None:
-        self.start_pose = msg.pose.pose if hasattr(msg.pose, 'pose') else msg.pose
-        self.schedule_restart('a new start')
+        if self.accept_pose(msg, 'start'):
+            self.start_pose = msg.pose.pose if hasattr(msg.pose, 'pose') else msg.pose
+            self.schedule_restart('a new start')
 
     def on_goal(self, msg: PoseStamped) -> None:
-        self.goal_pose = msg.pose
-        self.schedule_restart('a new goal')
+        if self.accept_pose(msg, 'goal'):
+            self.goal_pose = msg.pose
+            self.schedule_restart('a new goal')
+
+    def accept_pose(self, msg, what: str) -> bool:
+        problem = conversions.pose_problem(msg, self.map_info and self.frame_id)
+        if problem:
+            self.refuse(f'{what} refused: {problem}')
+        return not problem
 
     def schedule_restart(self, why: str) -> None:
-        self.restart_why = why
-        self.train_timer.cancel()
-        self.restart_timer.reset()
+        self.restart_reasons.append(why)
+        now, delay = self.get_clock().now(), self.node_config.restart_delay_s
+        if self.restart_deadline is None:  # the first event of a burst
+            self.restart_deadline = now + Duration(seconds=MAX_WAIT_FACTOR * delay)
+            self.restart_timer.reset()
+        elif now + Duration(seconds=delay) < self.restart_deadline:
+            self.restart_timer.reset()  # wait for the rest of the burst, up to the deadline
 
     def restart(self) -> None:
         self.restart_timer.cancel()
+        why = ', '.join(dict.fromkeys(self.restart_reasons))
+        self.restart_reasons, self.restart_deadline = [], None
+        try:
+            self.start_run(why)
+        except Exception as error:  # noqa: B902 (whatever it is, the node goes on)
+            self.refuse(f'cannot start a run after {why}: {type(error).__name__}: {error}')
+
+    def start_run(self, why: str) -> None:
         if self.map_info is not None:  # from the values, as unknown_is_free may have changed
             self.session.blocked = conversions.blocked_cells(
                 self.map_values, self.config.unknown_is_free, self.node_config.occupied_from)
@@ -97,16 +118,20 @@ class Learner(Node):
         self.session.goal = conversions.pose_cell(self.goal_pose, self.map_info)
         if self.session.missing():
             return self.set_state(OK, f'waiting for {", ".join(self.session.missing())}')
+        if self.session.unchanged():  # e.g. the same map republished: keep the run
+            return self.get_logger().info(f'{why}: the same as the current run, kept')
+        self.train_timer.cancel()
         try:
             run = self.session.begin()
         except PlanError as error:
-            self.get_logger().error(f'cannot plan after {self.restart_why}: {error}')
-            return self.set_state(ERROR, str(error))
+            self.refuse(f'cannot plan after {why}: {error}')
+            return self.end_if_scripted(1)
         if run.checkpoint_note:
             self.get_logger().warn(f'checkpoint not used: {run.checkpoint_note}')
-        self.get_logger().info(self.session.describe(run, self.restart_why))
-        if run.trivial:
-            self.publish_plan([self.session.start])
+        self.get_logger().info(self.session.describe(run, why))
+        if run.trivial or not self.session.training:  # start == goal, or a finished checkpoint
+            self.publish_plan([self.session.start] if run.trivial else
+                              self.session.trainer.greedy_path())
             return self.finish()
         self.set_state(OK, 'training')
         self.train_timer.reset()
@@ -125,8 +150,9 @@ class Learner(Node):
                 return
         if chunk.checkpoint_error:
             self.get_logger().error(chunk.checkpoint_error)
-        if chunk.path_changed or chunk.finished:
-            self.publish_plan(self.session.trainer.greedy_path())
+        path = self.session.trainer.greedy_path()
+        if chunk.finished or (chunk.path_changed and path is not None):
+            self.publish_plan(path)  # an empty plan only when the run ends without a path
         if chunk.results and chunk.results[-1].converged and self.state[1] == 'training':
             self.set_state(OK, 'converged')
         if chunk.finished:
@@ -141,12 +167,20 @@ class Learner(Node):
         summary = self.session.summary()
         self.get_logger().info(summary)
         self.set_state(OK, 'finished: ' + summary.split('\n')[0])
+        self.end_if_scripted(0)
+
+    def end_if_scripted(self, code: int) -> None:
         if self.node_config.exit_when_done:
             # Every episode must reach the monitor; the latched plan's readers (RViz) may ack
             # only at Fast DDS's next heartbeat, seconds away, so that wait is short.
             self.episode_pub.wait_for_all_acked(Duration(seconds=5.0))
             self.plan_pub.wait_for_all_acked(Duration(seconds=0.5))
+            self.exit_code = code
             rclpy.try_shutdown(context=self.context)
+
+    def refuse(self, message: str) -> None:
+        self.get_logger().error(message)
+        self.set_state(ERROR, message)
 
     def set_state(self, level: bytes, message: str) -> None:
         self.state = (level, message)
@@ -165,13 +199,14 @@ class Learner(Node):
         return refusal(problems + node_problems)
 
     def after_set_parameters(self, parameters) -> None:
-        restart = self.pending_config != self.config  # training settings start a new run
+        changed = restarting_changes(self.config, self.pending_config) + \
+            restarting_changes(self.node_config, self.pending_node_config)
         self.config, self.node_config = self.pending_config, self.pending_node_config
         self.session.config, self.session.node_config = self.config, self.node_config
         self.train_timer.timer_period_ns = int(self.node_config.episode_period_s * 1e9)
         self.restart_timer.timer_period_ns = int(self.node_config.restart_delay_s * 1e9)
-        if restart:
-            self.schedule_restart('changed parameters')
+        if changed:
+            self.schedule_restart(f'a change of {", ".join(changed)}')
 
     def save_checkpoint(self) -> None:
         error = self.session.save()
@@ -198,6 +233,8 @@ def main(args=None):
         node.save_checkpoint()
         node.destroy_node()
         rclpy.try_shutdown()
+    if node.exit_code:  # exit_when_done and no run could start: a script must know
+        raise SystemExit(node.exit_code)
 
 
 if __name__ == '__main__':
