@@ -17,10 +17,12 @@ Benchmark the nodes: time from a map's arrival to the final plan, and the whole 
 
     python -m aeq_ros.rosenv python scripts/benchmark_nodes.py [--repeats 7] [--make-runs 3]
 
-A learner process (scene1, AEQ, 300 episodes) is sent scene1 again and again by this script,
-which times each map's publication to the arrival of that run's final plan (the learner says
-'finished' on diagnostics). The baseline, measured in the same invocation, is the same training
-in-process through the core alone. Then `make run` is timed end to end. Medians are printed.
+A learner process (AEQ, 300 episodes) is sent scene1 again and again by this script, with
+another map between two repeats (the learner keeps its run when a map is republished unchanged),
+and each scene1 map's publication is timed to the arrival of that run's final plan (the learner
+says 'finished' on diagnostics). The baseline, measured in the same invocation, is the same
+training in-process through the core alone. Then `make run` is timed end to end. Medians are
+printed.
 """
 
 import argparse
@@ -67,12 +69,14 @@ def map_to_plan_times(repeats: int) -> list:
     rclpy.init()
     node = rclpy.create_node('benchmark_nodes')
     grid = load_scene('scene1')
-    state = {'finished': 0, 'plan_at': None}
+    other = grid.blocked.copy()
+    other[11, 0] = True  # any other map will do between two timed runs
+    state = {'finished': set(), 'plan_at': None}
 
-    def on_state(array):
+    def on_state(array):  # the runs that have finished (the state is republished every second)
         for status in array.status:
             if status.name == 'learner' and status.message.startswith('finished'):
-                state['finished'] += 1
+                state['finished'].add({pair.key: pair.value for pair in status.values}['run_id'])
 
     def on_plan(msg):
         state['plan_at'] = time.perf_counter()
@@ -87,17 +91,22 @@ def map_to_plan_times(repeats: int) -> list:
         spin_until(node, lambda: map_pub.get_subscription_count() >= 1)
         stamp = node.get_clock().now().to_msg()
         msg = conversions.grid_to_occupancy(grid, 1.0, [0.0, 0.0, 0.0], 'map', stamp)
-        map_pub.publish(msg)
+        other_msg = conversions.grid_to_occupancy(
+            grid.__class__(other, grid.start, grid.goal), 1.0, [0.0, 0.0, 0.0], 'map', stamp)
+        map_pub.publish(other_msg)
         start_pub.publish(conversions.cell_pose(grid.start, msg.info, 'map', stamp))
         goal_pub.publish(conversions.cell_pose(grid.goal, msg.info, 'map', stamp))
-        spin_until(node, lambda: state['finished'] >= 1)  # first run: loads numba's cache
+        spin_until(node, lambda: len(state['finished']) >= 1)  # the first run, on the other map
         for _ in range(repeats):
-            done = state['finished']
+            done = len(state['finished'])
             sent = time.perf_counter()
             map_pub.publish(msg)
-            spin_until(node, lambda: state['finished'] > done)
+            spin_until(node, lambda: len(state['finished']) > done)
             spin_until(node, lambda: state['plan_at'] is not None and state['plan_at'] > sent)
             times.append(state['plan_at'] - sent)
+            done = len(state['finished'])
+            map_pub.publish(other_msg)  # untimed: scene1 again would be the same run, kept
+            spin_until(node, lambda: len(state['finished']) > done)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
