@@ -14,3 +14,6 @@ learner:
     T1: 1
     T2: 1
     T3: 1
+    # After a map change, a cold restart from the optimistic values re-converges faster (median
+    # 13 episodes on scene1) than a warm one from the old, pessimistic table (52): docs/results.
+    warm_start: false

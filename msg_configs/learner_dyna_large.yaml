@@ -12,3 +12,4 @@ learner:
     T1: 2
     T2: 2
     T3: 2
+    warm_start: false          # optimistic values explore better than an old table (docs/results)
