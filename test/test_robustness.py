@@ -192,7 +192,7 @@ def test_unreachable_goal_and_start_on_goal(start_node, client):
 
 
 def test_parameters_are_checked_at_run_time(start_node, client):
-    start_node('learner', {'seed': 1})
+    start_node('learner', {'seed': 1, 'min_episode_subscribers': 1})
     feeder = Feeder(client())
     watcher = feeder.client
     parameters = AsyncParameterClient(watcher.node, 'learner')
@@ -384,7 +384,8 @@ def rss_kib(pid):
 
 
 def test_a_burst_of_maps_is_coalesced_into_one_run(start_node, client):
-    learner = start_node('learner', {'seed': 2, 'restart_delay_s': 0.5})
+    learner = start_node('learner', {'seed': 2, 'restart_delay_s': 0.5,
+                                     'min_episode_subscribers': 1})
     feeder = Feeder(client())
     feeder.connect()
     feeder.send(SCENE1)
