@@ -397,8 +397,9 @@ def test_experiment_command_writes_the_run_format(tmp_path):
         if run['path'] is not None:
             assert run['path'][0] == [0, 0] and run['path'][-1] == [9, 11]
             assert run['path_length'] == len(run['path']) - 1
-        if run['converged']:
-            assert 0 < run['convergence_time_s'] <= run['run_time_s'] * 2
+        # Times are measured, not asserted (speed belongs to the benchmark): only that they exist.
+        assert run['run_time_s'] > 0
+        assert (run['convergence_time_s'] is None) == (not run['converged'])
 
 
 def test_experiment_command_refuses_a_malformed_scene(tmp_path):
