@@ -56,6 +56,12 @@ def latest_state(client):
     return found[-1].message if found else ''
 
 
+def finished_runs(client):
+    """Return the run ids the learner has said are finished (its state repeats every second)."""
+    return {next(pair.value for pair in status.values if pair.key == 'run_id')
+            for status in states(client) if status.message.startswith('finished')}
+
+
 def map_msg(grid, client, resolution=1.0):
     """Return an OccupancyGrid of a core grid, stamped now."""
     return conversions.grid_to_occupancy(grid, resolution, [0.0, 0.0, 0.0], 'map',
@@ -213,12 +219,12 @@ def test_parameters_are_checked_at_run_time(start_node, client):
     assert not refused[0].successful and 'step1 + step2 + step3 must be 1' in refused[0].reason
     refused = set_values(gamma=1.5)
     assert not refused[0].successful
-    watcher.received['diagnostics'].clear()
+    first_run = finished_runs(watcher)
     assert set_values(seed=9)[0].successful
     # The accepted seed starts a new run with it; a new period alone would not.
-    feeder.wait_state('finished', 'the run with seed 9')
+    watcher.wait_for(lambda: finished_runs(watcher) - first_run, what='the run with seed 9')
     run_ids = {conversions.episode_fields(status)['run_id'] for status in feeder.episodes}
-    assert len(run_ids) == 2
+    assert run_ids == finished_runs(watcher) and len(run_ids) == 2
     watcher.wait_for(lambda: feeder.plan() == core_run('scene1', seed=9).greedy_path(),
                      what='the plan of seed 9')
     assert set_values(episode_period_s=0.5)[0].successful
@@ -406,15 +412,16 @@ def test_a_burst_of_maps_is_coalesced_into_one_run(start_node, client):
     feeder.map_pub.publish(map_msg(Grid(last, (0, 0), (9, 11)), feeder.client))
     future = parameters.get_parameters(['seed'])
     feeder.client.wait_for(future.done, timeout=5.0, what='an answer during the burst')
-    feeder.client.received['diagnostics'].clear()
-    feeder.wait_state('finished', 'training on the last map')
     last_grid = Grid(last, (0, 0), (9, 11))
     assert not is_valid_path(first_plan, last_grid)  # else the check below would prove nothing
     feeder.client.wait_for(lambda: feeder.plan() is not None
                            and is_valid_path(feeder.plan(), last_grid),
                            what='a plan valid on the last map')
+    # The first map's run, and one for the whole burst.
+    feeder.client.wait_for(lambda: len(finished_runs(feeder.client)) == 2,
+                           what='the run on the last map to finish')
     runs = {conversions.episode_fields(status)['run_id'] for status in feeder.episodes}
-    assert len(runs) == 2  # the first map's run, and one for the whole burst
+    assert runs == finished_runs(feeder.client) and len(runs) == 2
     assert learner.alive()
 
 
