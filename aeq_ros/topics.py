@@ -20,9 +20,12 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 # map, aeq/start, aeq/goal and plan: as nav2's map_server latches the map, so late joiners get it.
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# aeq/episode: reliable and unbounded, so that no episode is lost to a slow subscriber.
-EVERY_MESSAGE = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
-                           reliability=ReliabilityPolicy.RELIABLE)
+# aeq/episode: reliable, and the last 10,000 episodes kept for a subscriber whose discovery lags
+# (a reader that has not matched the writer yet would otherwise miss the first episodes), so
+# that none is lost; a volatile subscriber (ros2 topic echo) is compatible.
+EPISODES = QoSProfile(depth=10_000, history=HistoryPolicy.KEEP_LAST,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 # aeq/success_rate: the last 100 rates stay for subscribers that come late (or whose discovery
 # was slow), so `ros2 topic echo` starts with that history.
 SUCCESS_RATES = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,

@@ -48,8 +48,10 @@ import yaml
 ensure_local_ros_env()  # the network rule: localhost discovery, a domain of this run's own
 ENV = dict(os.environ, PYTHONUNBUFFERED='1')
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-EVERY_EPISODE = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
-                           reliability=ReliabilityPolicy.RELIABLE)
+# As the learner offers aeq/episode (the monitor asks for the same): transient_local, last 10,000.
+EVERY_EPISODE = QoSProfile(depth=10_000, history=HistoryPolicy.KEEP_LAST,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 # The monitor keeps its last 100 rates for late subscribers: a rate published before the
@@ -393,7 +395,9 @@ def test_bringup_runs_to_the_end(processes):
 
 def test_bringup_in_a_namespace(client, processes, tmp_path):
     extra = tmp_path / 'short.yaml'
-    extra.write_text('learner:\n  ros__parameters:\n    episodes: 40\n')
+    # Paced, so that this client has discovered the learner before its run ends and it exits.
+    extra.write_text('learner:\n  ros__parameters:\n    episodes: 40\n'
+                     '    episode_period_s: 0.05\n')
     plans = []
     client.node.create_subscription(Path, '/r1/plan', plans.append, LATCHED)
     bringup = processes.start('bringup', '-m', 'aeq_ros.bringup', '--namespace', 'r1',

@@ -34,8 +34,10 @@ from std_msgs.msg import Float32
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-EVERY = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
-                   reliability=ReliabilityPolicy.RELIABLE)
+# As the learner offers aeq/episode: reliable, transient_local, the last 10,000 kept.
+EVERY = QoSProfile(depth=10_000, history=HistoryPolicy.KEEP_LAST,
+                   reliability=ReliabilityPolicy.RELIABLE,
+                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 

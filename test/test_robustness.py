@@ -97,9 +97,14 @@ class Feeder:
             return None
         return conversions.path_cells(self.plans[-1], map_msg(grid, self.client).info)
 
+    def run_ids(self):
+        """Return the run ids of the episodes received so far."""
+        return {conversions.episode_fields(status)['run_id'] for status in self.episodes}
+
     def connect(self):
-        """Wait until the learner listens to the map."""
-        self.client.wait_for(lambda: self.map_pub.get_subscription_count() >= 1,
+        """Wait until the learner listens to the map and this client sees its episodes topic."""
+        self.client.wait_for(lambda: self.map_pub.get_subscription_count() >= 1
+                             and self.client.node.count_publishers('aeq/episode') >= 1,
                              what='the learner')
 
     def send(self, grid, start=None, goal=None):
@@ -219,12 +224,12 @@ def test_parameters_are_checked_at_run_time(start_node, client):
     assert not refused[0].successful and 'step1 + step2 + step3 must be 1' in refused[0].reason
     refused = set_values(gamma=1.5)
     assert not refused[0].successful
-    first_run = finished_runs(watcher)
     assert set_values(seed=9)[0].successful
     # The accepted seed starts a new run with it; a new period alone would not.
-    watcher.wait_for(lambda: finished_runs(watcher) - first_run, what='the run with seed 9')
-    run_ids = {conversions.episode_fields(status)['run_id'] for status in feeder.episodes}
-    assert run_ids == finished_runs(watcher) and len(run_ids) == 2
+    watcher.wait_for(lambda: len(finished_runs(watcher)) == 2
+                     and feeder.run_ids() == finished_runs(watcher),
+                     what='the run with seed 9 and its episodes')
+    run_ids = feeder.run_ids()
     watcher.wait_for(lambda: feeder.plan() == core_run('scene1', seed=9).greedy_path(),
                      what='the plan of seed 9')
     assert set_values(episode_period_s=0.5)[0].successful
@@ -232,8 +237,7 @@ def test_parameters_are_checked_at_run_time(start_node, client):
     watcher.wait_for(future.done, what='the get_parameters answer')
     assert [value.integer_value or value.double_value for value in future.result().values] \
         == [9, 0.4, 0.5]
-    assert {conversions.episode_fields(status)['run_id'] for status in feeder.episodes} == \
-        run_ids
+    assert feeder.run_ids() == run_ids
 
 
 @pytest.mark.parametrize('lines, words', [
@@ -418,10 +422,11 @@ def test_a_burst_of_maps_is_coalesced_into_one_run(start_node, client):
                            and is_valid_path(feeder.plan(), last_grid),
                            what='a plan valid on the last map')
     # The first map's run, and one for the whole burst.
-    feeder.client.wait_for(lambda: len(finished_runs(feeder.client)) == 2,
-                           what='the run on the last map to finish')
-    runs = {conversions.episode_fields(status)['run_id'] for status in feeder.episodes}
-    assert runs == finished_runs(feeder.client) and len(runs) == 2
+    feeder.client.wait_for(lambda: len(finished_runs(feeder.client)) == 2
+                           and feeder.run_ids() == finished_runs(feeder.client),
+                           what='the run on the last map and its episodes')
+    feeder.client.wait_for(parameters.get_parameters(['seed']).done, what='a round trip')
+    assert len(feeder.run_ids()) == 2  # still: nothing restarted after the burst's run
     assert learner.alive()
 
 

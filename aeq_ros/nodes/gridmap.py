@@ -19,6 +19,8 @@ Publishes map (OccupancyGrid), aeq/start and aeq/goal (PoseStamped at cell centr
 as nav2's map_server latches its map, and again whenever its parameters change.
 """
 
+import signal
+
 from aeq_ros import conversions
 from aeq_ros.core.config import GridmapConfig
 from aeq_ros.core.grid import load_scene, SceneError
@@ -122,6 +124,7 @@ def main(args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut this short
         node.destroy_node()
         rclpy.try_shutdown()
 

@@ -20,12 +20,14 @@ diagnostics (relative names). Training runs in time-boxed chunks on a timer, so 
 answering parameter and topic traffic while it trains.
 """
 
+import signal
+
 from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.session import PlanError, PlanningSession
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
-from aeq_ros.topics import EVERY_MESSAGE, LATCHED, publish_while_up, RELIABLE
+from aeq_ros.topics import EPISODES, LATCHED, publish_while_up, RELIABLE
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
@@ -49,7 +51,7 @@ class Learner(Node):
         self.map_info = self.start_pose = self.goal_pose = None
         self.exit_code, self.restart_reasons, self.restart_deadline = 0, [], None
         self.plan_pub = self.create_publisher(Path, 'plan', LATCHED)
-        self.episode_pub = self.create_publisher(DiagnosticStatus, 'aeq/episode', EVERY_MESSAGE)
+        self.episode_pub = self.create_publisher(DiagnosticStatus, 'aeq/episode', EPISODES)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.create_subscription(OccupancyGrid, 'map', self.on_map, LATCHED)
         self.create_subscription(PoseStamped, 'aeq/start', self.on_start, LATCHED)
@@ -230,6 +232,7 @@ def main(args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut this short
         node.save_checkpoint()
         node.destroy_node()
         rclpy.try_shutdown()

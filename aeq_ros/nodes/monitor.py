@@ -21,12 +21,13 @@ its summary on diagnostics with each log line; optionally writes every episode t
 
 import contextlib
 import csv
+import signal
 
 from aeq_ros import conversions
 from aeq_ros.core.config import MonitorConfig
 from aeq_ros.core.success import RunTally, SuccessTracker
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
-from aeq_ros.topics import EVERY_MESSAGE, publish_while_up, SUCCESS_RATES
+from aeq_ros.topics import EPISODES, publish_while_up, SUCCESS_RATES
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -52,7 +53,7 @@ class Monitor(Node):
         self.open_csv()
         self.rate_pub = self.create_publisher(Float32, 'aeq/success_rate', SUCCESS_RATES)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
-        self.create_subscription(DiagnosticStatus, 'aeq/episode', self.on_episode, EVERY_MESSAGE)
+        self.create_subscription(DiagnosticStatus, 'aeq/episode', self.on_episode, EPISODES)
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.after_set_parameters)
 
@@ -151,6 +152,7 @@ def main(args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut this short
         node.log_summary()
         node.destroy_node()
         rclpy.try_shutdown()
