@@ -466,10 +466,12 @@ def test_generated_maps_are_refused_with_a_reason_or_valid(width, height, cells,
                                                            origin, orientation, frame_id):
     problem = map_problem(width, height, cells, resolution, origin, orientation, frame_id,
                           4_000_000)
+    with np.errstate(over='ignore'):  # a huge quaternion's norm overflows to inf: not unit
+        norm = np.linalg.norm(orientation)
     valid = (0 < width <= 2 ** 15 and 0 < height <= 2 ** 15 and width * height <= 4_000_000
              and cells == width * height and np.isfinite(resolution) and resolution > 0
              and all(np.isfinite(origin)) and all(np.isfinite(orientation))
-             and abs(np.linalg.norm(orientation) - 1) <= 1e-3 and frame_id != '')
+             and abs(norm - 1) <= 1e-3 and frame_id != '')
     assert (problem is None) == valid
     if problem is not None:
         assert isinstance(problem, str) and problem
