@@ -25,15 +25,13 @@ from typing import Dict, List, Optional, Sequence
 
 from aeq_ros.core import validation
 from aeq_ros.core.grid import Cell, Grid
+from aeq_ros.core.mapfile import FREE, OCCUPIED  # the OccupancyGrid values, defined once
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Pose, PoseStamped, Quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
 import numpy as np
 
 
-FREE = 0
-OCCUPIED = 100
-UNKNOWN = -1
 EPISODE_KEYS = ('run_id', 'episode', 'success', 'steps', 'return', 'epsilon', 'alpha',
                 'path_length', 'optimal_length', 'converged')
 
