@@ -93,7 +93,8 @@ def check_map_source(args: argparse.Namespace) -> None:
                                '(gridmap: ros__parameters: start: [x, y], goal: [x, y], in '
                                'metres in the map frame)')
     elif args.scene:
-        from aeq_ros.core.grid import load_scene, SceneError
+        from aeq_ros.core.grid import SceneError
+        from aeq_ros.core.scenes import load_scene
         try:
             load_scene(args.scene)
         except SceneError as error:

@@ -26,10 +26,11 @@ import sys
 from typing import Any, Dict, List, Optional
 
 from aeq_ros.core.config import ALGORITHMS, LearnerConfig, LearnerNodeConfig, settings
-from aeq_ros.core.grid import Grid, load_scene, SceneError
+from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.learners import warm_up
-from aeq_ros.core.paths import shortest_path_length
 from aeq_ros.core.runs import run_once, summarize
+from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.search import shortest_path_length
 import yaml
 
 # Settings of the learner node that are not about training: a parameters file may hold them.

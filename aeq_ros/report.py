@@ -36,11 +36,13 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import OUTCOME_COLLISION, OUTCOME_GOAL, step_cell
-from aeq_ros.core.grid import Cell, Grid, load_scene
+from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.learners import Trainer, warm_up
-from aeq_ros.core.paths import count_turns, greedy_path, shortest_path, shortest_path_length
+from aeq_ros.core.paths import count_turns, greedy_path
 from aeq_ros.core.runs import run_once
+from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.schedules import aeq_epsilon, linear_epsilon
+from aeq_ros.core.search import shortest_path, shortest_path_length
 from aeq_ros.core.stats import format_p, mann_whitney, mean_ci, median, wilson_ci
 from matplotlib.figure import Figure
 import numpy as np

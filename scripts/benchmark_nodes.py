@@ -38,8 +38,8 @@ ensure_local_ros_env()
 
 from aeq_ros import conversions  # noqa: E402,I100 (ROS loads after the environment is set)
 from aeq_ros.core.config import LearnerConfig  # noqa: E402
-from aeq_ros.core.grid import load_scene  # noqa: E402
 from aeq_ros.core.learners import Trainer, warm_up  # noqa: E402
+from aeq_ros.core.scenes import load_scene  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import PoseStamped  # noqa: E402
 from nav_msgs.msg import OccupancyGrid, Path  # noqa: E402

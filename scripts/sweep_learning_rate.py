@@ -40,9 +40,10 @@ import time
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid, load_scene
+from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer
-from aeq_ros.core.paths import shortest_path_length
+from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.search import shortest_path_length
 import numpy as np
 
 ALPHA_STARTS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 1.0)

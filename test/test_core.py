@@ -21,10 +21,13 @@ import sys
 
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import GridEnv, step_cell
-from aeq_ros.core.grid import Grid, load_scene, parse_scene, scene_text, SceneError
-from aeq_ros.core.learners import _choose_action, Trainer
-from aeq_ros.core.paths import count_turns, greedy_path, is_valid_path, shortest_path_length
+from aeq_ros.core.grid import Grid, SceneError
+from aeq_ros.core.kernel import _choose_action
+from aeq_ros.core.learners import Trainer
+from aeq_ros.core.paths import count_turns, greedy_path, is_valid_path
+from aeq_ros.core.scenes import load_scene, parse_scene, scene_text
 from aeq_ros.core.schedules import aeq_epsilon, learning_rate, linear_epsilon
+from aeq_ros.core.search import shortest_path_length
 import numpy as np
 import pytest
 
@@ -299,7 +302,7 @@ def test_jitted_and_plain_python_runs_are_bit_identical(tmp_path):
     script = (
         'import sys, numpy as np\n'
         'from aeq_ros.core.config import LearnerConfig\n'
-        'from aeq_ros.core.grid import load_scene\n'
+        'from aeq_ros.core.scenes import load_scene\n'
         'from aeq_ros.core.learners import Trainer\n'
         'tables = {}\n'
         'for algorithm in ("aeq", "qlearning", "sarsa", "dyna_aeq"):\n'
@@ -344,7 +347,7 @@ def test_malformed_scenes_name_the_problem_and_line(text, line, words):
 def test_endpoints_on_obstacles_are_refused():
     blocked = np.zeros((2, 2), dtype=bool)
     blocked[1, 1] = True
-    from aeq_ros.core.grid import check_endpoints
+    from aeq_ros.core.scenes import check_endpoints
     with pytest.raises(SceneError, match='goal .* is on an obstacle'):
         check_endpoints(Grid(blocked, (0, 0), (1, 1)))
     with pytest.raises(SceneError, match='start .* outside'):

@@ -19,10 +19,11 @@ import os
 
 from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid, load_scene
+from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.paths import is_valid_path
+from aeq_ros.core.scenes import load_scene
 from conftest import SHARED_MAPS
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped

@@ -27,9 +27,10 @@ import sys
 from aeq_ros import conversions
 from aeq_ros.core.checkpoint import save_checkpoint
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid, load_scene, parse_scene, SceneError
+from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.paths import is_valid_path
+from aeq_ros.core.scenes import load_scene, parse_scene
 from aeq_ros.core.validation import map_problem
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped

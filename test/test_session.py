@@ -16,8 +16,8 @@
 
 from aeq_ros.core.checkpoint import save_checkpoint
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
-from aeq_ros.core.grid import load_scene
 from aeq_ros.core.learners import Trainer
+from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.session import PlanningSession
 import numpy as np
 

@@ -19,14 +19,34 @@ The learner node declares one ROS parameter per field, with the field's descript
 the experiment command and the tests build the same dataclass directly.
 """
 
-from dataclasses import dataclass, field, fields, MISSING
+from dataclasses import dataclass, field, fields, MISSING, replace
+from enum import IntEnum
 import math
 from typing import Any, Dict, List, Optional, Tuple
 
-ALGORITHMS = ('aeq', 'qlearning', 'sarsa', 'dyna_aeq')
-SCHEDULES = ('aeq', 'linear', 'constant')
-# Each algorithm's own exploration schedule (READING 7: the baselines use the linear one).
-DEFAULT_SCHEDULE = {'aeq': 'aeq', 'qlearning': 'linear', 'sarsa': 'linear', 'dyna_aeq': 'aeq'}
+from aeq_ros.core.schedules import SCHEDULES
+
+
+class Algorithm(IntEnum):
+    """The learning algorithms; the parameter is the lower-case name, the kernel uses int()."""
+
+    AEQ = 0
+    QLEARNING = 1
+    SARSA = 2
+    DYNA_AEQ = 3
+    PRIORITIZED_SWEEPING = 4
+
+    @property
+    def label(self) -> str:
+        """Return the name a parameter or a command line uses."""
+        return self.name.lower()
+
+
+ALGORITHMS = tuple(algorithm.label for algorithm in Algorithm)
+# Each algorithm's own exploration schedule (READING 7: the baselines use the linear one);
+# prioritized_sweeping explores through its optimistic values alone.
+DEFAULT_SCHEDULE = {'aeq': 'aeq', 'qlearning': 'linear', 'sarsa': 'linear', 'dyna_aeq': 'aeq',
+                    'prioritized_sweeping': 'greedy'}
 
 
 def _setting(default: Any, description: str, low: Optional[float] = None,
@@ -48,7 +68,8 @@ class LearnerConfig:
 
     algorithm: str = _setting('aeq', 'learning algorithm', choices=ALGORITHMS)
     schedule: str = _setting('', "exploration schedule; '' uses the algorithm's own "
-                             '(aeq: three stages, qlearning and sarsa: linear)',
+                             '(aeq and dyna_aeq: three stages, qlearning and sarsa: linear, '
+                             'prioritized_sweeping: greedy)',
                              choices=('',) + SCHEDULES)
     episodes: int = _setting(300, "training episodes in a run (the paper's Tmax)", 1, 10_000_000)
     seed: int = _setting(0, 'seed of the random generator: same seed, same Q-table and path',
@@ -82,6 +103,18 @@ class LearnerConfig:
     q_init: float = _setting(0.0, 'initial value of every Q-table entry', -1000.0, 1000.0)
     unknown_is_free: bool = _setting(False, 'treat unknown map cells (-1) as free; by default '
                                      'they count as occupied (READING 4)')
+    robot_radius: float = _setting(0.0, 'metres: cells whose centre lies within this distance '
+                                   "of an occupied cell's centre are blocked, as nav2's "
+                                   'inflation layer does; 0: no inflation', 0.0, 100.0)
+    planning_resolution: float = _setting(0.0, 'metres per planning cell: the map is coarsened '
+                                          'to the nearest whole number of map cells, a planning '
+                                          'cell blocked if any map cell in it is; 0: the '
+                                          "map's own", 0.0, 100.0)
+    derive_from_map: bool = _setting(False, 'derive gamma and the episode budget from the '
+                                     "planning grid's size (see docs/real_maps.md) instead of "
+                                     'the values given')
+    max_training_s: float = _setting(0.0, 'end training after this many seconds of it, with the '
+                                     'best greedy path found so far; 0: no limit', 0.0, 1e6)
 
     @property
     def schedule_name(self) -> str:
@@ -104,6 +137,33 @@ class LearnerConfig:
         if found:
             raise ValueError('; '.join(found))
         return self
+
+
+# derive_from_map: gamma keeps the longest possible path (every cell once) worth more than
+# exp(-GAMMA_HORIZON_NATS) of the goal, far from underflow; the budget allows EPISODES_PER_CELL
+# episodes a planning cell, since each episode that misses the goal teaches a new move.
+GAMMA_FLOOR = 0.99
+GAMMA_CEILING = 1.0 - 1e-6
+GAMMA_HORIZON_NATS = 100.0
+EPISODES_PER_CELL = 1.0
+MIN_DERIVED_EPISODES = 1000
+
+
+def derive_for_grid(config: LearnerConfig, rows: int, cols: int) -> Tuple[LearnerConfig, str]:
+    """
+    Return the settings for a grid of this size, and a sentence saying what was chosen.
+
+    Without ``derive_from_map`` the settings are returned as they are. The choice uses only the
+    grid's size (never its cells), so the learner still learns the map only by moving in it.
+    """
+    if not config.derive_from_map:
+        return config, ''
+    cells = rows * cols
+    gamma = min(GAMMA_CEILING, max(GAMMA_FLOOR, 1.0 - GAMMA_HORIZON_NATS / cells))
+    episodes = int(min(10_000_000, max(MIN_DERIVED_EPISODES, EPISODES_PER_CELL * cells)))
+    derived = replace(config, gamma=round(gamma, 9), episodes=episodes)
+    return derived, (f'derived from the {cols} x {rows} planning grid: gamma {derived.gamma:g}, '
+                     f'at most {episodes} episodes')
 
 
 def problems_of(settings_object: Any) -> List[str]:
@@ -195,6 +255,8 @@ class LearnerNodeConfig:
                                     'checkpoints', restarts=False)
     checkpoint_every: int = _setting(50, 'episodes between checkpoints', 1, 100_000_000,
                                      restarts=False)
+    progress_period_s: float = _setting(5.0, 'seconds between progress lines in the log during '
+                                        'long training', 0.1, 3600.0, restarts=False)
     restart_delay_s: float = _setting(0.05, 'wait this long after a new map, start or goal '
                                       'before restarting, so that a burst restarts once (at '
                                       'most 10 times this after its first message)', 0.0,

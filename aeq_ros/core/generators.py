@@ -41,18 +41,20 @@ from 0; the spec is also the name of the Grid returned):
     (2 * (ceil(H / 2) - 1), 2 * (ceil(W / 2) - 1)). Example: ``maze:25x25:3`` has 13 x 13 rooms.
 """
 
-from collections import deque
 import math
 import re
-from typing import List, Optional, Tuple
+from typing import Optional, Tuple
 
-from aeq_ros.core.grid import Grid, SceneError
+from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid, SceneError
+from aeq_ros.core.search import fewest_obstacles_path, reachable
 import numpy as np
 
 RANDOM_PREFIX = 'random:'
 MAZE_PREFIX = 'maze:'
 MAX_DRAWS = 100
 MAX_CELLS = 4_000_000
+# The four moves between rooms, in the actions' order (the maze depends on it).
+ROOM_STEPS = tuple(zip(ACTION_ROW_OFFSETS.tolist(), ACTION_COL_OFFSETS.tolist()))
 _SIZE = r'(\d+)x(\d+)'
 _RANDOM = re.compile(r'random:' + _SIZE + r':([0-9]*\.?[0-9]+(?:[eE][-+]?\d+)?):(\d+)')
 _MAZE = re.compile(r'maze:' + _SIZE + r':(\d+)')
@@ -116,63 +118,16 @@ def random_map(width: int, height: int, density: float, seed: int,
         blocked[:] = False
         blocked[rng.permutation(others)[:count]] = True
         grid = Grid(blocked.reshape(height, width), start, goal, name)
-        if _reachable(grid.blocked, start, goal):
+        if reachable(grid):
             return grid
     return Grid(_repair(blocked.reshape(height, width), start, goal, rng), start, goal, name)
-
-
-def _reachable(blocked: np.ndarray, start: Tuple[int, int], goal: Tuple[int, int]) -> bool:
-    """Breadth-first search over free cells."""
-    rows, cols = blocked.shape
-    seen = np.zeros_like(blocked)
-    seen[start] = True
-    frontier = deque([start])
-    while frontier:
-        row, col = frontier.popleft()
-        if (row, col) == goal:
-            return True
-        for d_row, d_col in ((0, -1), (0, 1), (-1, 0), (1, 0)):
-            n_row, n_col = row + d_row, col + d_col
-            if 0 <= n_row < rows and 0 <= n_col < cols and not blocked[n_row, n_col] and \
-                    not seen[n_row, n_col]:
-                seen[n_row, n_col] = True
-                frontier.append((n_row, n_col))
-    return False
-
-
-def _fewest_obstacles_path(blocked: np.ndarray, start: Tuple[int, int],
-                           goal: Tuple[int, int]) -> List[Tuple[int, int]]:
-    """0-1 breadth-first search: a 4-connected path from start to goal over fewest obstacles."""
-    rows, cols = blocked.shape
-    cost = np.full(blocked.shape, np.iinfo(np.int64).max, dtype=np.int64)
-    previous = {}
-    cost[start] = 0
-    frontier = deque([start])
-    while frontier:
-        cell = frontier.popleft()
-        for d_row, d_col in ((0, -1), (0, 1), (-1, 0), (1, 0)):
-            nxt = (cell[0] + d_row, cell[1] + d_col)
-            if not (0 <= nxt[0] < rows and 0 <= nxt[1] < cols):
-                continue
-            step = 1 if blocked[nxt] else 0
-            if cost[cell] + step < cost[nxt]:
-                cost[nxt] = cost[cell] + step
-                previous[nxt] = cell
-                if step:
-                    frontier.append(nxt)
-                else:
-                    frontier.appendleft(nxt)
-    path = [goal]
-    while path[-1] != start:
-        path.append(previous[path[-1]])
-    return path[::-1]
 
 
 def _repair(blocked: np.ndarray, start: Tuple[int, int], goal: Tuple[int, int],
             rng: np.random.Generator) -> np.ndarray:
     """Clear a fewest-obstacles path and put its obstacles on random free cells off it."""
     blocked = blocked.copy()
-    path = _fewest_obstacles_path(blocked, start, goal)
+    path = fewest_obstacles_path(blocked, start, goal)
     on_path = np.zeros_like(blocked)
     for cell in path:
         on_path[cell] = True
@@ -198,10 +153,9 @@ def maze(width: int, height: int, seed: int, name: Optional[str] = None) -> Grid
     seen[0, 0] = True
     blocked[0, 0] = False
     stack = [(0, 0)]
-    steps = ((0, -1), (0, 1), (-1, 0), (1, 0))
     while stack:
         row, col = stack[-1]
-        options = [(row + d_row, col + d_col) for d_row, d_col in steps
+        options = [(row + d_row, col + d_col) for d_row, d_col in ROOM_STEPS
                    if 0 <= row + d_row < room_rows and 0 <= col + d_col < room_cols
                    and not seen[row + d_row, col + d_col]]
         if not options:

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Paths: the greedy path of a Q-table (eq. 2), its length and turns, and the BFS yardstick."""
+"""Paths: the greedy path of a Q-table (eq. 2), its turns and validity."""
 
 from typing import List, Optional
 
@@ -39,10 +39,25 @@ def greedy_path_into(q: np.ndarray, blocked: np.ndarray, start_row: int, start_c
     Follow the greedy action from the start; write the cells into ``cells_out``.
 
     Returns the number of moves to the goal, or -1 when the path collides, leaves the map (and so
-    stays in place) or revisits a cell (a loop). ``visited`` is scratch space of rows * cols.
+    stays in place) or revisits a cell (a loop). ``visited`` is scratch space of rows * cols, all
+    False on entry and again on return (only the path's cells are touched, so a long run's many
+    extractions cost the path's length, not the map's size).
     """
+    moves = _follow_greedy(q, blocked, start_row, start_col, goal_row, goal_col, cells_out,
+                           visited)
     cols = blocked.shape[1]
-    visited[:] = False
+    last = moves if moves >= 0 else -moves - 1
+    for index in range(last + 1):
+        visited[cells_out[index, 0] * cols + cells_out[index, 1]] = False
+    return moves if moves >= 0 else -1
+
+
+@njit(cache=True)
+def _follow_greedy(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: int,
+                   goal_row: int, goal_col: int, cells_out: np.ndarray,
+                   visited: np.ndarray) -> int:
+    """Return the moves to the goal, or -(moves written + 1) when the path fails."""
+    cols = blocked.shape[1]
     row, col = start_row, start_col
     cells_out[0, 0] = row
     cells_out[0, 1] = col
@@ -53,9 +68,9 @@ def greedy_path_into(q: np.ndarray, blocked: np.ndarray, start_row: int, start_c
         row = row + ACTION_ROW_OFFSETS[action]
         col = col + ACTION_COL_OFFSETS[action]
         if row < 0 or col < 0 or row >= blocked.shape[0] or col >= cols:
-            return -1
+            return -(moves + 1)
         if blocked[row, col] or visited[row * cols + col]:
-            return -1
+            return -(moves + 1)
         visited[row * cols + col] = True
         moves += 1
         cells_out[moves, 0] = row
@@ -66,7 +81,7 @@ def greedy_path_into(q: np.ndarray, blocked: np.ndarray, start_row: int, start_c
 def greedy_path(q: np.ndarray, grid: Grid) -> Optional[List[Cell]]:
     """Return the greedy path from start to goal as a cell list, or None if it misses the goal."""
     cells = np.empty((grid.rows * grid.cols, 2), dtype=np.int64)
-    visited = np.empty(grid.rows * grid.cols, dtype=np.bool_)
+    visited = np.zeros(grid.rows * grid.cols, dtype=np.bool_)
     moves = greedy_path_into(q, grid.blocked, grid.start[0], grid.start[1], grid.goal[0],
                              grid.goal[1], cells, visited)
     if moves < 0:
@@ -81,68 +96,6 @@ def count_turns(path: List[Cell]) -> int:
         if (here[0] - before[0], here[1] - before[1]) != (after[0] - here[0], after[1] - here[1]):
             turns += 1
     return turns
-
-
-def draw_path(grid: Grid, path: Optional[List[Cell]]) -> str:
-    """Draw a grid as a scene file does, with the path's cells as ``*`` between S and G."""
-    chars = np.where(grid.blocked, '#', '.').astype('<U1')
-    for cell in path or []:
-        chars[cell] = '*'
-    chars[grid.start], chars[grid.goal] = 'S', 'G'
-    return '\n'.join(''.join(row) for row in chars)
-
-
-@njit(cache=True)
-def _bfs_parents(blocked: np.ndarray, start_row: int, start_col: int, goal_row: int,
-                 goal_col: int, parent: np.ndarray) -> bool:
-    """Breadth-first search in the order left, right, up, down; fill ``parent`` (-1: unseen)."""
-    rows, cols = blocked.shape
-    parent[:] = -1
-    queue = np.empty(rows * cols, dtype=np.int64)
-    start, goal = start_row * cols + start_col, goal_row * cols + goal_col
-    parent[start] = start
-    queue[0] = start
-    head, tail = 0, 1
-    while head < tail:
-        cell = queue[head]
-        head += 1
-        if cell == goal:
-            return True
-        row, col = cell // cols, cell % cols
-        for action in range(4):
-            next_row = row + ACTION_ROW_OFFSETS[action]
-            next_col = col + ACTION_COL_OFFSETS[action]
-            if 0 <= next_row < rows and 0 <= next_col < cols and \
-                    not blocked[next_row, next_col]:
-                neighbour = next_row * cols + next_col
-                if parent[neighbour] < 0:
-                    parent[neighbour] = cell
-                    queue[tail] = neighbour
-                    tail += 1
-    return False
-
-
-def shortest_path(grid: Grid) -> Optional[List[Cell]]:
-    """Find a shortest 4-connected path by BFS: the yardstick, never used to act."""
-    if not (grid.is_free(grid.start) and grid.is_free(grid.goal)):
-        return None
-    parent = np.empty(grid.rows * grid.cols, dtype=np.int64)
-    if not _bfs_parents(grid.blocked, grid.start[0], grid.start[1], grid.goal[0], grid.goal[1],
-                        parent):
-        return None
-    cell, start = grid.goal[0] * grid.cols + grid.goal[1], grid.start[0] * grid.cols + \
-        grid.start[1]
-    path = [cell]
-    while cell != start:
-        cell = int(parent[cell])
-        path.append(cell)
-    return [divmod(cell, grid.cols) for cell in reversed(path)]
-
-
-def shortest_path_length(grid: Grid) -> Optional[int]:
-    """Return the number of moves of a shortest path from start to goal (READING 9), or None."""
-    path = shortest_path(grid)
-    return None if path is None else len(path) - 1
 
 
 def is_valid_path(path: List[Cell], grid: Grid) -> bool:

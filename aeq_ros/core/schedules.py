@@ -18,14 +18,31 @@ Exploration schedules: epsilon, the probability of the greedy action (READING 1)
 These are numba-compiled so the training kernel calls them directly; Python calls them too.
 """
 
+from enum import IntEnum
 import math
 
 from numba import njit
 
-SCHEDULE_AEQ = 0
-SCHEDULE_LINEAR = 1
-SCHEDULE_CONSTANT = 2
-SCHEDULE_CODES = {'aeq': SCHEDULE_AEQ, 'linear': SCHEDULE_LINEAR, 'constant': SCHEDULE_CONSTANT}
+
+class Schedule(IntEnum):
+    """The exploration schedules; the parameter is the lower-case name, the kernel uses int()."""
+
+    AEQ = 0
+    LINEAR = 1
+    CONSTANT = 2
+    GREEDY = 3  # always greedy: for learners that explore through optimistic values
+
+    @property
+    def label(self) -> str:
+        """Return the name a parameter uses."""
+        return self.name.lower()
+
+
+SCHEDULES = tuple(schedule.label for schedule in Schedule)
+SCHEDULE_AEQ = int(Schedule.AEQ)
+SCHEDULE_LINEAR = int(Schedule.LINEAR)
+SCHEDULE_CONSTANT = int(Schedule.CONSTANT)
+SCHEDULE_GREEDY = int(Schedule.GREEDY)
 
 
 @njit(cache=True)
@@ -63,6 +80,8 @@ def schedule_epsilon(kind: int, episode: int, episodes: int, success_rate: float
         return aeq_epsilon(episode, success_rate, t1, t2, t3, step1, step2, step3, rate)
     if kind == SCHEDULE_LINEAR:
         return linear_epsilon(episode, episodes)
+    if kind == SCHEDULE_GREEDY:
+        return 1.0
     return constant
 
 

@@ -30,7 +30,8 @@ from aeq_ros.core.checkpoint import CheckpointError, resume, save_checkpoint, se
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.learners import EpisodeResult, Trainer
-from aeq_ros.core.paths import draw_path, shortest_path_length
+from aeq_ros.core.scenes import draw_path
+from aeq_ros.core.search import shortest_path_length
 import numpy as np
 
 START_OUTSIDE_MAP = 'START_OUTSIDE_MAP'

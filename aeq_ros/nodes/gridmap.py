@@ -23,8 +23,9 @@ import signal
 
 from aeq_ros import conversions
 from aeq_ros.core.config import GridmapConfig
-from aeq_ros.core.grid import load_scene, SceneError
+from aeq_ros.core.grid import SceneError
 from aeq_ros.core.mapfile import load_map_yaml, MapFileError
+from aeq_ros.core.scenes import load_scene
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped

@@ -1,0 +1,163 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+The planning grid: the map as a robot of radius ``robot_radius`` can use it.
+
+It has the planning resolution, and knows where its cells lie in the map frame.
+
+Built in two steps (docs/real_maps.md):
+
+1. **Inflation**, as nav2's inflation layer does: a map cell is blocked when its centre lies
+   within ``robot_radius`` of an occupied cell's centre (unknown cells count as occupied unless
+   ``unknown_is_free``, READING 4).
+2. **Coarsening**, conservatively: a planning cell of ``factor`` x ``factor`` map cells is blocked
+   if any map cell in it is. Planning cells that stick out past the map's top or right edge count
+   the part outside as unknown.
+
+A planning cell's centre then lies at least ``robot_radius`` from every occupied map cell's
+centre (proved in docs/real_maps.md and checked by the tests), so a plan through free planning
+cells keeps the robot clear of what the map shows.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Optional, Sequence, Tuple
+
+from aeq_ros.core.grid import Cell
+import numpy as np
+from scipy import ndimage, spatial
+
+# Distances are compared in squared map cells, with this slack for the rounding of radius /
+# resolution (0.15 / 0.05 is 2.9999999999999996).
+RADIUS_SLACK = 1e-9
+
+
+@dataclass(frozen=True)
+class GridGeometry:
+    """Where the cells of a grid lie: ``rows`` x ``cols`` cells of ``resolution`` metres."""
+
+    resolution: float
+    origin_x: float
+    origin_y: float
+    origin_yaw: float
+    rows: int
+    cols: int
+
+    def centre_of(self, cell: Cell) -> Tuple[float, float]:
+        """Return the map-frame (x, y) of a cell's centre; rows count from the top."""
+        local_x = (cell[1] + 0.5) * self.resolution
+        local_y = (self.rows - 1 - cell[0] + 0.5) * self.resolution
+        cos_yaw, sin_yaw = math.cos(self.origin_yaw), math.sin(self.origin_yaw)
+        return (self.origin_x + local_x * cos_yaw - local_y * sin_yaw,
+                self.origin_y + local_x * sin_yaw + local_y * cos_yaw)
+
+    def cell_of(self, x: float, y: float) -> Optional[Cell]:
+        """Return the cell holding a map-frame position, or None when it lies off the grid."""
+        dx, dy = x - self.origin_x, y - self.origin_y
+        cos_yaw, sin_yaw = math.cos(self.origin_yaw), math.sin(self.origin_yaw)
+        local_x = (dx * cos_yaw + dy * sin_yaw) / self.resolution
+        local_y = (-dx * sin_yaw + dy * cos_yaw) / self.resolution
+        if not (math.isfinite(local_x) and math.isfinite(local_y)):
+            return None
+        col, row_from_bottom = math.floor(local_x), math.floor(local_y)
+        if not (0 <= col < self.cols and 0 <= row_from_bottom < self.rows):
+            return None
+        return (self.rows - 1 - row_from_bottom, col)
+
+
+@dataclass(frozen=True)
+class PlanningGrid:
+    """Blocked planning cells (row 0 at the top) and their geometry."""
+
+    blocked: np.ndarray
+    geometry: GridGeometry
+    factor: int
+    radius_cells: float
+
+    def describe(self) -> str:
+        """Say in one line what the grid is."""
+        rows, cols = self.blocked.shape
+        return (f'planning grid {cols} x {rows} cells at {self.geometry.resolution:g} m '
+                f'({self.factor} x {self.factor} map cells each), obstacles inflated by '
+                f'{self.radius_cells * self.geometry.resolution / self.factor:g} m, '
+                f'{int(self.blocked.sum())} blocked')
+
+
+def occupied_cells(values: np.ndarray, unknown_is_free: bool, occupied_from: int) -> np.ndarray:
+    """Return which map cells are obstacles: occupied, and unknown unless told (READING 4)."""
+    occupied = values >= occupied_from
+    if not unknown_is_free:
+        occupied |= values < 0
+    return occupied
+
+
+def inflate(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
+    """Block every cell whose centre lies within ``radius_cells`` of an occupied cell's centre."""
+    if radius_cells <= 0 or not occupied.any():
+        return occupied.copy()
+    if occupied.all():
+        return occupied.copy()
+    squared = ndimage.distance_transform_edt(~occupied, return_distances=True) ** 2
+    return squared <= radius_cells * radius_cells + RADIUS_SLACK
+
+
+def coarsen(blocked_bottom_up: np.ndarray, factor: int, outside_blocked: bool) -> np.ndarray:
+    """Group ``factor`` x ``factor`` cells from the origin corner; blocked if any is."""
+    if factor == 1:
+        return blocked_bottom_up.copy()
+    rows, cols = blocked_bottom_up.shape
+    coarse_rows, coarse_cols = -(-rows // factor), -(-cols // factor)
+    padded = np.full((coarse_rows * factor, coarse_cols * factor), outside_blocked,
+                     dtype=np.bool_)
+    padded[:rows, :cols] = blocked_bottom_up
+    return padded.reshape(coarse_rows, factor, coarse_cols, factor).any(axis=(1, 3))
+
+
+def coarsening_factor(map_resolution: float, planning_resolution: float) -> int:
+    """Map cells per planning cell side: the nearest whole number, at least 1."""
+    if planning_resolution <= map_resolution:
+        return 1
+    return max(1, int(round(planning_resolution / map_resolution)))
+
+
+def build_planning_grid(values_bottom_up: np.ndarray, resolution: float,
+                        origin: Sequence[float], robot_radius: float = 0.0,
+                        planning_resolution: float = 0.0, unknown_is_free: bool = False,
+                        occupied_from: int = 50) -> PlanningGrid:
+    """
+    Build the planning grid of a map given as OccupancyGrid values (row 0 at the origin).
+
+    ``origin`` is the map's [x, y, yaw]; the planning grid keeps it, so its cells share the
+    map's bottom-left corner.
+    """
+    occupied = occupied_cells(np.asarray(values_bottom_up), unknown_is_free, occupied_from)
+    radius_cells = robot_radius / resolution
+    blocked = inflate(occupied, radius_cells)
+    factor = coarsening_factor(resolution, planning_resolution)
+    coarse = coarsen(blocked, factor, outside_blocked=not unknown_is_free)
+    geometry = GridGeometry(resolution * factor, float(origin[0]), float(origin[1]),
+                            float(origin[2]) if len(origin) > 2 else 0.0,
+                            int(coarse.shape[0]), int(coarse.shape[1]))
+    return PlanningGrid(np.ascontiguousarray(coarse[::-1]), geometry, factor, radius_cells)
+
+
+def clearance(grid: PlanningGrid, cells: Sequence[Cell], occupied_xy: np.ndarray) -> float:
+    """Return the smallest distance (metres) from a cell's centre to any of ``occupied_xy``."""
+    if len(cells) == 0 or len(occupied_xy) == 0:
+        return math.inf
+    centres = np.array([grid.geometry.centre_of(cell) for cell in cells])
+    distances, _ = spatial.cKDTree(occupied_xy).query(centres)
+    return float(distances.min())
