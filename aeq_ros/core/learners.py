@@ -191,7 +191,7 @@ class Trainer:
 
     @property
     def planning_updates(self) -> int:
-        """Simulated (model) updates made so far."""
+        """Return the model (simulated) updates made so far."""
         return int(self.counters[C_PLANNING_UPDATES])
 
     @property
