@@ -21,11 +21,13 @@ Cell centres map to the map frame through the grid's resolution and origin (posi
 """
 
 import math
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Union
 
 from aeq_ros.core import validation
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.mapfile import FREE, OCCUPIED  # the OccupancyGrid values, defined once
+from aeq_ros.core.planning_grid import GridGeometry, occupied_cells
+from aeq_ros.core.session import PoseInput
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Pose, PoseStamped, Quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
@@ -89,12 +91,32 @@ def pose_problem(msg, map_frame: Optional[str]) -> Optional[str]:
     return None
 
 
-def pose_cell(pose: Optional[Pose], info: Optional[MapMetaData]) -> Optional[Cell]:
-    """Find the map cell of a pose; (-1, -1), which the session reports, when off the map."""
-    if pose is None or info is None:
+def geometry_of(info: MapMetaData) -> GridGeometry:
+    """Return where the cells of a map lie, from its metadata."""
+    return GridGeometry(float(info.resolution), info.origin.position.x, info.origin.position.y,
+                        quaternion_to_yaw(info.origin.orientation), int(info.height),
+                        int(info.width))
+
+
+Placement = Union[GridGeometry, MapMetaData]
+
+
+def _geometry(placement: Placement) -> GridGeometry:
+    return placement if isinstance(placement, GridGeometry) else geometry_of(placement)
+
+
+def pose_cell(pose: Optional[Pose], placement: Optional[Placement]) -> Optional[Cell]:
+    """Find the cell of a pose; (-1, -1), which the session reports, when off the grid."""
+    if pose is None or placement is None:
         return None
-    cell = xy_to_cell(pose.position.x, pose.position.y, info)
+    cell = xy_to_cell(pose.position.x, pose.position.y, placement)
     return cell if cell is not None else (-1, -1)
+
+
+def pose_input(msg) -> PoseInput:
+    """Return the position and frame of a PoseStamped or PoseWithCovarianceStamped."""
+    pose = msg.pose.pose if hasattr(msg.pose, 'pose') else msg.pose
+    return PoseInput(pose.position.x, pose.position.y, msg.header.frame_id)
 
 
 def occupancy_values(msg: OccupancyGrid) -> np.ndarray:
@@ -103,44 +125,27 @@ def occupancy_values(msg: OccupancyGrid) -> np.ndarray:
     return np.flipud(values)
 
 
+def occupancy_values_bottom_up(msg: OccupancyGrid) -> np.ndarray:
+    """Return the cell values of a (validated) OccupancyGrid in its own order (row 0 at origin)."""
+    return np.asarray(msg.data, dtype=np.int8).reshape(msg.info.height, msg.info.width)
+
+
 def blocked_cells(values: np.ndarray, unknown_is_free: bool, occupied_from: int) -> np.ndarray:
-    """
-    Return which cells the agent may not enter: occupied, and unknown unless told otherwise.
-
-    READING 4: unknown (-1) counts as occupied unless ``unknown_is_free``.
-    """
-    blocked = values >= occupied_from
-    if not unknown_is_free:
-        blocked |= values < 0
-    return blocked
+    """Return which cells the agent may not enter (READING 4), as the planning grid counts."""
+    return occupied_cells(values, unknown_is_free, occupied_from)
 
 
-def cell_to_xy(cell: Cell, info: MapMetaData) -> List[float]:
+def cell_to_xy(cell: Cell, placement: Placement) -> List[float]:
     """Return the map-frame position of a cell's centre."""
-    rows = info.height
-    local_x = (cell[1] + 0.5) * info.resolution
-    local_y = (rows - 1 - cell[0] + 0.5) * info.resolution
-    yaw = quaternion_to_yaw(info.origin.orientation)
-    return [info.origin.position.x + local_x * math.cos(yaw) - local_y * math.sin(yaw),
-            info.origin.position.y + local_x * math.sin(yaw) + local_y * math.cos(yaw)]
+    return list(_geometry(placement).centre_of(cell))
 
 
-def xy_to_cell(x: float, y: float, info: MapMetaData) -> Optional[Cell]:
-    """Return the cell holding a map-frame position, or None when it lies outside the map."""
-    yaw = quaternion_to_yaw(info.origin.orientation)
-    dx, dy = x - info.origin.position.x, y - info.origin.position.y
-    local_x = dx * math.cos(yaw) + dy * math.sin(yaw)
-    local_y = -dx * math.sin(yaw) + dy * math.cos(yaw)
-    if not (math.isfinite(local_x / info.resolution) and math.isfinite(local_y / info.resolution)):
-        return None
-    col = math.floor(local_x / info.resolution)
-    row_from_bottom = math.floor(local_y / info.resolution)
-    if not (0 <= col < info.width and 0 <= row_from_bottom < info.height):
-        return None
-    return (info.height - 1 - row_from_bottom, col)
+def xy_to_cell(x: float, y: float, placement: Placement) -> Optional[Cell]:
+    """Return the cell holding a map-frame position, or None when it lies outside the grid."""
+    return _geometry(placement).cell_of(x, y)
 
 
-def cell_pose(cell: Cell, info: MapMetaData, frame_id: str, stamp,
+def cell_pose(cell: Cell, info: Placement, frame_id: str, stamp,
               yaw: Optional[float] = None) -> PoseStamped:
     """Return a stamped pose at a cell's centre, facing ``yaw`` (identity if None)."""
     pose = PoseStamped()
@@ -152,7 +157,7 @@ def cell_pose(cell: Cell, info: MapMetaData, frame_id: str, stamp,
     return pose
 
 
-def path_to_msg(cells: List[Cell], info: MapMetaData, frame_id: str, stamp) -> Path:
+def path_to_msg(cells: List[Cell], info: Placement, frame_id: str, stamp) -> Path:
     """One pose per cell centre from start to goal, each facing the direction of travel."""
     msg = Path()
     msg.header.frame_id = frame_id
@@ -166,7 +171,7 @@ def path_to_msg(cells: List[Cell], info: MapMetaData, frame_id: str, stamp) -> P
     return msg
 
 
-def path_cells(msg: Path, info: MapMetaData) -> List[Optional[Cell]]:
+def path_cells(msg: Path, info: Placement) -> List[Optional[Cell]]:
     """Return the cells a Path's poses lie in (None for a pose off the map)."""
     return [xy_to_cell(pose.pose.position.x, pose.pose.position.y, info) for pose in msg.poses]
 

@@ -27,9 +27,10 @@ from typing import List, Optional
 import uuid
 
 from aeq_ros.core.checkpoint import CheckpointError, resume, save_checkpoint, set_aside
-from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
+from aeq_ros.core.config import derive_for_grid, LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.learners import EpisodeResult, Trainer
+from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
 from aeq_ros.core.scenes import draw_path
 from aeq_ros.core.search import shortest_path_length
 import numpy as np
@@ -39,7 +40,26 @@ GOAL_OUTSIDE_MAP = 'GOAL_OUTSIDE_MAP'
 START_OCCUPIED = 'START_OCCUPIED'
 GOAL_OCCUPIED = 'GOAL_OCCUPIED'
 NO_VALID_PATH = 'NO_VALID_PATH'
+TF_ERROR = 'TF_ERROR'
 DRAWN_COLUMNS = 80
+
+
+@dataclass(frozen=True)
+class MapInput:
+    """A received map: its cell values (row 0 at the origin), where they lie, and its frame."""
+
+    values: np.ndarray
+    geometry: GridGeometry
+    frame_id: str
+
+
+@dataclass(frozen=True)
+class PoseInput:
+    """A received start or goal: map-frame metres, and the frame it was stamped in."""
+
+    x: float
+    y: float
+    frame_id: str
 
 
 class PlanError(ValueError):
@@ -80,12 +100,21 @@ class PlanningSession:
         self.blocked: Optional[np.ndarray] = None
         self.start: Optional[Cell] = None
         self.goal: Optional[Cell] = None
+        # Where the planning cells lie and in which frame (None: cells given directly).
+        self.geometry: Optional[GridGeometry] = None
+        self.frame_id = ''
+        self.planning: Optional[PlanningGrid] = None
+        self._planning_key = None
+        self._frame_problem: Optional[PlanError] = None
+        self.derived_note = ''
         self.trainer: Optional[Trainer] = None
         self.run_id = ''
         self.optimal_length: Optional[int] = None
         self._published_path: Optional[List[Cell]] = None
         self._last_run = None  # (Q-table, start, goal, settings) of the last run, for warm starts
         self._run_config = config
+        self._run_geometry: Optional[GridGeometry] = None
+        self._run_frame = ''
         self._resume_pending = True
 
     def missing(self) -> List[str]:
@@ -93,8 +122,51 @@ class PlanningSession:
         return [name for name, value in (('map', self.blocked), ('start', self.start),
                                          ('goal', self.goal)) if value is None]
 
+    def set_inputs(self, map_input: Optional[MapInput], start: Optional[PoseInput],
+                   goal: Optional[PoseInput]) -> None:
+        """
+        Take a map, start and goal as received: build the planning grid, find the cells.
+
+        The planning grid is rebuilt only when the map or the settings it depends on changed.
+        A start or goal stamped in another frame than the map's is kept and refused by
+        :meth:`check` (TF_ERROR), whichever arrived first.
+        """
+        self._frame_problem = None
+        if map_input is None:
+            self.blocked = self.geometry = self.planning = None
+            self.start = self.goal = None
+            return
+        config = self.config
+        key = (id(map_input), config.robot_radius, config.planning_resolution,
+               config.unknown_is_free, self.node_config.occupied_from)
+        if key != self._planning_key:
+            origin = (map_input.geometry.origin_x, map_input.geometry.origin_y,
+                      map_input.geometry.origin_yaw)
+            self.planning = build_planning_grid(
+                map_input.values, map_input.geometry.resolution, origin, config.robot_radius,
+                config.planning_resolution, config.unknown_is_free,
+                self.node_config.occupied_from)
+            self._planning_key = key
+        self.blocked, self.geometry = self.planning.blocked, self.planning.geometry
+        self.frame_id = map_input.frame_id
+        cells = []
+        for pose, what in ((start, 'start'), (goal, 'goal')):
+            if pose is None:
+                cells.append(None)
+                continue
+            if pose.frame_id and pose.frame_id != map_input.frame_id:
+                self._frame_problem = PlanError(TF_ERROR, (
+                    f'the {what} is in frame {pose.frame_id!r} and the map in '
+                    f'{map_input.frame_id!r}; poses are not transformed, send it in the '
+                    "map's frame"))
+            cell = self.geometry.cell_of(pose.x, pose.y)
+            cells.append(cell if cell is not None else (-1, -1))
+        self.start, self.goal = cells
+
     def check(self) -> Grid:
         """Return the grid to train on; raise PlanError when start or goal cannot be used."""
+        if self._frame_problem is not None:
+            raise self._frame_problem
         rows, cols = self.blocked.shape
         for cell, what in ((self.start, 'START'), (self.goal, 'GOAL')):
             if cell is None or not (0 <= cell[0] < rows and 0 <= cell[1] < cols):
@@ -102,7 +174,8 @@ class PlanningSession:
                                 f'{cols} x {rows} map')
             if self.blocked[cell]:
                 raise PlanError(f'{what}_OCCUPIED', f'the {what.lower()} cell (row {cell[0]}, '
-                                f'column {cell[1]} from the top) is an obstacle or unknown')
+                                f'column {cell[1]} from the top) is an obstacle, unknown, or '
+                                'closer than robot_radius to one')
         grid = Grid(self.blocked, self.start, self.goal)
         self.optimal_length = shortest_path_length(grid)
         if self.optimal_length is None:
@@ -111,11 +184,18 @@ class PlanningSession:
         return grid
 
     def unchanged(self) -> bool:
-        """Whether the map, start, goal and settings are those of the current run already."""
+        """
+        Whether the map, start, goal and settings are those of the current run already.
+
+        The map's geometry and frame count too: the same cells at another resolution, origin or
+        frame make another plan.
+        """
         trainer = self.trainer
         return (trainer is not None and self.blocked is not None
-                and (self.start, self.goal, self.config) ==
-                (trainer.grid.start, trainer.grid.goal, self._run_config)
+                and self._frame_problem is None
+                and (self.start, self.goal, self.config, self.geometry, self.frame_id) ==
+                (trainer.grid.start, trainer.grid.goal, self._run_config, self._run_geometry,
+                 self._run_frame)
                 and np.array_equal(self.blocked, trainer.grid.blocked))
 
     def begin(self) -> RunStart:
@@ -128,11 +208,14 @@ class PlanningSession:
         run = RunStart(run_id=uuid.uuid4().hex[:12])
         self.run_id, self._published_path = run.run_id, None
         self._run_config = self.config
+        self._run_geometry, self._run_frame = self.geometry, self.frame_id
         if self.optimal_length == 0:
             run.trivial = True  # start == goal: a one-pose plan, nothing to learn
             return run
         last = self._last_run
+        # prioritized_sweeping restarts cold: its values come with a model of the old map.
         run.warm = bool(self.node_config.warm_start and last is not None
+                        and self.config.algorithm != 'prioritized_sweeping'
                         and last[0].shape == (grid.rows * grid.cols, 4)
                         and (last[1], last[2], last[3]) == (grid.start, grid.goal, self.config))
         self.trainer = Trainer(grid, self._config_for(run.warm),
@@ -146,7 +229,9 @@ class PlanningSession:
     def _config_for(self, warm: bool) -> LearnerConfig:
         # A warm run explores little: restarting AEQ's stage 1 would wash the learned table out
         # (docs/results/table.md, warm restarts: 300 episodes to re-converge against 21).
-        return replace(self.config, schedule='constant') if warm else self.config
+        rows, cols = self.blocked.shape
+        config, self.derived_note = derive_for_grid(self.config, rows, cols)
+        return replace(config, schedule='constant') if warm else config
 
     def _resume(self, grid: Grid, run: RunStart) -> None:
         """Resume from the checkpoint if it holds this run, cold or warm; else set it aside."""
@@ -195,7 +280,7 @@ class PlanningSession:
         return Chunk(results, self._path_changed(), trainer.finished)
 
     def _path_changed(self) -> bool:
-        path = self.trainer.greedy_path()
+        path = self.trainer.final_path()
         changed = path != self._published_path
         self._published_path = path
         return changed
@@ -216,18 +301,41 @@ class PlanningSession:
                if run.resumed_from is not None else
                f'warm, from the last Q-table, greedy with probability {self.config.epsilon}'
                if run.warm else 'fresh')
-        return (f'{self.config.algorithm} run {run.run_id} starts {how} after {why}: '
+        text = (f'{self.config.algorithm} run {run.run_id} starts {how} after {why}: '
                 f'{self.start} -> {self.goal} (row, column from the top), shortest path '
                 f'{self.optimal_length} moves')
+        if self.planning is not None and (self.planning.factor > 1 or
+                                          self.planning.radius_cells > 0):
+            text += f'; {self.planning.describe()}'
+        if self.derived_note:
+            text += f'; {self.derived_note}'
+        return text
+
+    def progress(self) -> str:
+        """Describe a long run's progress in one line."""
+        trainer = self.trainer
+        done = trainer.results(range(max(0, trainer.episode - self.config.success_window),
+                                     trainer.episode))
+        rate = sum(result.success for result in done) / len(done) if done else 0.0
+        best = trainer.best_greedy_path()
+        budget = trainer.config.max_training_s
+        left = f', {max(0.0, budget - trainer.elapsed_s):.1f} s of the time budget left' \
+            if budget > 0 else ''
+        return (f'run {self.run_id}: episode {trainer.episode} of at most '
+                f'{trainer.config.episodes}, success rate {rate:.2f} over the last '
+                f'{len(done)}, best path so far '
+                f'{"none" if best is None else f"{len(best) - 1} moves"} (optimum '
+                f'{self.optimal_length}){left}')
 
     def summary(self) -> str:
         """Describe the run in one line: episodes, greedy path against the optimum, convergence."""
         trainer = self.trainer
         if trainer is None:
             return f'run {self.run_id}: the start is the goal, the plan is one pose'
-        path = trainer.greedy_path()
+        path = trainer.final_path()
         length = 'no path to the goal' if path is None else f'{len(path) - 1} moves'
-        text = (f'run {self.run_id} finished {trainer.episode} episodes: greedy path {length} '
+        text = (f'run {self.run_id} finished {trainer.episode} episodes ({trainer.stop_reason}, '
+                f'{trainer.elapsed_s:.3f} s of training): greedy path {length} '
                 f'(optimum {self.optimal_length}), converged at episode '
                 f'{trainer.convergence_episode}; path {path}')
         if trainer.grid.cols <= DRAWN_COLUMNS:  # small enough to read in a terminal

@@ -25,7 +25,7 @@ import signal
 from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
 from aeq_ros.core.learners import warm_up
-from aeq_ros.core.session import PlanError, PlanningSession
+from aeq_ros.core.session import MapInput, PlanError, PlanningSession, PoseInput
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
 from aeq_ros.topics import EPISODES, LATCHED, publish_while_up, RELIABLE
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -48,7 +48,8 @@ class Learner(Node):
         self.config = declare_settings(self, LearnerConfig)
         self.node_config = declare_settings(self, LearnerNodeConfig)
         self.session = PlanningSession(self.config, self.node_config)
-        self.map_info = self.start_pose = self.goal_pose = None
+        self.map_input = self.start_pose = self.goal_pose = None
+        self.progress_at = None
         self.exit_code, self.restart_reasons, self.restart_deadline = 0, [], None
         self.plan_pub = self.create_publisher(Path, 'plan', LATCHED)
         self.episode_pub = self.create_publisher(DiagnosticStatus, 'aeq/episode', EPISODES)
@@ -74,22 +75,22 @@ class Learner(Node):
         problem = conversions.map_problem(msg, self.node_config.max_cells)
         if problem:  # the last good map, run and plan stay
             return self.refuse(f'map refused: {problem}')
-        self.map_values = conversions.occupancy_values(msg)
-        self.map_info, self.frame_id = msg.info, msg.header.frame_id
+        self.map_input = MapInput(conversions.occupancy_values_bottom_up(msg),
+                                  conversions.geometry_of(msg.info), msg.header.frame_id)
         self.schedule_restart('a new map')
 
     def on_start(self, msg) -> None:
         if self.accept_pose(msg, 'start'):
-            self.start_pose = msg.pose.pose if hasattr(msg.pose, 'pose') else msg.pose
+            self.start_pose = conversions.pose_input(msg)
             self.schedule_restart('a new start')
 
     def on_goal(self, msg: PoseStamped) -> None:
         if self.accept_pose(msg, 'goal'):
-            self.goal_pose = msg.pose
+            self.goal_pose = conversions.pose_input(msg)
             self.schedule_restart('a new goal')
 
     def accept_pose(self, msg, what: str) -> bool:
-        problem = conversions.pose_problem(msg, self.map_info and self.frame_id)
+        problem = conversions.pose_problem(msg, self.map_input and self.map_input.frame_id)
         if problem:
             self.refuse(f'{what} refused: {problem}')
         return not problem
@@ -113,11 +114,8 @@ class Learner(Node):
             self.refuse(f'cannot start a run after {why}: {type(error).__name__}: {error}')
 
     def start_run(self, why: str) -> None:
-        if self.map_info is not None:  # from the values, as unknown_is_free may have changed
-            self.session.blocked = conversions.blocked_cells(
-                self.map_values, self.config.unknown_is_free, self.node_config.occupied_from)
-        self.session.start = conversions.pose_cell(self.start_pose, self.map_info)
-        self.session.goal = conversions.pose_cell(self.goal_pose, self.map_info)
+        # Every time, as unknown_is_free or robot_radius may have changed.
+        self.session.set_inputs(self.map_input, self.start_pose, self.goal_pose)
         if self.session.missing():
             return self.set_state(OK, f'waiting for {", ".join(self.session.missing())}')
         if self.session.unchanged():  # e.g. the same map republished: keep the run
@@ -133,9 +131,10 @@ class Learner(Node):
         self.get_logger().info(self.session.describe(run, why))
         if run.trivial or not self.session.training:  # start == goal, or a finished checkpoint
             self.publish_plan([self.session.start] if run.trivial else
-                              self.session.trainer.greedy_path())
+                              self.session.trainer.final_path())
             return self.finish()
         self.set_state(OK, 'training')
+        self.progress_at = self.get_clock().now()
         self.train_timer.reset()
 
     def on_train(self) -> None:
@@ -152,7 +151,8 @@ class Learner(Node):
                 return
         if chunk.checkpoint_error:
             self.get_logger().error(chunk.checkpoint_error)
-        path = self.session.trainer.greedy_path()
+        path = self.session.trainer.final_path()
+        self.log_progress()
         if chunk.finished or (chunk.path_changed and path is not None):
             self.publish_plan(path)  # an empty plan only when the run ends without a path
         if chunk.results and chunk.results[-1].converged and self.state[1] == 'training':
@@ -161,9 +161,17 @@ class Learner(Node):
             self.train_timer.cancel()
             self.finish()
 
+    def log_progress(self) -> None:
+        now = self.get_clock().now()
+        if (now - self.progress_at).nanoseconds < self.node_config.progress_period_s * 1e9:
+            return
+        self.progress_at = now
+        self.get_logger().info(self.session.progress())
+
     def publish_plan(self, path) -> None:
         publish_while_up(self, self.plan_pub, conversions.path_to_msg(
-            path or [], self.map_info, self.frame_id, self.get_clock().now().to_msg()))
+            path or [], self.session.geometry, self.session.frame_id,
+            self.get_clock().now().to_msg()))
 
     def finish(self) -> None:
         summary = self.session.summary()
