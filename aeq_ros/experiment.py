@@ -15,23 +15,35 @@
 """
 The experiment command: every algorithm on one scene for many seeds, no ROS graph needed.
 
-    experiment --scene {scene1|scene2|PATH} [--algorithms aeq,qlearning,sarsa] [--seeds N]
-               [--first-seed S] [--episodes N] [--json PATH] [--params-file PATH]
-               [--set NAME=VALUE ...]
+    experiment [--scene {scene1|scene2|PATH} | --map-yaml FILE --start X,Y --goal X,Y]
+               [--algorithms aeq,qlearning,sarsa] [--seeds N] [--first-seed S] [--episodes N]
+               [--json PATH] [--params-file PATH] [--set NAME=VALUE ...]
+
+A map file is planned on as the learner node plans on it: its planning grid (robot_radius,
+planning_resolution, unknown_is_free from the settings), start and goal in metres in the map
+frame. The command line's options win over the same settings in --params-file or --set
+(algorithm, seed, episodes), which win over the defaults.
 """
 
 import argparse
 import json
+import math
+import os
 import sys
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 from aeq_ros.core.config import ALGORITHMS, LearnerConfig, LearnerNodeConfig, settings
 from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.learners import warm_up
+from aeq_ros.core.mapfile import load_map_yaml, MapFileError
+from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
 from aeq_ros.core.runs import run_once, summarize
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import shortest_path_length
 import yaml
+
+# A scene's cells are 1 m, from the origin, as gridmap publishes a scene by default.
+SCENE_RESOLUTION = 1.0
 
 # Settings of the learner node that are not about training: a parameters file may hold them.
 NODE_ONLY = {name for name, _, _ in settings(LearnerNodeConfig)}
@@ -44,12 +56,20 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
         'seeds and print how often each finds the shortest path and how fast it converges.')
     parser.add_argument('--scene', default='scene1',
                         help='a built-in scene (scene1, scene2) or a scene file (default scene1)')
-    parser.add_argument('--algorithms', default='aeq,qlearning,sarsa',
-                        help=f'comma-separated, from {",".join(ALGORITHMS)}')
+    parser.add_argument('--map-yaml', metavar='FILE',
+                        help='a map_server map (YAML + image) instead of a scene; needs --start '
+                        'and --goal')
+    parser.add_argument('--start', metavar='X,Y', help='start in metres, map frame')
+    parser.add_argument('--goal', metavar='X,Y', help='goal in metres, map frame')
+    parser.add_argument('--algorithms',
+                        help='comma-separated, from {} (default: the parameters file\'s '
+                        'algorithm, else aeq,qlearning,sarsa)'.format(','.join(ALGORITHMS)))
     parser.add_argument('--seeds', type=int, default=100, help='number of seeds (default 100)')
-    parser.add_argument('--first-seed', type=int, default=0, help='first seed (default 0)')
-    parser.add_argument('--episodes', type=int, default=LearnerConfig.episodes,
-                        help=f'episodes per run (default {LearnerConfig.episodes})')
+    parser.add_argument('--first-seed', type=int,
+                        help="first seed (default: the settings' seed, else 0)")
+    parser.add_argument('--episodes', type=int,
+                        help="episodes per run (default: the settings' episodes, else "
+                        f'{LearnerConfig.episodes})')
     parser.add_argument('--json', metavar='PATH', help='write every run to this JSON file')
     parser.add_argument('--params-file', metavar='PATH',
                         help="a learner parameters file (the node's 'learner: ros__parameters:' "
@@ -61,8 +81,22 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     args = parser.parse_args(argv)
     try:
         args.settings = training_settings(args.params_file, args.set)
+        args.start_xy, args.goal_xy = (_point(args.start, '--start'),
+                                       _point(args.goal, '--goal'))
     except ValueError as error:
         parser.error(str(error))
+    if args.map_yaml and (args.start_xy is None or args.goal_xy is None):
+        parser.error('--map-yaml needs --start X,Y and --goal X,Y (metres, map frame)')
+    if not args.map_yaml and (args.start or args.goal):
+        parser.error('--start and --goal go with --map-yaml (a scene has its own S and G)')
+    # The command line wins over the settings, which win over the defaults.
+    settings_algorithm = args.settings.pop('algorithm', None)
+    if args.algorithms is None:
+        args.algorithms = settings_algorithm or 'aeq,qlearning,sarsa'
+    seed = args.settings.pop('seed', 0)
+    args.first_seed = seed if args.first_seed is None else args.first_seed
+    episodes = args.settings.pop('episodes', LearnerConfig.episodes)
+    args.episodes = episodes if args.episodes is None else args.episodes
     args.algorithms = [name.strip() for name in args.algorithms.split(',') if name.strip()]
     unknown = [name for name in args.algorithms if name not in ALGORITHMS]
     if unknown or not args.algorithms:
@@ -93,8 +127,6 @@ def training_settings(params_file: Optional[str], assignments: List[str]) -> Dic
     unknown = sorted(set(found) - set(known) - NODE_ONLY)
     if unknown:
         raise ValueError(f'unknown training setting {", ".join(unknown)}')
-    for name in ('algorithm', 'seed', 'episodes'):
-        chosen.pop(name, None)  # the command's own options set these
     for name, value in chosen.items():
         if isinstance(known[name], float) and isinstance(value, int):
             chosen[name] = float(value)
@@ -104,17 +136,73 @@ def training_settings(params_file: Optional[str], assignments: List[str]) -> Dic
     return chosen
 
 
+def _point(text: Optional[str], option: str) -> Optional[Tuple[float, float]]:
+    if text is None:
+        return None
+    parts = text.split(',')
+    try:
+        x, y = (float(part) for part in parts)
+    except ValueError:
+        raise ValueError(f'{option} takes X,Y in metres, e.g. 1.5,-2.0; got {text!r}') from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError(f'{option} must be finite, got {text!r}')
+    return x, y
+
+
 def run_experiment(grid: Grid, algorithms: List[str], seeds: range, episodes: int,
-                   overrides: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
-    """Run every algorithm for every seed; return the JSON document of the experiment."""
+                   overrides: Optional[Dict[str, Any]] = None,
+                   geometry: Optional[GridGeometry] = None) -> Dict[str, Any]:
+    """
+    Run every algorithm for every seed; return the JSON document of the experiment.
+
+    Each run's ``path_xy`` is its path's cell centres in metres (``geometry``: where the
+    cells lie; a scene's are 1 m from the origin).
+    """
     warm_up()
+    geometry = geometry or GridGeometry(SCENE_RESOLUTION, 0.0, 0.0, 0.0, grid.rows, grid.cols)
     runs = []
     for algorithm in algorithms:
         for seed in seeds:
             config = LearnerConfig(algorithm=algorithm, seed=seed, episodes=episodes,
                                    **(overrides or {}))
-            runs.append(run_once(grid, config))
+            run = run_once(grid, config)
+            run['path_xy'] = None if run['path'] is None else [
+                [round(value, 6) for value in geometry.centre_of(tuple(cell))]
+                for cell in run['path']]
+            runs.append(run)
     return {'scene': grid.name, 'optimal_length': shortest_path_length(grid), 'runs': runs}
+
+
+def map_file_grid(yaml_path: str, start_xy: Tuple[float, float], goal_xy: Tuple[float, float],
+                  overrides: Dict[str, Any]) -> Tuple[Grid, GridGeometry, str]:
+    """
+    Build the planning grid of a map file, as the learner node would, with start and goal.
+
+    Raises SceneError naming the problem (with the node's error names for start and goal).
+    """
+    config = LearnerConfig(**overrides)
+    try:
+        data = load_map_yaml(yaml_path)
+    except MapFileError as error:
+        raise SceneError(str(error), yaml_path) from None
+    planning = build_planning_grid(data.values, data.resolution, data.origin,
+                                   config.robot_radius, config.planning_resolution,
+                                   config.unknown_is_free, LearnerNodeConfig.occupied_from)
+    cells = []
+    for xy, what in ((start_xy, 'START'), (goal_xy, 'GOAL')):
+        cell = planning.geometry.cell_of(*xy)
+        if cell is None:
+            raise SceneError(f'{what}_OUTSIDE_MAP: ({xy[0]:g}, {xy[1]:g}) is off the map',
+                             yaml_path)
+        if planning.blocked[cell]:
+            raise SceneError(f'{what}_OCCUPIED: ({xy[0]:g}, {xy[1]:g}) is an obstacle, unknown '
+                             'or closer than robot_radius to one', yaml_path)
+        cells.append(cell)
+    grid = Grid(planning.blocked, cells[0], cells[1], os.path.basename(yaml_path))
+    if shortest_path_length(grid) is None:
+        raise SceneError('NO_VALID_PATH: no free 4-connected path joins the start to the goal '
+                         'on the planning grid', yaml_path)
+    return grid, planning.geometry, planning.describe()
 
 
 def _cell(value: Optional[float], pattern: str, scale: float = 1.0) -> str:
@@ -132,7 +220,7 @@ def format_table(document: Dict[str, Any], algorithms: List[str]) -> str:
                         optimal_length)
         lines.append(
             f"| {algorithm} | {row['optimal']}/{row['runs']} | {row['converged']}/{row['runs']} "
-            f"| {_cell(row['median_convergence_episode'], '{:.0f}')} "
+            f"| {_cell(row['median_convergence_episode'], '{:g}')} "
             f"| {_cell(row['median_convergence_time_s'], '{:.3f} ms', 1e3)} "
             f"| {_cell(row['median_run_time_s'], '{:.3f} ms', 1e3)} "
             f"| {_cell(row['mean_path_length'], '{:.2f}')} "
@@ -143,15 +231,25 @@ def format_table(document: Dict[str, Any], algorithms: List[str]) -> str:
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the experiment command."""
     args = parse_args(argv)
+    geometry, described = None, ''
     try:
-        grid = load_scene(args.scene)
+        if args.map_yaml:
+            grid, geometry, described = map_file_grid(args.map_yaml, args.start_xy,
+                                                      args.goal_xy, args.settings)
+        else:
+            grid = load_scene(args.scene)
     except SceneError as error:
         print(f'experiment: {error}', file=sys.stderr)
         return 2
     seeds = range(args.first_seed, args.first_seed + args.seeds)
-    document = run_experiment(grid, args.algorithms, seeds, args.episodes, args.settings)
-    print(f"{grid.name}: {grid.rows} x {grid.cols}, shortest path {document['optimal_length']} "
-          f'moves; {args.seeds} seeds (from {args.first_seed}), {args.episodes} episodes each')
+    document = run_experiment(grid, args.algorithms, seeds, args.episodes, args.settings,
+                              geometry)
+    if described:
+        print(f'{grid.name}: {described}')
+    print(f"{grid.name}: {grid.cols} x {grid.rows} cells (columns x rows), shortest path "
+          f"{document['optimal_length']} moves; {args.seeds} seeds (from {args.first_seed}), "
+          + ('episodes and gamma derived from the grid (derive_from_map)'
+             if args.settings.get('derive_from_map') else f'{args.episodes} episodes each'))
     print(format_table(document, args.algorithms))
     if args.json:
         try:

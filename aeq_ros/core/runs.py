@@ -18,7 +18,7 @@ import statistics
 import time
 from typing import Any, Dict, List, Optional, Sequence
 
-from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.config import derive_for_grid, LearnerConfig
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.paths import count_turns
@@ -32,11 +32,12 @@ def run_once(grid: Grid, config: LearnerConfig) -> Dict[str, Any]:
     by replaying the same seed up to the end of the convergence episode, also in one call: the
     replay trains exactly the same episodes, and per-episode calls would mostly time the calls.
     """
+    config = derive_for_grid(config, grid.rows, grid.cols)[0]
     trainer = Trainer(grid, config)
     began = time.perf_counter()
     trainer.train()
     run_time = time.perf_counter() - began
-    path = trainer.greedy_path()
+    path = trainer.final_path()
     convergence = trainer.convergence_episode
     convergence_time = None
     if convergence is not None:
@@ -51,6 +52,9 @@ def run_once(grid: Grid, config: LearnerConfig) -> Dict[str, Any]:
         'convergence_episode': convergence,
         'convergence_time_s': None if convergence_time is None else round(convergence_time, 7),
         'run_time_s': round(run_time, 7),
+        'episodes': trainer.episode,
+        'certified_episode': trainer.certified_episode,
+        'stop_reason': trainer.stop_reason,
         'env_steps': trainer.env_steps,
         'path_length': None if path is None else len(path) - 1,
         'turns': None if path is None else count_turns(path),
