@@ -40,9 +40,11 @@ from aeq_ros.core.grid import Cell
 import numpy as np
 from scipy import ndimage, spatial
 
-# Distances are compared in squared map cells, with this slack for the rounding of radius /
-# resolution (0.15 / 0.05 is 2.9999999999999996).
-RADIUS_SLACK = 1e-9
+# Distances are compared in squared map cells, with this relative slack for the rounding of
+# radius / resolution (0.15 / 0.05 is 2.9999999999999996, and an OccupancyGrid carries its
+# resolution as a float32: 0.05 arrives as 0.0500000007), so a cell exactly at the radius is
+# always blocked.
+RADIUS_SLACK = 1e-6
 
 
 @dataclass(frozen=True)
@@ -111,7 +113,7 @@ def inflate(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
     if occupied.all():
         return occupied.copy()
     squared = ndimage.distance_transform_edt(~occupied, return_distances=True) ** 2
-    return squared <= radius_cells * radius_cells + RADIUS_SLACK
+    return squared <= radius_cells * radius_cells * (1.0 + RADIUS_SLACK)
 
 
 def coarsen(blocked_bottom_up: np.ndarray, factor: int, outside_blocked: bool) -> np.ndarray:
