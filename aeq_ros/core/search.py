@@ -20,7 +20,7 @@ they give the optimum for tests, benchmarks and the monitor, and check that maps
 """
 
 from collections import deque
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
 from numba import njit
@@ -110,3 +110,49 @@ def fewest_obstacles_path(blocked: np.ndarray, start: Cell, goal: Cell) -> List[
     while path[-1] != start:
         path.append(previous[path[-1]])
     return path[::-1]
+
+
+@njit(cache=True)
+def _bfs_distances(blocked: np.ndarray, start: int, distance: np.ndarray) -> int:
+    """Fill ``distance`` (moves from ``start``, -1 unreachable); return the farthest cell."""
+    rows, cols = blocked.shape
+    distance[:] = -1
+    queue = np.empty(rows * cols, dtype=np.int64)
+    distance[start] = 0
+    queue[0] = start
+    head, tail, farthest = 0, 1, start
+    while head < tail:
+        cell = queue[head]
+        head += 1
+        farthest = cell
+        row, col = cell // cols, cell % cols
+        for action in range(4):
+            next_row = row + ACTION_ROW_OFFSETS[action]
+            next_col = col + ACTION_COL_OFFSETS[action]
+            if 0 <= next_row < rows and 0 <= next_col < cols and \
+                    not blocked[next_row, next_col]:
+                neighbour = next_row * cols + next_col
+                if distance[neighbour] < 0:
+                    distance[neighbour] = distance[cell] + 1
+                    queue[tail] = neighbour
+                    tail += 1
+    return farthest
+
+
+def far_apart_cells(blocked: np.ndarray, near: Cell) -> Optional[Tuple[Cell, Cell]]:
+    """
+    Return two free cells far apart (by moves) in the free region nearest to ``near``.
+
+    Two breadth-first sweeps: the cell farthest from the free cell nearest ``near``, and the
+    cell farthest from that one. Benchmarks and the report use it to choose a start and a goal
+    on a real map; None when the map has no free cell.
+    """
+    free = np.argwhere(~blocked)
+    if free.size == 0:
+        return None
+    seed = free[np.argmin(np.abs(free - np.asarray(near)).sum(axis=1))]
+    cols = blocked.shape[1]
+    distance = np.empty(blocked.size, dtype=np.int64)
+    first = _bfs_distances(blocked, int(seed[0]) * cols + int(seed[1]), distance)
+    second = _bfs_distances(blocked, first, distance)
+    return divmod(int(first), cols), divmod(int(second), cols)

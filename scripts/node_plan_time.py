@@ -1,0 +1,123 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+Time a learner node from map arrival to final plan, with learner_real_maps.yaml.
+
+    python -m aeq_ros.rosenv python scripts/node_plan_time.py SPEC REPEATS
+
+SPEC is a generated map (random:..., maze:...) or the name of a nav2 map in ../shared/maps
+(robot_radius 0.15 there). Each repeat starts a fresh learner process, waits until it listens,
+publishes the map, start and goal, and stops the clock when the learner says it finished; the
+median of the repeats is printed.
+"""
+
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+from aeq_ros import conversions
+from aeq_ros.core.grid import Grid
+from aeq_ros.core.mapfile import load_map_yaml
+from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
+from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.search import far_apart_cells
+from aeq_ros.topics import LATCHED
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
+
+
+def problem(spec: str):
+    """Return (values bottom-up, resolution, origin, start xy, goal xy, robot radius)."""
+    if spec.startswith(('random:', 'maze:')):
+        grid = load_scene(spec)
+        values = np.where(grid.blocked, 100, 0).astype(np.int8)[::-1]
+        resolution, origin, radius = 0.05, (0.0, 0.0, 0.0), 0.0
+        start, goal = grid.start, grid.goal
+    else:
+        data = load_map_yaml(os.path.join(REPO, os.pardir, 'shared', 'maps', spec + '.yaml'))
+        values, resolution, origin, radius = np.asarray(data.values), data.resolution, \
+            data.origin, 0.15
+        planning = build_planning_grid(values, resolution, origin, radius)
+        rows, cols = planning.blocked.shape
+        start, goal = far_apart_cells(planning.blocked, (rows // 2, cols // 2))
+    geometry = GridGeometry(resolution, origin[0], origin[1], origin[2], *values.shape)
+    return (np.ascontiguousarray(values), resolution, origin, geometry.centre_of(start),
+            geometry.centre_of(goal), radius)
+
+
+def once(node, executor, values, resolution, origin, start, goal, radius) -> float:
+    """Start a learner, feed it, return seconds from publishing the map to 'finished'."""
+    learner = subprocess.Popen(
+        [sys.executable, '-m', 'aeq_ros.nodes.learner', '--ros-args', '--params-file', PRESET,
+         '-p', f'robot_radius:={radius}'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    map_pub = node.create_publisher(OccupancyGrid, 'map', LATCHED)
+    start_pub = node.create_publisher(PoseStamped, 'aeq/start', LATCHED)
+    goal_pub = node.create_publisher(PoseStamped, 'aeq/goal', LATCHED)
+    states = []
+    node.create_subscription(DiagnosticArray, 'diagnostics', lambda msg: states.extend(
+        status.message for status in msg.status if status.name == 'learner'), 10)
+    try:
+        while map_pub.get_subscription_count() < 1 or not states:
+            executor.spin_once(timeout_sec=0.05)
+        stamp = node.get_clock().now().to_msg()
+        for pub, xy in ((start_pub, start), (goal_pub, goal)):
+            pose = PoseStamped()
+            pose.header.frame_id, pose.header.stamp = 'map', stamp
+            pose.pose.position.x, pose.pose.position.y = xy
+            pose.pose.orientation.w = 1.0
+            pub.publish(pose)
+        began = time.perf_counter()
+        map_pub.publish(conversions.values_to_occupancy(values, resolution, origin, 'map',
+                                                        stamp))
+        while not any(state.startswith('finished') for state in states):
+            executor.spin_once(timeout_sec=0.01)
+        return time.perf_counter() - began
+    finally:
+        learner.terminate()
+        learner.wait()
+        for pub in (map_pub, start_pub, goal_pub):
+            node.destroy_publisher(pub)
+
+
+def main() -> None:
+    """Time the repeats and print the median."""
+    spec, repeats = sys.argv[1], int(sys.argv[2])
+    values, resolution, origin, start, goal, radius = problem(spec)
+    rclpy.init()
+    node = rclpy.create_node('node_plan_time')
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    times = [once(node, executor, values, resolution, origin, start, goal, radius)
+             for _ in range(repeats)]
+    node.destroy_node()
+    rclpy.try_shutdown()
+    free = int(((values < 50) & (values >= 0)).sum())
+    print(f'node, {spec} ({values.shape[1]} x {values.shape[0]} cells, {free} free): map '
+          f'arrival to final plan, median of {repeats}: {statistics.median(times):.2f} s '
+          f'(runs: {", ".join(f"{t:.2f}" for t in times)})')
+
+
+if __name__ == '__main__':
+    main()
