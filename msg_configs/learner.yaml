@@ -2,8 +2,8 @@
 # Use: ros2 run aeq_ros learner --ros-args --params-file learner.yaml
 learner:
   ros__parameters:
-    algorithm: aeq            # aeq, qlearning, sarsa or dyna_aeq
-    schedule: ''              # exploration schedule (aeq, linear, constant); '' the algorithm's own
+    algorithm: aeq            # aeq, qlearning, sarsa, dyna_aeq or prioritized_sweeping
+    schedule: ''              # exploration schedule (aeq, linear, constant, greedy); '' the algorithm's own
     episodes: 300             # training episodes in a run (the paper's Tmax)
     seed: 0                   # same seed, same Q-table and path
     gamma: 0.9                # discount factor
@@ -20,9 +20,15 @@ learner:
     epsilon: 0.9              # greedy probability of the constant schedule
     max_steps: 0              # step cap of an episode; 0 means rows * cols
     convergence_window: 20    # converged once the greedy path stays the same this many episodes
-    planning_steps: 10        # dyna_aeq: simulated updates after each real step
+    planning_steps: 10        # dyna_aeq: simulated updates after each real step;
+                              # prioritized_sweeping: states backed up per step (0: all)
     q_init: 0.0               # initial value of every Q-table entry
     unknown_is_free: false    # treat unknown map cells (-1) as free
+    robot_radius: 0.0         # metres; cells this close to an obstacle are blocked (0: none)
+    planning_resolution: 0.0  # metres per planning cell; 0: the map's own
+    derive_from_map: false    # derive gamma and the episode budget from the grid's size
+    max_training_s: 0.0       # end training after this long, with the best path; 0: no limit
+    progress_period_s: 5.0    # seconds between progress lines in the log
     episode_period_s: 0.0     # seconds between episodes, to watch in RViz; 0: as fast as it can
     exit_when_done: false     # end the node once training has finished
     min_episode_subscribers: 0  # wait for this many aeq/episode subscribers before training

@@ -99,7 +99,9 @@ class LearnerConfig:
     convergence_window: int = _setting(20, 'converged once the greedy path stays the same for '
                                        'this many more episodes (READING 8)', 1, 1_000_000)
     planning_steps: int = _setting(10, 'dyna_aeq: simulated updates from remembered transitions '
-                                   'after each real step', 0, 100_000)
+                                   'after each real step; prioritized_sweeping: states backed '
+                                   'up after each real step, 0 until no value changes', 0,
+                                   100_000)
     q_init: float = _setting(0.0, 'initial value of every Q-table entry', -1000.0, 1000.0)
     unknown_is_free: bool = _setting(False, 'treat unknown map cells (-1) as free; by default '
                                      'they count as occupied (READING 4)')
