@@ -26,6 +26,7 @@ from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.session import MapInput, PlanError, PlanningSession, PoseInput
+from aeq_ros.nodes.plan_service import EXECUTOR_THREADS, PlanService
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
 from aeq_ros.topics import EPISODES, LATCHED, publish_while_up, RELIABLE
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -33,7 +34,7 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
 import rclpy
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 
 OK, ERROR = DiagnosticStatus.OK, DiagnosticStatus.ERROR
@@ -49,7 +50,8 @@ class Learner(Node):
         self.node_config = declare_settings(self, LearnerNodeConfig)
         self.session = PlanningSession(self.config, self.node_config)
         self.map_input = self.start_pose = self.goal_pose = None
-        self.progress_at = None
+        self.progress_at = self.last_plan = None
+        self.converged_said = False
         self.exit_code, self.restart_reasons, self.restart_deadline = 0, [], None
         self.plan_pub = self.create_publisher(Path, 'plan', LATCHED)
         self.episode_pub = self.create_publisher(DiagnosticStatus, 'aeq/episode', EPISODES)
@@ -60,6 +62,7 @@ class Learner(Node):
         self.create_subscription(PoseStamped, 'goal_pose', self.on_goal, RELIABLE)
         self.create_subscription(PoseWithCovarianceStamped, 'initialpose', self.on_start,
                                  RELIABLE)
+        self.plans = PlanService(self)
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.after_set_parameters)
         self.train_timer = self.create_timer(self.node_config.episode_period_s, self.on_train)
@@ -89,6 +92,20 @@ class Learner(Node):
             self.goal_pose = conversions.pose_input(msg)
             self.schedule_restart('a new goal')
 
+    def plan_for(self, start, goal) -> None:
+        """Train on a get_plan request's start (None: the current one) and goal now."""
+        if self.accept_pose_input(start, 'start') and self.accept_pose_input(goal, 'goal'):
+            return self.start_run('a get_plan request')
+        self.plans.answer(self.plan_msg([]))
+
+    def accept_pose_input(self, pose, what: str) -> bool:
+        frame = self.map_input and self.map_input.frame_id
+        if pose is not None and frame and pose.frame_id != frame:
+            self.refuse(f'get_plan {what} refused: TF_ERROR: it is in frame {pose.frame_id!r}; '
+                        f'the map is in {frame!r}')
+            return False
+        return True
+
     def accept_pose(self, msg, what: str) -> bool:
         problem = conversions.pose_problem(msg, self.map_input and self.map_input.frame_id)
         if problem:
@@ -114,17 +131,25 @@ class Learner(Node):
             self.refuse(f'cannot start a run after {why}: {type(error).__name__}: {error}')
 
     def start_run(self, why: str) -> None:
-        # Every time, as unknown_is_free or robot_radius may have changed.
-        self.session.set_inputs(self.map_input, self.start_pose, self.goal_pose)
+        # Every time, as unknown_is_free or robot_radius may have changed. A get_plan request's
+        # start and goal win over the topics' until it is answered.
+        start, goal = self.plans.endpoints()
+        self.session.set_inputs(self.map_input, start or self.start_pose, goal or self.goal_pose)
         if self.session.missing():
+            if self.plans.busy and self.session.missing() == ['map']:
+                self.refuse(f'cannot plan after {why}: no map yet')
+                self.plans.answer(Path())
             return self.set_state(OK, f'waiting for {", ".join(self.session.missing())}')
         if self.session.unchanged():  # e.g. the same map republished: keep the run
+            if not self.session.training:
+                self.plans.answer(self.last_plan or Path())
             return self.get_logger().info(f'{why}: the same as the current run, kept')
         self.train_timer.cancel()
         try:
             run = self.session.begin()
         except PlanError as error:
             self.refuse(f'cannot plan after {why}: {error}')
+            self.plans.answer(self.plan_msg([]))  # the last good plan stays on plan
             return self.end_if_scripted(1)
         if run.checkpoint_note:
             self.get_logger().warn(f'checkpoint not used: {run.checkpoint_note}')
@@ -134,7 +159,7 @@ class Learner(Node):
                               self.session.trainer.final_path())
             return self.finish()
         self.set_state(OK, 'training')
-        self.progress_at = self.get_clock().now()
+        self.progress_at, self.converged_said = self.get_clock().now(), False
         self.train_timer.reset()
 
     def on_train(self) -> None:
@@ -155,7 +180,8 @@ class Learner(Node):
         self.log_progress()
         if chunk.finished or (chunk.path_changed and path is not None):
             self.publish_plan(path)  # an empty plan only when the run ends without a path
-        if chunk.results and chunk.results[-1].converged and self.state[1] == 'training':
+        if chunk.results and chunk.results[-1].converged and not self.converged_said:
+            self.converged_said = True
             self.set_state(OK, 'converged')
         if chunk.finished:
             self.train_timer.cancel()
@@ -168,15 +194,19 @@ class Learner(Node):
         self.progress_at = now
         self.get_logger().info(self.session.progress())
 
+    def plan_msg(self, path) -> Path:
+        return conversions.path_to_msg(path or [], self.session.geometry, self.session.frame_id,
+                                       self.get_clock().now().to_msg())
+
     def publish_plan(self, path) -> None:
-        publish_while_up(self, self.plan_pub, conversions.path_to_msg(
-            path or [], self.session.geometry, self.session.frame_id,
-            self.get_clock().now().to_msg()))
+        self.last_plan = self.plan_msg(path)
+        publish_while_up(self, self.plan_pub, self.last_plan)
 
     def finish(self) -> None:
         summary = self.session.summary()
         self.get_logger().info(summary)
         self.set_state(OK, 'finished: ' + summary.split('\n')[0])
+        self.plans.answer(self.last_plan)
         self.end_if_scripted(0)
 
     def end_if_scripted(self, code: int) -> None:
@@ -236,12 +266,13 @@ def main(args=None):
         rclpy.try_shutdown()
         return
     try:
-        rclpy.spin(node)
+        rclpy.spin(node, MultiThreadedExecutor(num_threads=EXECUTOR_THREADS))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut this short
         node.save_checkpoint()
+        node.plans.close()
         node.destroy_node()
         rclpy.try_shutdown()
     if node.exit_code:  # exit_when_done and no run could start: a script must know

@@ -1,0 +1,127 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+The learner's planner service: nav_msgs/GetPlan on ``get_plan``, as nav2's planners answer.
+
+A request names a start and a goal (PoseStamped in the map frame; an empty start frame means
+the current start). The learner trains on them, and the answer is the plan it publishes on
+``plan`` when that run ends: the same message. Requests are answered in order; one that comes
+while another trains waits for it, and a third while two are queued is answered at once with
+an empty plan and the reason in the log, so that waiting requests never hold every thread.
+
+rclpy sends a service's response when its callback returns (an ``async`` callback that awaits
+a future stalls Jazzy's executor), so each request waits in its own thread of the learner's
+multi-threaded executor, in a reentrant callback group. Everything that touches the learner
+runs in the node's default group through a guard condition, one callback at a time as before.
+"""
+
+from collections import deque
+import threading
+from typing import Optional
+
+from aeq_ros import conversions
+from nav_msgs.msg import Path
+from nav_msgs.srv import GetPlan
+from rclpy.callback_groups import ReentrantCallbackGroup
+
+MAX_REQUESTS = 2  # one training, one waiting
+# Threads of the learner's executor: the default group's one, and one per request.
+EXECUTOR_THREADS = MAX_REQUESTS + 2
+
+
+class PendingRequest:
+    """A request and, once its run ended, its plan."""
+
+    def __init__(self, request: GetPlan.Request):
+        self.request = request
+        self.start = conversions.pose_input(request.start) if request.start.header.frame_id \
+            else None
+        self.goal = conversions.pose_input(request.goal)
+        self.started = False
+        self.plan: Optional[Path] = None
+        self.answered = threading.Event()
+
+
+class PlanService:
+    """Queue GetPlan requests on a learner and answer each with the plan its run ends with."""
+
+    def __init__(self, learner):
+        self.learner = learner
+        self.requests = deque()
+        self.lock = threading.Lock()
+        self.wake = learner.create_guard_condition(self.begin_next)
+        learner.create_service(GetPlan, 'get_plan', self.on_request,
+                               callback_group=ReentrantCallbackGroup())
+
+    def on_request(self, request: GetPlan.Request, response: GetPlan.Response):
+        pending = PendingRequest(request)
+        with self.lock:
+            full = len(self.requests) >= MAX_REQUESTS
+            if not full:
+                self.requests.append(pending)
+        if full:
+            self.learner.get_logger().error(
+                f'get_plan refused: {MAX_REQUESTS} requests are already training or waiting; '
+                'an empty plan is the answer')
+            return response
+        self.wake.trigger()
+        while not pending.answered.wait(0.5):
+            if not self.learner.context.ok():  # shutting down
+                return response
+        response.plan = pending.plan
+        return response
+
+    def begin_next(self) -> None:
+        """Train on the first request, unless it already trains (the default group)."""
+        with self.lock:
+            if not self.requests or self.requests[0].started:
+                return
+            pending = self.requests[0]
+            pending.started = True
+        self.learner.plan_for(pending.start, pending.goal)
+
+    def endpoints(self):
+        """Return the (start, goal) of the request that trains, or (None, None)."""
+        with self.lock:
+            if not self.requests or not self.requests[0].started:
+                return None, None
+            return self.requests[0].start, self.requests[0].goal
+
+    @property
+    def busy(self) -> bool:
+        """Whether a request trains now."""
+        with self.lock:
+            return bool(self.requests) and self.requests[0].started
+
+    def answer(self, plan: Path) -> None:
+        """Answer the request that trains with ``plan`` (empty: none) and begin the next."""
+        with self.lock:
+            if not self.requests or not self.requests[0].started:
+                return
+            pending = self.requests.popleft()
+            more = bool(self.requests)
+        pending.plan = plan
+        pending.answered.set()
+        if more:
+            self.wake.trigger()
+
+    def close(self) -> None:
+        """Release every waiting request with an empty plan (the node is stopping)."""
+        with self.lock:
+            waiting, self.requests = list(self.requests), deque()
+        for pending in waiting:
+            pending.plan = Path()
+            pending.answered.set()
