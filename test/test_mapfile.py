@@ -24,7 +24,8 @@ import os
 import pickle
 import tempfile
 
-from aeq_ros.core.mapfile import load_map_yaml, MapData, MapFileError, save_map
+from aeq_ros.core.mapfile import (IMAGE, load_map_yaml, MapData, MapFileError, METADATA,
+                                  MISSING, save_map)
 from hypothesis import event, given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -175,10 +176,10 @@ def test_empty_room_image_is_missing():
 
 
 def test_error_pickles():
-    error = MapFileError('/x/map.yaml', 'broken')
+    error = MapFileError('/x/map.yaml', 'broken', IMAGE)
     copy = pickle.loads(pickle.dumps(error))
     assert str(copy) == str(error)
-    assert (copy.path, copy.problem) == ('/x/map.yaml', 'broken')
+    assert (copy.path, copy.problem, copy.part) == ('/x/map.yaml', 'broken', IMAGE)
 
 
 # --- save_map -------------------------------------------------------------------------------
@@ -432,6 +433,24 @@ def test_missing_yaml_and_directories(tmp_path):
     os.mkdir(str(tmp_path / 'img.png'))
     with pytest.raises(MapFileError, match='not a regular file'):
         load_map_yaml(write_yaml(tmp_path / 'map.yaml'))
+
+
+def test_each_error_says_which_part_failed(tmp_path):
+    # The parts map_server's LoadMap tells apart: no YAML, its content, or its image.
+    def part(path):
+        with pytest.raises(MapFileError) as info:
+            load_map_yaml(str(path))
+        return info.value.part
+
+    assert part(tmp_path / 'nowhere.yaml') == MISSING
+    assert part(tmp_path) == METADATA
+    (tmp_path / 'words.yaml').write_text('plain words')
+    assert part(tmp_path / 'words.yaml') == METADATA
+    (tmp_path / 'no_res.yaml').write_text('image: img.png\norigin: [0, 0, 0]\n')
+    assert part(tmp_path / 'no_res.yaml') == METADATA
+    assert part(write_yaml(tmp_path / 'map.yaml')) == IMAGE  # img.png is not there yet
+    (tmp_path / 'img.png').write_bytes(b'garbage')
+    assert part(tmp_path / 'map.yaml') == IMAGE
 
 
 @pytest.mark.parametrize('blob', [

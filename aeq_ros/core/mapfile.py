@@ -41,6 +41,10 @@ Like map_server, the loader does not check the thresholds: values outside [0, 1]
 ``free_thresh`` at or above ``occupied_thresh``, load the way map_server loads them. Unlike
 map_server, it refuses a resolution that is not a positive finite number and an origin that is
 not finite, and a scale-mode map whose in-between formula is undefined (a 0 / 0).
+
+A MapFileError says which part failed, as map_server's LoadMap result does: ``MISSING`` (no
+file at the YAML's path), ``METADATA`` (the YAML: unreadable, not YAML, a bad or missing key) or
+``IMAGE`` (the image: missing, unreadable, empty, or values scale mode cannot compute).
 """
 
 from dataclasses import dataclass
@@ -81,18 +85,26 @@ _BOOL_WORDS = {'y': True, 'yes': True, 'true': True, 'on': True,
                'n': False, 'no': False, 'false': False, 'off': False}
 
 
+# Which part of a map failed to load (MapFileError.part), the failures map_server tells apart
+# in its LoadMap result: no YAML file at the path, the YAML's content, or the image's.
+MISSING = 'missing'
+METADATA = 'metadata'
+IMAGE = 'image'
+
+
 class MapFileError(ValueError):
     """A map file (the YAML or its image) that cannot be loaded; the message says which and why."""
 
-    def __init__(self, path: str, problem: str):
-        """Name the file ``path`` and what is wrong with it."""
+    def __init__(self, path: str, problem: str, part: str = METADATA):
+        """Name the file ``path``, what is wrong with it, and the ``part`` that failed."""
         super().__init__(f'map file {path!r}: {problem}')
         self.path = path
         self.problem = problem
+        self.part = part
 
     def __reduce__(self):
         """Pickle with the constructor's arguments (the default would pass the message)."""
-        return (type(self), (self.path, self.problem))
+        return (type(self), (self.path, self.problem, self.part))
 
 
 @dataclass(frozen=True)
@@ -198,7 +210,7 @@ def _read_yaml(yaml_path: str) -> Dict[Any, Any]:
         with open(yaml_path, 'rb') as stream:
             text = stream.read()
     except FileNotFoundError:
-        raise MapFileError(yaml_path, 'the map YAML file does not exist') from None
+        raise MapFileError(yaml_path, 'the map YAML file does not exist', MISSING) from None
     except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
         raise MapFileError(yaml_path, f'cannot read the map YAML file: {exc}') from None
     # Like yaml-cpp's LoadFile, take the first document of the stream.
@@ -302,18 +314,18 @@ def _read_image(image_path: str,
                 yaml_path: str) -> Tuple[np.ndarray, Optional[np.ndarray], int]:
     if not os.path.exists(image_path):
         raise MapFileError(yaml_path, f'its image file {image_path!r} is missing '
-                           '(no such file)')
+                           '(no such file)', IMAGE)
     if not os.path.isfile(image_path):
-        raise MapFileError(yaml_path, f'its image {image_path!r} is not a regular file')
+        raise MapFileError(yaml_path, f'its image {image_path!r} is not a regular file', IMAGE)
     try:
         with Image.open(image_path) as img:
             img.load()
             total, alpha, top = _samples(img)
     except Exception as exc:  # Pillow raises many exception types on a corrupt file.
         raise MapFileError(yaml_path, f'cannot read its image file {image_path!r}: '
-                           f'{type(exc).__name__}: {exc}') from None
+                           f'{type(exc).__name__}: {exc}', IMAGE) from None
     if total.ndim != 2 or total.shape[0] == 0 or total.shape[1] == 0:
-        raise MapFileError(yaml_path, f'its image file {image_path!r} has no pixels')
+        raise MapFileError(yaml_path, f'its image file {image_path!r} has no pixels', IMAGE)
     return total, alpha, top
 
 
@@ -395,7 +407,7 @@ def load_map_yaml(path: str) -> MapData:
     try:
         cells = _cells(total, alpha, top, params)
     except ValueError as exc:
-        raise MapFileError(yaml_path, str(exc)) from None
+        raise MapFileError(yaml_path, str(exc), IMAGE) from None
     values = np.ascontiguousarray(cells[::-1])
     values.flags.writeable = False
     return MapData(values=values, resolution=params['resolution'], origin=params['origin'],
