@@ -23,12 +23,13 @@ Cell centres map to the map frame through the grid's resolution and origin (posi
 import math
 from typing import Dict, List, Optional, Sequence
 
-from aeq_ros.core import validation
+from aeq_ros.core import mapfile, validation
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.mapfile import FREE, OCCUPIED  # the OccupancyGrid values, defined once
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Pose, PoseStamped, Quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
+from nav_msgs.srv import LoadMap
 import numpy as np
 
 
@@ -87,6 +88,43 @@ def pose_problem(msg, map_frame: Optional[str]) -> Optional[str]:
     if msg.header.frame_id and map_frame and msg.header.frame_id != map_frame:
         return f'it is in frame {msg.header.frame_id!r}; the map is in {map_frame!r}'
     return None
+
+
+# map_server's LoadMap results for each part of a map file that can fail (map_io.cpp: an empty
+# name gives MAP_DOES_NOT_EXIST, the YAML's content INVALID_MAP_METADATA, the image's
+# INVALID_MAP_DATA). A missing YAML file gives MAP_DOES_NOT_EXIST here, as its name says;
+# map_server reports it as INVALID_MAP_METADATA (yaml-cpp's BadFile).
+LOAD_MAP_RESULTS = {mapfile.MISSING: LoadMap.Response.RESULT_MAP_DOES_NOT_EXIST,
+                    mapfile.METADATA: LoadMap.Response.RESULT_INVALID_MAP_METADATA,
+                    mapfile.IMAGE: LoadMap.Response.RESULT_INVALID_MAP_DATA}
+
+
+def load_map_result(error: mapfile.MapFileError) -> int:
+    """Return the LoadMap result code of a map file that failed to load."""
+    return LOAD_MAP_RESULTS.get(error.part, LoadMap.Response.RESULT_UNDEFINED_FAILURE)
+
+
+def pose_on_map_problem(pose: PoseStamped, msg: OccupancyGrid,
+                        occupied_from: int) -> Optional[str]:
+    """Say why a pose is not on a free cell of a map (None when it is), as the learner sees it."""
+    x, y = pose.pose.position.x, pose.pose.position.y
+    cell = xy_to_cell(x, y, msg.info)
+    if cell is None:
+        return f'({x:.2f}, {y:.2f}) lies off the map'
+    value = int(msg.data[(msg.info.height - 1 - cell[0]) * msg.info.width + cell[1]])
+    if not FREE <= value < occupied_from:
+        kind = 'unknown' if value < 0 else 'occupied'
+        return f'({x:.2f}, {y:.2f}) lies on an {kind} cell (value {value})'
+    return None
+
+
+def occupancy_summary(msg: OccupancyGrid) -> str:
+    """Describe a map in a line: its size and how many cells are occupied, between or unknown."""
+    values = np.asarray(msg.data)
+    return (f'{msg.info.width} x {msg.info.height} cells at {msg.info.resolution} m, '
+            f'{int(np.sum(values == OCCUPIED))} at 100 (occupied), '
+            f'{int(np.sum((values > FREE) & (values < OCCUPIED)))} between 1 and 99, '
+            f'{int(np.sum(values < FREE))} unknown')
 
 
 def pose_cell(pose: Optional[Pose], info: Optional[MapMetaData]) -> Optional[Cell]:

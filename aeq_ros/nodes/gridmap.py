@@ -16,34 +16,41 @@
 The grid-map publisher: a built-in scene, a scene file or a map_server map, with start and goal.
 
 Publishes map (OccupancyGrid), aeq/start and aeq/goal (PoseStamped at cell centres), all latched
-as nav2's map_server latches its map, and again whenever its parameters change.
+as nav2's map_server latches its map, and again whenever its parameters change. Serves
+map_server's services under its own name: ~/map (GetMap) answers the map last published, and
+~/load_map (LoadMap) loads a map_server YAML by setting map_yaml, so the start and goal
+parameters stay in force; on any failure the old map stays.
 """
 
-import signal
+from dataclasses import replace
 
 from aeq_ros import conversions
-from aeq_ros.core.config import GridmapConfig
+from aeq_ros.core.config import GridmapConfig, LearnerNodeConfig
 from aeq_ros.core.grid import load_scene, SceneError
-from aeq_ros.core.mapfile import load_map_yaml, MapFileError
-from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
+from aeq_ros.core.mapfile import load_map_yaml, MapFileError, MISSING
+from aeq_ros.entry import spin_node
+from aeq_ros.parameters import apply_changes, declare_settings, refusal
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
-import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
+from nav_msgs.srv import GetMap, LoadMap
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 
 class GridMap(Node):
-    """Publish one grid map with its start and goal."""
+    """Publish one grid map with its start and goal; serve it and load others on request."""
 
     def __init__(self):
         super().__init__('gridmap')
         self.config = declare_settings(self, GridmapConfig)
+        self.map_msg = OccupancyGrid()  # the last map published (none yet: empty)
+        self.loaded = None  # (settings, what load gave) checked by on_set_parameters
         self.map_pub = self.create_publisher(OccupancyGrid, 'map', LATCHED)
         self.start_pub = self.create_publisher(PoseStamped, 'aeq/start', LATCHED)
         self.goal_pub = self.create_publisher(PoseStamped, 'aeq/goal', LATCHED)
+        self.create_service(GetMap, '~/map', self.on_get_map)
+        self.create_service(LoadMap, '~/load_map', self.on_load_map)
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(lambda parameters: self.publish())
         self.publish()
@@ -76,57 +83,73 @@ class GridMap(Node):
 
     def publish(self) -> None:
         try:
-            msg, start, goal = self.load(self.config)
+            if self.loaded is not None and self.loaded[0] == self.config:
+                msg, start, goal = self.loaded[1]
+            else:
+                msg, start, goal = self.load(self.config)
         except (SceneError, MapFileError) as error:
             self.get_logger().error(f'cannot publish a map: {error}')
             return
+        finally:
+            self.loaded = None
         self.map_pub.publish(msg)
-        values = np.asarray(msg.data)
-        summary = (f'{msg.info.width} x {msg.info.height} cells at {msg.info.resolution} m, '
-                   f'{int(np.sum(values == 100))} at 100 (occupied), '
-                   f'{int(np.sum((values > 0) & (values < 100)))} between 1 and 99, '
-                   f'{int(np.sum(values < 0))} unknown')
+        self.map_msg = msg
+        summary = conversions.occupancy_summary(msg)
         for pose, publisher, what in ((start, self.start_pub, 'start'),
                                       (goal, self.goal_pub, 'goal')):
             if pose is None:
                 self.get_logger().warn(f'no {what}: set the {what} parameter or use RViz')
-            else:
-                publisher.publish(pose)
-                summary += f'; {what} ({pose.pose.position.x:.2f}, {pose.pose.position.y:.2f})'
+                continue
+            publisher.publish(pose)
+            summary += f'; {what} ({pose.pose.position.x:.2f}, {pose.pose.position.y:.2f})'
+            problem = conversions.pose_on_map_problem(pose, msg, LearnerNodeConfig.occupied_from)
+            if problem:
+                self.get_logger().warn(f'the {what} {problem}: the learner will refuse it; set '
+                                       f'the {what} parameter or use RViz')
         self.get_logger().info(f'published {self.config.map_yaml or self.config.scene}: '
                                f'{summary}')
 
     def on_set_parameters(self, parameters):
         candidate, problems = apply_changes(self.config, parameters)
-        if not problems:
+        if not problems and (self.loaded is None or self.loaded[0] != candidate):
             try:  # refuse a scene or map file that cannot be loaded, keeping the old one
-                self.load(candidate)
+                self.loaded = (candidate, self.load(candidate))
             except (SceneError, MapFileError) as error:
                 problems = [str(error)]
         if not problems:
             self.config = candidate
         return refusal(problems)
 
+    def on_get_map(self, request, response):
+        response.map = self.map_msg
+        return response
+
+    def on_load_map(self, request, response):
+        url, problem = request.map_url, None
+        response.result = LoadMap.Response.RESULT_UNDEFINED_FAILURE
+        try:
+            if not url:  # as map_server: an empty name is a map that does not exist
+                raise MapFileError(url, 'no map_url given', MISSING)
+            candidate = replace(self.config, map_yaml=url)
+            self.loaded = (candidate, self.load(candidate))  # on_set_parameters takes it
+            outcome = self.set_parameters([Parameter('map_yaml', value=url)])[0]
+            problem = None if outcome.successful else outcome.reason
+        except MapFileError as error:
+            response.result, problem = conversions.load_map_result(error), str(error)
+        except Exception as error:  # anything else is map_server's UNDEFINED_FAILURE too
+            problem = f'{type(error).__name__}: {error}'
+        finally:
+            self.loaded = None
+        if problem:
+            self.get_logger().error(f'LoadMap: keeping the old map: {problem}')
+        else:
+            response.map, response.result = self.map_msg, LoadMap.Response.RESULT_SUCCESS
+            self.get_logger().info(f'LoadMap: loaded {url}')
+        return response
+
 
 def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = GridMap()
-    except SettingsError as error:
-        rclpy.logging.get_logger('gridmap').fatal(f'refusing to start: {error}')
-        rclpy.try_shutdown()
-        raise SystemExit(1)
-    except (KeyboardInterrupt, ExternalShutdownException):  # stopped while starting up
-        rclpy.try_shutdown()
-        return
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut this short
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(GridMap, 'gridmap', args)
 
 
 if __name__ == '__main__':

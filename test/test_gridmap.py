@@ -1,0 +1,162 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""gridmap's map_server services over real DDS: ~/map (GetMap) and ~/load_map (LoadMap)."""
+
+import time
+
+from aeq_ros.core.grid import load_scene
+from aeq_ros.core.mapfile import save_map
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid
+from nav_msgs.srv import GetMap, LoadMap
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+# Room for every map: the latched one (even when discovery ends after it), and each one later.
+EVERY = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# A 12 x 8 room of 0.5 m cells, walled, with a pillar; OccupancyGrid order (row 0 at the bottom).
+ROOM = np.zeros((8, 12), dtype=np.int8)
+ROOM[[0, -1], :] = ROOM[:, [0, -1]] = 100
+ROOM[3:5, 5:7] = 100
+ROOM[6, 10] = -1
+
+
+def call(watcher, service, request, timeout=30.0):
+    """Call a service of the gridmap node; return the response and the seconds it took."""
+    client = watcher.node.create_client(*service)
+    watcher.wait_for(client.service_is_ready, what=f'the {service[1]} service')
+    started = time.monotonic()
+    future = client.call_async(request)
+    watcher.wait_for(future.done, timeout, what=f'the {service[1]} answer')
+    return future.result(), time.monotonic() - started
+
+
+GET_MAP = (GetMap, '/gridmap/map')
+LOAD_MAP = (LoadMap, '/gridmap/load_map')
+
+
+def room_yaml(tmp_path, name='room.yaml'):
+    """Write the room as a map_server map; return its YAML path."""
+    path = str(tmp_path / name)
+    save_map(ROOM, 0.5, [-1.0, 2.0, 0.0], path)
+    return path
+
+
+def start_gridmap(start_node, watcher, **parameters):
+    """Start gridmap on scene1 (start and goal in metres) and wait for its first map."""
+    maps = watcher.subscribe(OccupancyGrid, 'map', EVERY)
+    # By default the metres of scene1's S and G.
+    node = start_node('gridmap', dict({'scene': 'scene1', 'start': [0.5, 11.5],
+                                       'goal': [11.5, 2.5]}, **parameters))
+    watcher.wait_for(lambda: maps, what='the first map')
+    return node, maps
+
+
+def test_get_map_answers_the_published_map(start_node, client):
+    watcher = client()
+    _, maps = start_gridmap(start_node, watcher)
+    response, _ = call(watcher, GET_MAP, GetMap.Request())
+    assert response.map == maps[-1]
+    blocked = load_scene('scene1').blocked
+    assert (response.map.info.height, response.map.info.width) == blocked.shape
+    values = np.asarray(response.map.data).reshape(blocked.shape)
+    assert np.array_equal(np.flipud(values) == 100, blocked)
+
+
+def test_load_map_publishes_the_file_and_keeps_the_start_and_goal(start_node, client, tmp_path):
+    watcher = client()
+    starts = watcher.subscribe(PoseStamped, 'aeq/start', EVERY)
+    goals = watcher.subscribe(PoseStamped, 'aeq/goal', EVERY)
+    # Metres that are free on scene1 and on the room (origin (-1, 2), 0.5 m cells).
+    gridmap, maps = start_gridmap(start_node, watcher, start=[0.5, 3.2], goal=[2.6, 5.1])
+    watcher.wait_for(lambda: starts and goals, what='the first start and goal')
+    path = room_yaml(tmp_path)
+    response, seconds = call(watcher, LOAD_MAP, LoadMap.Request(map_url=path))
+    assert response.result == LoadMap.Response.RESULT_SUCCESS
+    watcher.wait_for(lambda: len(maps) == 2 and len(starts) == 2 and len(goals) == 2,
+                     what='the new map, start and goal')
+    assert response.map == maps[-1]
+    assert np.array_equal(np.asarray(maps[-1].data, dtype=np.int8), ROOM.ravel())
+    info = maps[-1].info
+    assert (info.width, info.height, info.resolution) == (12, 8, 0.5)
+    assert (info.origin.position.x, info.origin.position.y) == (-1.0, 2.0)
+    assert (starts[-1].pose.position.x, starts[-1].pose.position.y) == pytest.approx((0.5, 3.2))
+    assert (goals[-1].pose.position.x, goals[-1].pose.position.y) == pytest.approx((2.6, 5.1))
+    assert call(watcher, GET_MAP, GetMap.Request())[0].map == maps[-1]
+    # The map source is now the file: map_yaml says so, and a later change republishes the room.
+    parameters = AsyncParameterClient(watcher.node, 'gridmap')
+    future = parameters.get_parameters(['map_yaml'])
+    watcher.wait_for(future.done, what='map_yaml')
+    assert future.result().values[0].string_value == path
+    future = parameters.set_parameters([Parameter('goal', value=[3.1, 5.1])])
+    watcher.wait_for(lambda: len(maps) == 3, what='the map republished after a new goal')
+    assert np.array_equal(np.asarray(maps[-1].data, dtype=np.int8), ROOM.ravel())
+    assert 'the learner will refuse' not in gridmap.output()
+    print(f'LoadMap of a 12 x 8 map: {seconds * 1000:.1f} ms')
+    assert gridmap.alive()
+
+
+def test_load_map_says_when_the_kept_start_is_not_free(start_node, client, tmp_path):
+    watcher = client()
+    # The room spans x -1..5 and y 2..6: scene1's S is off it, and (0.8, 3.8) is on its pillar.
+    gridmap, maps = start_gridmap(start_node, watcher, goal=[1.8, 3.8])
+    response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=room_yaml(tmp_path)))
+    assert response.result == LoadMap.Response.RESULT_SUCCESS
+    watcher.wait_for(lambda: 'the start (0.50, 11.50) lies off the map' in gridmap.output(),
+                     what='the warning about the start')
+    assert 'the goal (1.80, 3.80) lies on an occupied cell (value 100)' in gridmap.output()
+
+
+def broken_map(tmp_path, what):
+    """Write a map that fails to load in the way ``what`` says; return its URL."""
+    if what == 'empty name':
+        return ''
+    if what == 'no file':
+        return str(tmp_path / 'nowhere.yaml')
+    path = tmp_path / 'broken.yaml'
+    room_yaml(tmp_path)
+    text = (tmp_path / 'room.yaml').read_text()
+    path.write_text({'not a mapping': 'plain words',
+                     'no resolution': 'image: room.pgm\norigin: [0, 0, 0]\n',
+                     'no image': text.replace('room.pgm', 'gone.pgm'),
+                     'bad image': text.replace('room.pgm', 'bad.pgm')}[what])
+    (tmp_path / 'bad.pgm').write_bytes(b'P5 garbage')
+    return str(path)
+
+
+@pytest.mark.parametrize('what, result', [
+    ('empty name', LoadMap.Response.RESULT_MAP_DOES_NOT_EXIST),
+    ('no file', LoadMap.Response.RESULT_MAP_DOES_NOT_EXIST),
+    ('not a mapping', LoadMap.Response.RESULT_INVALID_MAP_METADATA),
+    ('no resolution', LoadMap.Response.RESULT_INVALID_MAP_METADATA),
+    ('no image', LoadMap.Response.RESULT_INVALID_MAP_DATA),
+    ('bad image', LoadMap.Response.RESULT_INVALID_MAP_DATA),
+])
+def test_a_failed_load_keeps_the_old_map(start_node, client, tmp_path, what, result):
+    url = broken_map(tmp_path, what)
+    watcher = client()
+    gridmap, maps = start_gridmap(start_node, watcher)
+    response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=url))
+    assert response.result == result
+    assert response.map.info.width == 0  # no map in a failed answer, as map_server
+    watcher.wait_for(lambda: 'LoadMap: keeping the old map' in gridmap.output(),
+                     what='the reason in the log')
+    assert call(watcher, GET_MAP, GetMap.Request())[0].map == maps[0]
+    assert len(maps) == 1 and gridmap.alive()
+    assert 'Traceback' not in gridmap.output()
