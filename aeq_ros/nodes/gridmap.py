@@ -23,17 +23,19 @@ parameters stay in force; on any failure the old map stays.
 """
 
 from dataclasses import replace
+import signal
 
 from aeq_ros import conversions
 from aeq_ros.core.config import GridmapConfig, LearnerNodeConfig
 from aeq_ros.core.grid import load_scene, SceneError
 from aeq_ros.core.mapfile import load_map_yaml, MapFileError, MISSING
-from aeq_ros.entry import spin_node
-from aeq_ros.parameters import apply_changes, declare_settings, refusal
+from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap, LoadMap
+import rclpy
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -149,7 +151,24 @@ class GridMap(Node):
 
 
 def main(args=None):
-    spin_node(GridMap, 'gridmap', args)
+    rclpy.init(args=args)
+    try:
+        node = GridMap()
+    except SettingsError as error:
+        rclpy.logging.get_logger('gridmap').fatal(f'refusing to start: {error}')
+        rclpy.try_shutdown()
+        raise SystemExit(1)
+    except (KeyboardInterrupt, ExternalShutdownException):  # stopped while starting up
+        rclpy.try_shutdown()
+        return
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut this short
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 if __name__ == '__main__':
