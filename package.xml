@@ -24,6 +24,7 @@
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
@@ -31,6 +32,8 @@
   <test_depend>ament_xmllint</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <!-- test/test_recorder.py also reads bags with the mcap package (pip install mcap): rosdep
+       has no key for it -->
 
   <export>
     <build_type>ament_python</build_type>

@@ -41,6 +41,7 @@ setup(
             'gridmap = aeq_ros.nodes.gridmap:main',
             'learner = aeq_ros.nodes.learner:main',
             'monitor = aeq_ros.nodes.monitor:main',
+            'recorder = aeq_ros.nodes.recorder:main',
             'bringup = aeq_ros.bringup:main',
             'experiment = aeq_ros.experiment:main',
             'report = aeq_ros.report:main',

@@ -16,12 +16,13 @@
 Start the monitor, gridmap and learner nodes as separate processes, without a launch file.
 
     bringup [--scene NAME_OR_PATH] [--map-yaml PATH] [--algorithm A] [--episodes N] [--seed S]
-            [--namespace NS] [--params-file PATH]
+            [--namespace NS] [--params-file PATH] [--record DIR]
 
 Each node reads its parameter file from msg_configs/, then the --params-file, then the options.
 The learner trains once and exits; bringup then stops the others with SIGINT (SIGTERM, then
 SIGKILL, if they linger) and exits 0 only if every node ended cleanly. Ctrl-C and SIGTERM are
-passed on to every node.
+passed on to every node. With --record, a recorder node (aeq_ros/nodes/recorder.py) starts first
+and stops last, writing every topic of the suite to a rosbag2 bag in DIR.
 """
 
 import argparse
@@ -66,6 +67,8 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     parser.add_argument('--namespace', default='', help='namespace of all three nodes, e.g. r1')
     parser.add_argument('--params-file', help='an extra ROS parameters file for every node, '
                         'read after the defaults in msg_configs/')
+    parser.add_argument('--record', metavar='DIR', help='write every topic of the suite to a '
+                        'rosbag2 bag (MCAP) in DIR, which must not exist yet')
     return parser.parse_args(argv)
 
 
@@ -158,7 +161,7 @@ def overrides(args: argparse.Namespace) -> Dict[str, Dict[str, object]]:
     """Return the -p parameters of each node: the options given, and what bringup needs."""
     gridmap = {'scene': args.scene, 'map_yaml': args.map_yaml}
     learner = {'algorithm': args.algorithm, 'episodes': args.episodes, 'seed': args.seed,
-               'exit_when_done': True, 'min_episode_subscribers': 1}
+               'exit_when_done': True, 'min_episode_subscribers': 2 if args.record else 1}
     return {'monitor': {},
             'gridmap': {key: value for key, value in gridmap.items() if value is not None},
             'learner': {key: value for key, value in learner.items() if value is not None}}
@@ -251,6 +254,15 @@ class Suite:
         return forced
 
 
+def start_recorder(args: argparse.Namespace, namespace: str) -> Suite:
+    """Start the bag recorder if --record asks for it, in a Suite of its own so it stops last."""
+    recorder = Suite()
+    if args.record:
+        recorder.start('recorder', node_command(
+            'recorder', [], {'bag_path': os.path.abspath(args.record)}, namespace))
+    return recorder
+
+
 def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     """Start the nodes, wait for the learner, stop the rest; return the exit status."""
     namespace = namespace_of(args.namespace)
@@ -258,18 +270,22 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     defaults = config_dir()
     if args.params_file and not os.path.isfile(args.params_file):
         raise BringupError(f'no parameters file {args.params_file}')
+    if args.record and os.path.lexists(args.record):
+        raise BringupError(f'--record {args.record} exists already: a bag goes in a new folder')
     every = [args.params_file] if args.params_file else []
     params = {name: [os.path.join(defaults, f'{name}.yaml')] + every for name in NODES}
     if namespace:
         params = {name: [namespaced_params_file(path, namespace, folder) for path in files]
                   for name, files in params.items()}
     parameters = overrides(args)
+    recorder = start_recorder(args, namespace)  # first, and stopped after the others spoke
     for name in NODES:
         if suite.signalled is None:
             suite.start(name, node_command(name, params[name], parameters[name], namespace))
     early = suite.wait_for('learner')
-    forced = suite.stop()
-    codes = {name: process.returncode for name, process in suite.processes.items()}
+    forced = suite.stop() + recorder.stop()
+    codes = {name: process.returncode
+             for name, process in {**suite.processes, **recorder.processes}.items()}
     if suite.signalled is not None:
         print(f'bringup: interrupted by {signal.Signals(suite.signalled).name}; node exit codes '
               f'{codes}', flush=True)

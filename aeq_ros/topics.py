@@ -12,10 +12,14 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The QoS of the package's topics, and publishing that tolerates a signal's shutdown."""
+"""The QoS of the package's topics, the suite's topics, and publishing through a shutdown."""
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from nav_msgs.msg import OccupancyGrid, Path
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float32
 
 # map, aeq/start, aeq/goal and plan: as nav2's map_server latches the map, so late joiners get it.
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -30,8 +34,16 @@ EPISODES = QoSProfile(depth=10_000, history=HistoryPolicy.KEEP_LAST,
 # was slow), so `ros2 topic echo` starts with that history.
 SUCCESS_RATES = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# The RViz tool topics (goal_pose, initialpose).
+# The RViz tool topics (goal_pose, initialpose), and diagnostics (published with depth 10).
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+# Every topic of the suite: (relative name, message type, the QoS its publisher offers).
+SUITE_TOPICS = (('map', OccupancyGrid, LATCHED), ('aeq/start', PoseStamped, LATCHED),
+                ('aeq/goal', PoseStamped, LATCHED), ('plan', Path, LATCHED),
+                ('aeq/episode', DiagnosticStatus, EPISODES),
+                ('aeq/success_rate', Float32, SUCCESS_RATES),
+                ('diagnostics', DiagnosticArray, RELIABLE), ('goal_pose', PoseStamped, RELIABLE),
+                ('initialpose', PoseWithCovarianceStamped, RELIABLE))
 
 
 def publish_while_up(node, publisher, msg) -> bool:

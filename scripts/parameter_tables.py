@@ -26,7 +26,7 @@ import os
 import sys
 
 from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig, MonitorConfig,
-                                 settings)
+                                 RecorderConfig, settings)
 
 PAGE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'docs',
                     'parameters.md')
@@ -37,6 +37,8 @@ SECTIONS = (
      'the next run or map)'),
     ('gridmap', GridmapConfig, 'a change at run time republishes the map, start and goal'),
     ('monitor', MonitorConfig, 'a change at run time applies from the next episode'),
+    ('recorder', RecorderConfig, 'fixed at start-up (bringup --record sets it): a change at '
+     'run time is refused'),
 )
 
 

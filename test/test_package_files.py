@@ -35,6 +35,7 @@ PACKAGE = 'aeq_ros'
 ROSDEP_KEYS = {
     'PIL': 'python3-pil',
     'cv2': 'python3-opencv',
+    'rosbags': 'python3-rosbags-pip',
     'serial': 'python3-serial',
     'skimage': 'python3-skimage',
     'sklearn': 'python3-sklearn',

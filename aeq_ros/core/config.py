@@ -225,3 +225,16 @@ class MonitorConfig:
                            1_000_000)
     log_every: int = _setting(10, 'log a line every this many episodes', 1, 1_000_000)
     csv_path: str = _setting('', 'write every episode to this CSV file; empty: none')
+
+
+@dataclass
+class RecorderConfig:
+    """The bag recorder's settings."""
+
+    bag_path: str = _setting('', 'folder of the rosbag2 bag to write (MCAP storage); it must '
+                             'not exist yet')
+
+    def problems(self) -> List[str]:
+        """Every reason the recorder cannot start with these settings."""
+        return problems_of(self) or ([] if self.bag_path else [
+            'bag_path is empty: name the folder of the bag to write'])

@@ -1,0 +1,105 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The bag recorder: every topic of the suite, as it comes over DDS, into a rosbag2 bag (MCAP).
+
+Subscribes to the suite's topics (aeq_ros.topics.SUITE_TOPICS) with QoS that gets what their
+publishers keep for late joiners (the latched map, start, goal and plan; the episodes and rates
+kept), takes each message serialized (raw) and writes it with its receive time. On Ctrl-C or
+SIGTERM it first writes the messages DDS has already received, then closes the bag.
+"""
+
+from functools import partial
+import signal
+
+from aeq_ros.core.config import RecorderConfig
+from aeq_ros.parameters import declare_settings, refusal, SettingsError
+from aeq_ros.recorder import Bag, BagError
+from aeq_ros.topics import SUITE_TOPICS
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.signals import SignalHandlerOptions
+
+READER_DEPTH = 1000  # room for a burst while a write is in progress (volatile topics)
+DRAIN_WAIT_S = 0.2  # at the end: a quiet spell this long means every message has been taken
+
+
+class Recorder(Node):
+    """Write every message of the suite's topics to one bag."""
+
+    def __init__(self):
+        super().__init__('recorder')
+        self.config = declare_settings(self, RecorderConfig)
+        try:
+            self.bag = Bag(self.config.bag_path)
+        except BagError as error:
+            raise SettingsError(f'bag_path: {error}') from None
+        for topic, msg_type, offered in SUITE_TOPICS:
+            reader = QoSProfile(history=offered.history, reliability=offered.reliability,
+                                durability=offered.durability,
+                                depth=max(offered.depth, READER_DEPTH))
+            name = self.resolve_topic_name(topic)  # the bag keeps absolute names, e.g. /r1/map
+            self.create_subscription(msg_type, topic, partial(self.on_message, name), reader,
+                                     raw=True)
+            self.bag.add_topic(name, msg_type, offered)
+        self.add_on_set_parameters_callback(
+            lambda parameters: refusal(['bag_path is fixed once the bag is open']
+                                       if any(p.name == 'bag_path' for p in parameters) else []))
+        self.written = 0
+        self.get_logger().info(f'recording {len(SUITE_TOPICS)} topics to {self.bag.path}')
+
+    def on_message(self, topic: str, data: bytes) -> None:
+        self.bag.write(topic, self.get_clock().now().nanoseconds, data)
+        self.written += 1
+
+    def close(self) -> None:
+        self.bag.close()
+        counts = ', '.join(f'{topic} {count}' for topic, count in self.bag.counts.items())
+        self.get_logger().info(f'wrote {self.written} messages ({self.bag.size():,} bytes) to '
+                               f'{self.bag.path}: {counts}')
+
+
+def main(args=None):
+    # rclpy's own signal handlers would shut the context down at once, losing the messages DDS
+    # has received but the node has not taken yet; so a signal only asks the loop to end.
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda signum, frame: stop.append(signum))
+    try:
+        node = Recorder()
+    except SettingsError as error:
+        rclpy.logging.get_logger('recorder').fatal(f'refusing to start: {error}')
+        rclpy.try_shutdown()
+        raise SystemExit(1)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while not stop and rclpy.ok():  # a signal is seen within DRAIN_WAIT_S
+            executor.spin_once(timeout_sec=DRAIN_WAIT_S)
+        written = -1
+        while written != node.written:  # drain: until a quiet spell takes nothing more
+            written = node.written
+            executor.spin_once(timeout_sec=DRAIN_WAIT_S)
+    finally:
+        node.close()
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

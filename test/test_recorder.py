@@ -1,0 +1,108 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""bringup --record over real DDS: the bag read back with mcap's own reader, not rosbags."""
+
+import os
+import subprocess
+import sys
+
+from aeq_ros import conversions
+from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.grid import load_scene
+from aeq_ros.core.learners import Trainer
+from aeq_ros.recorder import bag_qos, type_name
+from aeq_ros.topics import EPISODES, LATCHED, SUITE_TOPICS
+from mcap.reader import make_reader
+from nav_msgs.msg import OccupancyGrid
+import pytest
+from rclpy.serialization import deserialize_message
+from rosbags.interfaces import QosDurability, QosHistory, QosReliability
+import yaml
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def read_bag(folder):
+    """Return the bag's metadata, and each topic's messages (deserialized, in order)."""
+    with open(os.path.join(folder, 'metadata.yaml'), encoding='utf-8') as stream:
+        metadata = yaml.safe_load(stream)['rosbag2_bagfile_information']
+    types = {topic: msg_type for topic, msg_type, _ in SUITE_TOPICS}
+    messages, channels = {}, {}
+    for name in metadata['relative_file_paths']:
+        with open(os.path.join(folder, name), 'rb') as stream:
+            for schema, channel, message in make_reader(stream).iter_messages(log_time_order=True):
+                channels[channel.topic] = (schema.name, schema.encoding, channel.message_encoding)
+                messages.setdefault(channel.topic, []).append(deserialize_message(
+                    message.data, types[channel.topic.lstrip('/')]))
+    return metadata, messages, channels
+
+
+def test_bag_qos_keeps_what_the_publisher_offers():
+    latched, episodes = bag_qos(LATCHED), bag_qos(EPISODES)
+    assert (latched.reliability, latched.durability, latched.depth) == (
+        QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL, 1)
+    assert (episodes.history, episodes.depth) == (QosHistory.KEEP_LAST, 10_000)
+    assert type_name(OccupancyGrid) == 'nav_msgs/msg/OccupancyGrid'
+
+
+def test_bringup_records_every_topic_of_the_run(tmp_path):
+    bag = tmp_path / 'run'
+    done = subprocess.run([sys.executable, '-m', 'aeq_ros.bringup', '--scene', 'scene1',
+                           '--seed', '4', '--record', str(bag)], capture_output=True, text=True,
+                          timeout=120, cwd=REPO)
+    assert done.returncode == 0, done.stdout + done.stderr
+    metadata, messages, channels = read_bag(str(bag))
+    assert metadata['version'] == 9 and metadata['storage_identifier'] == 'mcap'
+    counted = {entry['topic_metadata']['name']: entry['message_count']
+               for entry in metadata['topics_with_message_count']}
+    assert set(counted) == {'/' + topic for topic, _, _ in SUITE_TOPICS}
+    assert {topic: len(found) for topic, found in messages.items()} == {
+        topic: count for topic, count in counted.items() if count}
+    assert metadata['message_count'] == sum(counted.values())
+    for topic, msg_type, _ in SUITE_TOPICS:
+        if '/' + topic in channels:
+            assert channels['/' + topic] == (type_name(msg_type), 'ros2msg', 'cdr')
+
+    episodes = [conversions.episode_fields(status) for status in messages['/aeq/episode']]
+    assert [episode['episode'] for episode in episodes] == list(range(300))
+    assert len({episode['run_id'] for episode in episodes}) == 1
+    assert [len(messages[topic]) for topic in ('/map', '/aeq/start', '/aeq/goal')] == [1, 1, 1]
+    trainer = Trainer(load_scene('scene1'), LearnerConfig(seed=4))
+    trainer.train()
+    plan = messages['/plan'][-1]
+    assert conversions.path_cells(plan, messages['/map'][-1].info) == trainer.greedy_path()
+    states = [status.message for array in messages['/diagnostics'] for status in array.status
+              if status.name == 'learner']
+    assert states[-1].startswith('finished')
+    assert len(messages['/aeq/success_rate']) == 300
+    size = sum(os.path.getsize(bag / name) for name in os.listdir(bag))
+    print(f'bag of bringup --scene scene1: {size:,} bytes, {metadata["message_count"]} messages')
+
+
+def test_an_existing_bag_folder_is_refused(tmp_path, start_node):
+    done = subprocess.run([sys.executable, '-m', 'aeq_ros.bringup', '--record', str(tmp_path)],
+                          capture_output=True, text=True, timeout=60, cwd=REPO)
+    assert done.returncode == 2 and 'exists already' in done.stderr
+    recorder = start_node('recorder', {'bag_path': str(tmp_path)})
+    assert recorder.process.wait(60) == 1
+    assert 'refusing to start: bag_path: ' in recorder.output()
+    assert 'exists already' in recorder.output()
+
+
+@pytest.mark.parametrize('parameters', [{}, {'bag_path': "''"}])
+def test_a_recorder_without_a_bag_path_is_refused(start_node, parameters):
+    recorder = start_node('recorder', parameters)
+    assert recorder.process.wait(60) == 1
+    assert 'bag_path is empty' in recorder.output()
