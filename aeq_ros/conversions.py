@@ -23,14 +23,16 @@ Cell centres map to the map frame through the grid's resolution and origin (posi
 import math
 from typing import Dict, List, Optional, Sequence
 
-from aeq_ros.core import mapfile, validation
-from aeq_ros.core.grid import Cell, Grid
+from aeq_ros.core import mapfile, validation, values
+from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
 from aeq_ros.core.mapfile import FREE, OCCUPIED  # the OccupancyGrid values, defined once
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Pose, PoseStamped, Quaternion
+from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
 from nav_msgs.srv import LoadMap
 import numpy as np
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
 
 
 EPISODE_KEYS = ('run_id', 'episode', 'success', 'steps', 'return', 'epsilon', 'alpha',
@@ -202,6 +204,89 @@ def path_to_msg(cells: List[Cell], info: MapMetaData, frame_id: str, stamp) -> P
             yaw = math.atan2(there[1] - here[1], there[0] - here[0])
         msg.poses.append(cell_pose(cell, info, frame_id, stamp, yaw))
     return msg
+
+
+def value_grid(q: np.ndarray, q_init: float, info: MapMetaData, frame_id: str,
+               stamp) -> OccupancyGrid:
+    """
+    aeq/value: each learned cell's greedy value max_a Q scaled to 0..100, -1 elsewhere.
+
+    ``q`` is the Q-table of the map ``info`` describes (one row per cell, top row first); cells
+    whose Q row is still all ``q_init`` (never learned in: blocked, the goal, unexplored) are -1,
+    so RViz's Map display with the "costmap" colour scheme shows only what was learned.
+    """
+    shape = (info.height, info.width)
+    scaled = values.scaled_values(values.greedy_values(q, shape),
+                                  values.learned_cells(q, q_init, shape))
+    msg = OccupancyGrid()
+    msg.header.frame_id, msg.header.stamp = frame_id, stamp
+    msg.info = MapMetaData(map_load_time=stamp, resolution=info.resolution, width=info.width,
+                           height=info.height, origin=info.origin)
+    msg.data = np.flipud(scaled).ravel().tolist()
+    return msg
+
+
+# A policy arrow, in cell sizes along its direction (forward, sideways): shaft, then head.
+_ARROW_TIP = 0.4
+_ARROW_HEAD = (0.25, 0.12)
+POLICY_COLOUR = ColorRGBA(r=0.1, g=0.45, b=1.0, a=1.0)
+# More arrows than this cost seconds to build (rclpy makes one Point object per end) and are too
+# dense to read in RViz.
+MAX_ARROWS = 10_000
+
+
+def _cell_centres(rows: np.ndarray, cols: np.ndarray, info: MapMetaData):
+    """Map-frame x and y of many cell centres at once (as cell_to_xy does for one)."""
+    yaw = quaternion_to_yaw(info.origin.orientation)
+    local_x = (cols + 0.5) * info.resolution
+    local_y = (info.height - 1 - rows + 0.5) * info.resolution
+    return (info.origin.position.x + local_x * math.cos(yaw) - local_y * math.sin(yaw),
+            info.origin.position.y + local_x * math.sin(yaw) + local_y * math.cos(yaw))
+
+
+def policy_markers(q: np.ndarray, q_init: float, info: MapMetaData, frame_id: str, stamp,
+                   max_arrows: int = MAX_ARROWS) -> MarkerArray:
+    """
+    aeq/policy: one LINE_LIST of arrows, the greedy action of every learned cell.
+
+    Each arrow starts at the cell's centre and points to the neighbour its greedy action moves
+    to (ties to the first of left, right, up, down, as the greedy path); it is three segments, a
+    shaft and two head strokes. With more than ``max_arrows`` learned cells, only those of every
+    k-th row and column get one, k the smallest that leaves at most ``max_arrows``. Without a
+    learned cell the array holds one DELETEALL.
+    """
+    shape = (info.height, info.width)
+    learned = values.learned_cells(q, q_init, shape)
+    stride = max(1, math.isqrt(int(np.count_nonzero(learned)) // max(1, max_arrows)))
+    while np.count_nonzero(learned[::stride, ::stride]) > max_arrows:
+        stride += 1
+    shown = np.zeros_like(learned)
+    shown[::stride, ::stride] = learned[::stride, ::stride]
+    rows, cols = np.nonzero(shown)
+    marker = Marker(ns='aeq/policy', id=0, type=Marker.LINE_LIST, color=POLICY_COLOUR)
+    marker.header.frame_id, marker.header.stamp = frame_id, stamp
+    if rows.size == 0:
+        marker.action = Marker.DELETEALL
+        return MarkerArray(markers=[marker])
+    actions = values.greedy_actions(q, shape)[rows, cols]
+    yaw = quaternion_to_yaw(info.origin.orientation)
+    # The action's direction in the map frame: a column is +x, a row up is +y, then the yaw.
+    local_x, local_y = ACTION_COL_OFFSETS[actions], -ACTION_ROW_OFFSETS[actions]
+    forward = np.stack([local_x * math.cos(yaw) - local_y * math.sin(yaw),
+                        local_x * math.sin(yaw) + local_y * math.cos(yaw)], axis=1)
+    side = np.stack([-forward[:, 1], forward[:, 0]], axis=1)
+    centre = np.stack(_cell_centres(rows, cols, info), axis=1)
+    size = info.resolution
+    tip = centre + _ARROW_TIP * size * forward
+    back = tip - _ARROW_HEAD[0] * size * forward
+    ends = [centre, tip, tip, back + _ARROW_HEAD[1] * size * side,
+            tip, back - _ARROW_HEAD[1] * size * side]
+    points = np.stack(ends, axis=1).reshape(-1, 2)
+    marker.action = Marker.ADD
+    marker.pose.orientation.w = 1.0
+    marker.scale.x = 0.06 * size  # line width
+    marker.points = [Point(x=x, y=y) for x, y in points.tolist()]
+    return MarkerArray(markers=[marker])
 
 
 def path_cells(msg: Path, info: MapMetaData) -> List[Optional[Cell]]:
