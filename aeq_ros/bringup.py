@@ -22,7 +22,7 @@ Each node reads its parameter file from msg_configs/, then the --params-file, th
 The learner trains once and exits; bringup then stops the others with SIGINT (SIGTERM, then
 SIGKILL, if they linger) and exits 0 only if every node ended cleanly. Ctrl-C and SIGTERM are
 passed on to every node. With --record, a recorder node (aeq_ros/nodes/recorder.py) starts first
-and stops last, writing every topic of the suite to a rosbag2 bag in DIR.
+and writes every topic of the suite to a rosbag2 bag in DIR until the other nodes have gone.
 """
 
 import argparse
@@ -162,7 +162,8 @@ def overrides(args: argparse.Namespace) -> Dict[str, Dict[str, object]]:
     gridmap = {'scene': args.scene, 'map_yaml': args.map_yaml}
     learner = {'algorithm': args.algorithm, 'episodes': args.episodes, 'seed': args.seed,
                'exit_when_done': True, 'min_episode_subscribers': 2 if args.record else 1}
-    return {'monitor': {},
+    recorder = {'bag_path': os.path.abspath(args.record)} if args.record else {}
+    return {'monitor': {}, 'recorder': recorder,
             'gridmap': {key: value for key, value in gridmap.items() if value is not None},
             'learner': {key: value for key, value in learner.items() if value is not None}}
 
@@ -254,15 +255,6 @@ class Suite:
         return forced
 
 
-def start_recorder(args: argparse.Namespace, namespace: str) -> Suite:
-    """Start the bag recorder if --record asks for it, in a Suite of its own so it stops last."""
-    recorder = Suite()
-    if args.record:
-        recorder.start('recorder', node_command(
-            'recorder', [], {'bag_path': os.path.abspath(args.record)}, namespace))
-    return recorder
-
-
 def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     """Start the nodes, wait for the learner, stop the rest; return the exit status."""
     namespace = namespace_of(args.namespace)
@@ -278,14 +270,13 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
         params = {name: [namespaced_params_file(path, namespace, folder) for path in files]
                   for name, files in params.items()}
     parameters = overrides(args)
-    recorder = start_recorder(args, namespace)  # first, and stopped after the others spoke
-    for name in NODES:
+    for name in (('recorder',) if args.record else ()) + NODES:  # the recorder first: it hears all
         if suite.signalled is None:
-            suite.start(name, node_command(name, params[name], parameters[name], namespace))
+            suite.start(name, node_command(name, params.get(name, []), parameters[name],
+                                           namespace))
     early = suite.wait_for('learner')
-    forced = suite.stop() + recorder.stop()
-    codes = {name: process.returncode
-             for name, process in {**suite.processes, **recorder.processes}.items()}
+    forced = suite.stop()
+    codes = {name: process.returncode for name, process in suite.processes.items()}
     if suite.signalled is not None:
         print(f'bringup: interrupted by {signal.Signals(suite.signalled).name}; node exit codes '
               f'{codes}', flush=True)

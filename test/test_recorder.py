@@ -101,6 +101,17 @@ def test_an_existing_bag_folder_is_refused(tmp_path, start_node):
     assert 'exists already' in recorder.output()
 
 
+def test_a_recorder_that_cannot_start_ends_bringup_at_once(tmp_path):
+    # Nothing can make a folder in /proc, not even root; the learner, which waits for the
+    # recorder, must not keep bringup waiting for ever.
+    done = subprocess.run([sys.executable, '-m', 'aeq_ros.bringup', '--record',
+                           '/proc/aeq_ros_bag'], capture_output=True, text=True, timeout=90,
+                          cwd=REPO)
+    assert done.returncode == 1, done.stdout + done.stderr
+    assert 'refusing to start: bag_path: cannot write a bag in /proc/aeq_ros_bag' in done.stderr
+    assert 'recorder ended early with code 1' in done.stdout.splitlines()[-1]
+
+
 @pytest.mark.parametrize('parameters', [{}, {'bag_path': "''"}])
 def test_a_recorder_without_a_bag_path_is_refused(start_node, parameters):
     recorder = start_node('recorder', parameters)

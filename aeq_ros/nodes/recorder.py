@@ -18,11 +18,13 @@ The bag recorder: every topic of the suite, as it comes over DDS, into a rosbag2
 Subscribes to the suite's topics (aeq_ros.topics.SUITE_TOPICS) with QoS that gets what their
 publishers keep for late joiners (the latched map, start, goal and plan; the episodes and rates
 kept), takes each message serialized (raw) and writes it with its receive time. On Ctrl-C or
-SIGTERM it first writes the messages DDS has already received, then closes the bag.
+SIGTERM it goes on until the nodes it records have gone (at most TAIL_S; a second signal ends it
+at once) and it has written every message DDS delivered, then closes the bag.
 """
 
 from functools import partial
 import signal
+import time
 
 from aeq_ros.core.config import RecorderConfig
 from aeq_ros.parameters import declare_settings, refusal, SettingsError
@@ -35,7 +37,8 @@ from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 
 READER_DEPTH = 1000  # room for a burst while a write is in progress (volatile topics)
-DRAIN_WAIT_S = 0.2  # at the end: a quiet spell this long means every message has been taken
+WAIT_S = 0.2  # the longest spin: a signal is seen this soon; at the end, a quiet spell this long
+TAIL_S = 4.0  # the longest wait for the other nodes to go after a signal (bringup: 5 s, SIGTERM)
 
 
 class Recorder(Node):
@@ -56,6 +59,7 @@ class Recorder(Node):
             self.create_subscription(msg_type, topic, partial(self.on_message, name), reader,
                                      raw=True)
             self.bag.add_topic(name, msg_type, offered)
+        self.failure = None  # why the bag could not be written, once it could not
         self.add_on_set_parameters_callback(
             lambda parameters: refusal(['bag_path is fixed once the bag is open']
                                        if any(p.name == 'bag_path' for p in parameters) else []))
@@ -63,11 +67,26 @@ class Recorder(Node):
         self.get_logger().info(f'recording {len(SUITE_TOPICS)} topics to {self.bag.path}')
 
     def on_message(self, topic: str, data: bytes) -> None:
-        self.bag.write(topic, self.get_clock().now().nanoseconds, data)
-        self.written += 1
+        if self.failure is None:
+            try:
+                self.bag.write(topic, self.get_clock().now().nanoseconds, data)
+            except OSError as error:  # a full disk, say: say so once, and record no more
+                self.failure = f'cannot write to {self.bag.path}: {error}'
+                self.get_logger().error(f'{self.failure}; recording stops')
+                return
+            self.written += 1
+
+    def others_publishing(self) -> bool:
+        """Whether any node (this one publishes none of them) still offers a recorded topic."""
+        return any(self.count_publishers(topic) for topic in self.bag.counts)
 
     def close(self) -> None:
-        self.bag.close()
+        try:
+            self.bag.close()
+        except OSError as error:
+            self.failure = self.failure or f'cannot finish {self.bag.path}: {error}'
+            self.get_logger().error(self.failure)
+            return
         counts = ', '.join(f'{topic} {count}' for topic, count in self.bag.counts.items())
         self.get_logger().info(f'wrote {self.written} messages ({self.bag.size():,} bytes) to '
                                f'{self.bag.path}: {counts}')
@@ -89,16 +108,20 @@ def main(args=None):
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        while not stop and rclpy.ok():  # a signal is seen within DRAIN_WAIT_S
-            executor.spin_once(timeout_sec=DRAIN_WAIT_S)
-        written = -1
-        while written != node.written:  # drain: until a quiet spell takes nothing more
+        while not stop and rclpy.ok():
+            executor.spin_once(timeout_sec=WAIT_S)
+        # Then the tail: what the other nodes say until they have gone, and what DDS delivered.
+        deadline, written = time.monotonic() + TAIL_S, -1
+        while len(stop) < 2 and time.monotonic() < deadline and (
+                written != node.written or node.others_publishing()):
             written = node.written
-            executor.spin_once(timeout_sec=DRAIN_WAIT_S)
+            executor.spin_once(timeout_sec=WAIT_S)
     finally:
         node.close()
         node.destroy_node()
         rclpy.try_shutdown()
+    if node.failure:
+        raise SystemExit(1)
 
 
 if __name__ == '__main__':
