@@ -287,8 +287,9 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     if failures:
         print(f"bringup: failed: {'; '.join(failures)}", flush=True)
         return 1
+    others = ', '.join(name for name in suite.processes if name != 'learner')
     print(f"bringup: done: the learner finished training (namespace {namespace or '/'}); "
-          f"{', '.join(name for name in NODES if name != 'learner')} stopped cleanly", flush=True)
+          f'{others} stopped cleanly', flush=True)
     return 0
 
 

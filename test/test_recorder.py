@@ -63,6 +63,7 @@ def test_bringup_records_every_topic_of_the_run(tmp_path):
                            '--seed', '4', '--record', str(bag)], capture_output=True, text=True,
                           timeout=120, cwd=REPO)
     assert done.returncode == 0, done.stdout + done.stderr
+    assert 'recorder, monitor, gridmap stopped cleanly' in done.stdout.splitlines()[-1]
     metadata, messages, channels = read_bag(str(bag))
     assert metadata['version'] == 9 and metadata['storage_identifier'] == 'mcap'
     counted = {entry['topic_metadata']['name']: entry['message_count']
