@@ -107,7 +107,7 @@ def test_load_map_publishes_the_file_and_keeps_the_start_and_goal(start_node, cl
     future = parameters.set_parameters([Parameter('goal', value=[3.1, 5.1])])
     watcher.wait_for(lambda: len(maps) == 3, what='the map republished after a new goal')
     assert np.array_equal(np.asarray(maps[-1].data, dtype=np.int8), ROOM.ravel())
-    assert 'the learner will refuse' not in gridmap.output()
+    assert 'which the learner refuses' not in gridmap.output()
     print(f'LoadMap of a 12 x 8 map: {seconds * 1000:.1f} ms')
     assert gridmap.alive()
 
