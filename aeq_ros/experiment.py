@@ -62,7 +62,7 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     parser.add_argument('--start', metavar='X,Y', help='start in metres, map frame')
     parser.add_argument('--goal', metavar='X,Y', help='goal in metres, map frame')
     parser.add_argument('--algorithms',
-                        help='comma-separated, from {} (default: the parameters file\'s '
+                        help="comma-separated, from {} (default: the parameters file's "
                         'algorithm, else aeq,qlearning,sarsa)'.format(','.join(ALGORITHMS)))
     parser.add_argument('--seeds', type=int, default=100, help='number of seeds (default 100)')
     parser.add_argument('--first-seed', type=int,
@@ -246,7 +246,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                               geometry)
     if described:
         print(f'{grid.name}: {described}')
-    print(f"{grid.name}: {grid.cols} x {grid.rows} cells (columns x rows), shortest path "
+    print(f'{grid.name}: {grid.cols} x {grid.rows} cells (columns x rows), shortest path '
           f"{document['optimal_length']} moves; {args.seeds} seeds (from {args.first_seed}), "
           + ('episodes and gamma derived from the grid (derive_from_map)'
              if args.settings.get('derive_from_map') else f'{args.episodes} episodes each'))

@@ -59,7 +59,7 @@ QUICK = ('random:100x100:0.1:1', 'maze:51x51:3')
 
 
 def preset_config(**changes) -> LearnerConfig:
-    """The preset's training settings, with changes."""
+    """Return the preset's training settings, with changes."""
     with open(PRESET, encoding='utf-8') as params:
         values = yaml.safe_load(params)['learner']['ros__parameters']
     names = set(LearnerConfig.__dataclass_fields__)

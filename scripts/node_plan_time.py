@@ -31,7 +31,6 @@ import sys
 import time
 
 from aeq_ros import conversions
-from aeq_ros.core.grid import Grid
 from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
 from aeq_ros.core.scenes import load_scene

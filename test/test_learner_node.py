@@ -35,7 +35,7 @@ PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
 
 
 def preset(**changes):
-    """The learner_real_maps.yaml parameters, with changes."""
+    """Return the learner_real_maps.yaml parameters, with changes."""
     with open(PRESET, encoding='utf-8') as params:
         values = yaml.safe_load(params)['learner']['ros__parameters']
     values.update(changes)
@@ -56,7 +56,7 @@ def office(path):
 
 
 def states(client):
-    """The learner's state messages so far."""
+    """Return the learner's state messages so far."""
     return [status.message for array in client.received.get('diagnostics', [])
             for status in array.status if status.name == 'learner']
 

@@ -30,7 +30,7 @@ SCENE1 = load_scene('scene1')
 
 
 def pose(cell, frame='map'):
-    """A PoseStamped at a cell centre of scene1 (1 m cells from the origin)."""
+    """Return a PoseStamped at a cell centre of scene1 (1 m cells from the origin)."""
     msg = PoseStamped()
     msg.header.frame_id = frame
     msg.pose.position.x = cell[1] + 0.5
@@ -40,7 +40,7 @@ def pose(cell, frame='map'):
 
 
 def request(goal, start=None):
-    """A GetPlan request; no start means the learner's current one."""
+    """Return a GetPlan request; no start means the learner's current one."""
     made = GetPlan.Request()
     made.goal = pose(goal)
     made.start = pose(start) if start is not None else PoseStamped()
@@ -48,20 +48,20 @@ def request(goal, start=None):
 
 
 def cells(plan):
-    """The scene1 cells of a plan's poses."""
+    """Return the scene1 cells of a plan's poses."""
     return conversions.path_cells(plan, conversions.geometry_of(
         conversions.grid_to_occupancy(SCENE1, 1.0, [0.0, 0.0, 0.0], 'map', None).info))
 
 
 def core_path(start, goal, **settings):
-    """The path the core learns from start to goal on scene1."""
+    """Return the path the core learns from start to goal on scene1."""
     trainer = Trainer(SCENE1.with_endpoints(start, goal), LearnerConfig(**settings))
     trainer.train()
     return trainer.final_path()
 
 
 def ready_service(watcher):
-    """A get_plan client, once the service is up."""
+    """Return a get_plan client, once the service is up."""
     service = watcher.node.create_client(GetPlan, 'get_plan')
     watcher.wait_for(service.service_is_ready, what='the get_plan service')
     return service

@@ -56,7 +56,7 @@ def test_no_radius_blocks_only_occupied_and_unknown():
 
 
 def corridor(free_cells: int) -> np.ndarray:
-    """A vertical corridor of free_cells cells between two walls, 20 rows long (bottom-up)."""
+    """Return a vertical corridor of free cells between two walls, 20 rows (bottom-up)."""
     values = np.zeros((20, free_cells + 2), dtype=np.int8)
     values[:, 0] = values[:, -1] = 100
     return values
@@ -132,7 +132,7 @@ def test_a_planned_path_keeps_its_clearance():
 
 
 def session_on(values, resolution=0.05, radius=0.15):
-    """A session with a map (bottom-up values) and a robot radius."""
+    """Return a session with a map (bottom-up values) and a robot radius."""
     made = PlanningSession(LearnerConfig(robot_radius=radius), LearnerNodeConfig())
     map_input = MapInput(values, GridGeometry(resolution, 0.0, 0.0, 0.0, *values.shape), 'map')
     return made, map_input

@@ -21,7 +21,6 @@ import sys
 
 from aeq_ros.core.config import derive_for_grid, LearnerConfig
 from aeq_ros.core.environment import REWARD_OTHERWISE
-from aeq_ros.core.generators import generate
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.paths import is_valid_path
@@ -33,7 +32,7 @@ import pytest
 
 
 def sweeping(grid, seed=0, **settings):
-    """A prioritized_sweeping trainer with the preset's settings, derived for the grid."""
+    """Return a prioritized_sweeping trainer with the preset's settings for the grid."""
     config = LearnerConfig(algorithm='prioritized_sweeping', derive_from_map=True,
                            planning_steps=0, seed=seed, **settings)
     return Trainer(grid, derive_for_grid(config, grid.rows, grid.cols)[0])

@@ -25,7 +25,7 @@ import signal
 from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
 from aeq_ros.core.learners import warm_up
-from aeq_ros.core.session import MapInput, PlanError, PlanningSession, PoseInput
+from aeq_ros.core.session import MapInput, PlanError, PlanningSession
 from aeq_ros.nodes.plan_service import EXECUTOR_THREADS, PlanService
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
 from aeq_ros.topics import EPISODES, LATCHED, publish_while_up, RELIABLE
