@@ -131,6 +131,17 @@ def occupancy_summary(msg: OccupancyGrid) -> str:
             f'{int(np.sum(values < FREE))} unknown')
 
 
+def info_of(geometry: GridGeometry, stamp=None) -> MapMetaData:
+    """Return the metadata of a grid placed as ``geometry`` (a planning grid's, for its views)."""
+    info = MapMetaData(resolution=float(geometry.resolution), width=int(geometry.cols),
+                       height=int(geometry.rows))
+    if stamp is not None:
+        info.map_load_time = stamp
+    info.origin.position.x, info.origin.position.y = geometry.origin_x, geometry.origin_y
+    info.origin.orientation = yaw_to_quaternion(geometry.origin_yaw)
+    return info
+
+
 def geometry_of(info: MapMetaData) -> GridGeometry:
     """Return where the cells of a map lie, from its metadata."""
     return GridGeometry(float(info.resolution), info.origin.position.x, info.origin.position.y,
@@ -211,18 +222,19 @@ def path_to_msg(cells: List[Cell], info: Placement, frame_id: str, stamp) -> Pat
     return msg
 
 
-def value_grid(q: np.ndarray, q_init: float, info: MapMetaData, frame_id: str,
+def value_grid(q: np.ndarray, learned: np.ndarray, info: MapMetaData, frame_id: str,
                stamp) -> OccupancyGrid:
     """
     aeq/value: each learned cell's greedy value max_a Q scaled to 0..100, -1 elsewhere.
 
-    ``q`` is the Q-table of the map ``info`` describes (one row per cell, top row first); cells
-    whose Q row is still all ``q_init`` (never learned in: blocked, the goal, unexplored) are -1,
-    so RViz's Map display with the "costmap" colour scheme shows only what was learned.
+    ``q`` is the Q-table of the grid ``info`` describes (one row per cell, top row first);
+    ``learned`` says which cells the agent learned in (``Trainer.learned_cells``); the others
+    (blocked, the goal, unexplored) are -1, so RViz's Map display with the "costmap" colour
+    scheme shows only what was learned.
     """
     shape = (info.height, info.width)
     scaled = values.scaled_values(values.greedy_values(q, shape),
-                                  values.learned_cells(q, q_init, shape))
+                                  np.asarray(learned).reshape(shape))
     msg = OccupancyGrid()
     msg.header.frame_id, msg.header.stamp = frame_id, stamp
     msg.info = MapMetaData(map_load_time=stamp, resolution=info.resolution, width=info.width,
@@ -249,8 +261,8 @@ def _cell_centres(rows: np.ndarray, cols: np.ndarray, info: MapMetaData):
             info.origin.position.y + local_x * math.sin(yaw) + local_y * math.cos(yaw))
 
 
-def policy_markers(q: np.ndarray, q_init: float, info: MapMetaData, frame_id: str, stamp,
-                   max_arrows: int = MAX_ARROWS) -> MarkerArray:
+def policy_markers(q: np.ndarray, learned: np.ndarray, info: MapMetaData, frame_id: str,
+                   stamp, max_arrows: int = MAX_ARROWS) -> MarkerArray:
     """
     aeq/policy: one LINE_LIST of arrows, the greedy action of every learned cell.
 
@@ -261,7 +273,7 @@ def policy_markers(q: np.ndarray, q_init: float, info: MapMetaData, frame_id: st
     learned cell the array holds one DELETEALL.
     """
     shape = (info.height, info.width)
-    learned = values.learned_cells(q, q_init, shape)
+    learned = np.asarray(learned).reshape(shape)
     stride = max(1, math.isqrt(int(np.count_nonzero(learned)) // max(1, max_arrows)))
     while np.count_nonzero(learned[::stride, ::stride]) > max_arrows:
         stride += 1

@@ -20,6 +20,7 @@ from nav_msgs.msg import OccupancyGrid, Path
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32
+from visualization_msgs.msg import MarkerArray
 
 # map, aeq/start, aeq/goal and plan: as nav2's map_server latches the map, so late joiners get it.
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -43,7 +44,8 @@ SUITE_TOPICS = (('map', OccupancyGrid, LATCHED), ('aeq/start', PoseStamped, LATC
                 ('aeq/episode', DiagnosticStatus, EPISODES),
                 ('aeq/success_rate', Float32, SUCCESS_RATES),
                 ('diagnostics', DiagnosticArray, RELIABLE), ('goal_pose', PoseStamped, RELIABLE),
-                ('initialpose', PoseWithCovarianceStamped, RELIABLE))
+                ('initialpose', PoseWithCovarianceStamped, RELIABLE),
+                ('aeq/value', OccupancyGrid, LATCHED), ('aeq/policy', MarkerArray, LATCHED))
 
 
 def publish_while_up(node, publisher, msg) -> bool:

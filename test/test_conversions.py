@@ -21,6 +21,7 @@ from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.mapfile import IMAGE, MapFileError, METADATA, MISSING
 from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.values import learned_cells
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import MapMetaData
@@ -40,6 +41,11 @@ Q = np.array([[0.1, 0.5, -0.2, 0.0],
 NEIGHBOUR = {0: (0, -1), 1: (0, 1), 2: (-1, 0), 3: (1, 0)}  # left, right, up, down
 
 
+def learned_in(q, info):
+    """Return the cells learned in of a Q-table that started at 0."""
+    return learned_cells(q, 0.0, (info.height, info.width))
+
+
 def info_of(width, height, resolution=0.5, x=-1.0, y=2.0, yaw=0.0):
     """Map metadata with an origin that is not (0, 0)."""
     info = MapMetaData(resolution=resolution, width=width, height=height)
@@ -50,7 +56,7 @@ def info_of(width, height, resolution=0.5, x=-1.0, y=2.0, yaw=0.0):
 
 def test_value_grid_is_the_scaled_values_in_occupancy_grid_order():
     info = info_of(3, 2)
-    msg = conversions.value_grid(Q, 0.0, info, 'map', STAMP)
+    msg = conversions.value_grid(Q, learned_in(Q, info), info, 'map', STAMP)
     assert msg.header.frame_id == 'map' and msg.header.stamp == STAMP
     assert (msg.info.width, msg.info.height, msg.info.resolution) == (3, 2, 0.5)
     assert msg.info.origin == info.origin
@@ -61,7 +67,7 @@ def test_value_grid_is_the_scaled_values_in_occupancy_grid_order():
 @pytest.mark.parametrize('yaw', [0.0, math.pi / 2, -2.0])
 def test_policy_arrows_start_at_each_learned_cell_and_point_to_its_greedy_neighbour(yaw):
     info = info_of(3, 2, yaw=yaw)
-    markers = conversions.policy_markers(Q, 0.0, info, 'map', STAMP).markers
+    markers = conversions.policy_markers(Q, learned_in(Q, info), info, 'map', STAMP).markers
     assert len(markers) == 1
     marker = markers[0]
     assert (marker.type, marker.action, marker.ns, marker.header.frame_id) == (
@@ -84,7 +90,8 @@ def test_policy_arrows_start_at_each_learned_cell_and_point_to_its_greedy_neighb
 def test_policy_of_a_large_map_thins_the_arrows_to_every_kth_row_and_column():
     info = info_of(150, 100)
     q = np.random.default_rng(3).normal(size=(150 * 100, 4))
-    marker = conversions.policy_markers(q, 0.0, info, 'map', STAMP, max_arrows=1000).markers[0]
+    marker = conversions.policy_markers(q, learned_in(q, info), info, 'map', STAMP,
+                                        max_arrows=1000).markers[0]
     cells = [conversions.xy_to_cell(point.x, point.y, info) for point in marker.points[0::6]]
     # k = 4 leaves 38 x 25 = 950 arrows (k = 3 would leave 1,700), on rows and columns 0, 4, ...
     assert len(cells) == 950
@@ -93,9 +100,12 @@ def test_policy_of_a_large_map_thins_the_arrows_to_every_kth_row_and_column():
 
 
 def test_policy_of_an_untrained_table_clears_the_markers():
-    markers = conversions.policy_markers(np.zeros((6, 4)), 0.0, info_of(3, 2), 'map', STAMP)
+    nothing = np.zeros((6, 4))
+    small = info_of(3, 2)
+    markers = conversions.policy_markers(nothing, learned_in(nothing, small), small, 'map',
+                                         STAMP)
     assert [marker.action for marker in markers.markers] == [Marker.DELETEALL]
-    assert list(conversions.value_grid(np.zeros((6, 4)), 0.0, info_of(3, 2), 'map',
+    assert list(conversions.value_grid(nothing, learned_in(nothing, small), small, 'map',
                                        STAMP).data) == [-1] * 6
 
 
@@ -104,7 +114,8 @@ def test_policy_arrows_follow_the_greedy_path_of_a_trained_table():
     trainer = Trainer(grid, LearnerConfig(seed=2))
     trainer.train()
     info = info_of(grid.cols, grid.rows, resolution=1.0, x=0.0, y=0.0)
-    marker = conversions.policy_markers(trainer.q, 0.0, info, 'map', STAMP).markers[0]
+    marker = conversions.policy_markers(trainer.q, learned_in(trainer.q, info), info, 'map',
+                                        STAMP).markers[0]
     arrows = {conversions.xy_to_cell(start.x, start.y, info): (tip.x, tip.y)
               for start, tip in zip(marker.points[0::6], marker.points[1::6])}
     path = trainer.greedy_path()
@@ -113,7 +124,8 @@ def test_policy_arrows_follow_the_greedy_path_of_a_trained_table():
         tip = arrows[cell]
         assert math.atan2(tip[1] - here[1], tip[0] - here[0]) == pytest.approx(
             math.atan2(there[1] - here[1], there[0] - here[0]))
-    values = np.asarray(conversions.value_grid(trainer.q, 0.0, info, 'map', STAMP).data)
+    values = np.asarray(conversions.value_grid(trainer.q, learned_in(trainer.q, info), info,
+                                               'map', STAMP).data)
     assert values.max() == 100 and values.min() == -1
     # Blocked cells are never learned in: -1 in aeq/value.
     assert (np.flipud(values.reshape(grid.rows, grid.cols))[grid.blocked] == -1).all()

@@ -257,6 +257,9 @@ class LearnerNodeConfig:
                                     'checkpoints', restarts=False)
     checkpoint_every: int = _setting(50, 'episodes between checkpoints', 1, 100_000_000,
                                      restarts=False)
+    visual_period_s: float = _setting(2.0, 'seconds between updates of aeq/value and aeq/policy '
+                                      'while training (they are also sent when a run ends)',
+                                      0.1, 3600.0, restarts=False)
     progress_period_s: float = _setting(5.0, 'seconds between progress lines in the log during '
                                         'long training', 0.1, 3600.0, restarts=False)
     restart_delay_s: float = _setting(0.05, 'wait this long after a new map, start or goal '

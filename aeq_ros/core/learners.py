@@ -223,6 +223,17 @@ class Trainer:
             return None
         return [(int(row), int(col)) for row, col in self.path[:moves + 1]]
 
+    def learned_cells(self) -> np.ndarray:
+        """
+        Return which cells the agent learned in, one flag per cell (row-major, top row first).
+
+        prioritized_sweeping: cells with a tried move; the others: cells whose Q row left its
+        initial value (every update moves towards a reward that is never 0).
+        """
+        if Algorithm[self.config.algorithm.upper()] == Algorithm.PRIORITIZED_SWEEPING:
+            return np.any(self.model_terminal != UNKNOWN, axis=1)
+        return np.any(self.q != self.config.q_init, axis=1)
+
     def best_greedy_path(self) -> Optional[List[Cell]]:
         """Return the shortest greedy path any episode ended with, or None if none reached."""
         moves = int(self.counters[C_BEST_MOVES])

@@ -26,6 +26,7 @@ from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.session import MapInput, PlanError, PlanningSession
+from aeq_ros.nodes.learned_views import LearnedViews
 from aeq_ros.nodes.plan_service import EXECUTOR_THREADS, PlanService
 from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
 from aeq_ros.topics import EPISODES, LATCHED, publish_while_up, RELIABLE
@@ -63,6 +64,7 @@ class Learner(Node):
         self.create_subscription(PoseWithCovarianceStamped, 'initialpose', self.on_start,
                                  RELIABLE)
         self.plans = PlanService(self)
+        self.views = LearnedViews(self)
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.after_set_parameters)
         self.train_timer = self.create_timer(self.node_config.episode_period_s, self.on_train)
@@ -178,6 +180,8 @@ class Learner(Node):
             self.get_logger().error(chunk.checkpoint_error)
         path = self.session.trainer.final_path()
         self.log_progress()
+        if not chunk.finished:
+            self.views.publish(self.session, self.node_config.visual_period_s)
         if chunk.finished or (chunk.path_changed and path is not None):
             self.publish_plan(path)  # an empty plan only when the run ends without a path
         if chunk.results and chunk.results[-1].converged and not self.converged_said:
@@ -206,6 +210,7 @@ class Learner(Node):
         summary = self.session.summary()
         self.get_logger().info(summary)
         self.set_state(OK, 'finished: ' + summary.split('\n')[0])
+        self.views.publish(self.session, 0.0, force=True)
         self.plans.answer(self.last_plan)
         self.end_if_scripted(0)
 

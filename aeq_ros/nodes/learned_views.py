@@ -1,0 +1,57 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+What the learner has learned, for RViz: ``aeq/value`` and ``aeq/policy``, both latched.
+
+``aeq/value`` is an OccupancyGrid over the planning grid, in the map's frame: each learned
+cell's greedy value max_a Q scaled to 0..100, -1 where the agent never learned (RViz's Map
+display with the "costmap" colour scheme). ``aeq/policy`` is a MarkerArray with one LINE_LIST:
+an arrow for the greedy action of every learned cell (thinned past 10,000 cells). Both go out
+at most every ``visual_period_s`` while a run trains, and once when it ends.
+"""
+
+from aeq_ros import conversions
+from aeq_ros.topics import LATCHED, publish_while_up
+from nav_msgs.msg import OccupancyGrid
+from visualization_msgs.msg import MarkerArray
+
+
+class LearnedViews:
+    """Publish the value and policy views of a learner's current run."""
+
+    def __init__(self, node):
+        self.node = node
+        self.value_pub = node.create_publisher(OccupancyGrid, 'aeq/value', LATCHED)
+        self.policy_pub = node.create_publisher(MarkerArray, 'aeq/policy', LATCHED)
+        self.sent_at = None
+
+    def publish(self, session, period_s: float, force: bool = False) -> None:
+        """Send both views of the session's run when ``period_s`` has passed (or ``force``)."""
+        trainer = session.trainer
+        if trainer is None or session.geometry is None:
+            return
+        now = self.node.get_clock().now()
+        if not force and self.sent_at is not None and \
+                (now - self.sent_at).nanoseconds < period_s * 1e9:
+            return
+        self.sent_at = now
+        stamp = now.to_msg()
+        info = conversions.info_of(session.geometry, stamp)
+        learned = trainer.learned_cells()
+        if publish_while_up(self.node, self.value_pub, conversions.value_grid(
+                trainer.q, learned, info, session.frame_id, stamp)):
+            publish_while_up(self.node, self.policy_pub, conversions.policy_markers(
+                trainer.q, learned, info, session.frame_id, stamp))
