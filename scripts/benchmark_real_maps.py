@@ -139,11 +139,13 @@ def memory_report() -> None:
 
 
 def node_timing(cases, repeats: int) -> None:
-    """Time map arrival to final plan in a learner node (scripts/node_plan_time.py)."""
+    """Time a learner node: map to plan, or a get_plan request (scripts/node_plan_time.py)."""
     script = os.path.join(REPO, 'scripts', 'node_plan_time.py')
-    for spec in cases:
+    for spec, *options in cases:
+        if not spec.startswith(('random:', 'maze:', 'scene')) and not os.path.isdir(SHARED_MAPS):
+            continue
         result = subprocess.run([sys.executable, '-m', 'aeq_ros.rosenv', sys.executable, script,
-                                 spec, str(repeats)], capture_output=True, text=True,
+                                 spec, str(repeats)] + options, capture_output=True, text=True,
                                 cwd=REPO)
         print(result.stdout.strip() or f'{spec}: failed: {result.stderr.strip()[-300:]}')
 
@@ -171,9 +173,10 @@ def main() -> None:
     if not args.quick:
         memory_report()
     if not args.no_node:
-        node_timing(('random:316x316:0.1:2',) if args.quick else
-                    ('tb3_sandbox', 'random:316x316:0.1:2', 'random:1000x1000:0.1:4'),
-                    3 if args.quick else args.repeats)
+        node_timing((('scene1', '--get-plan'),) if args.quick else
+                    (('tb3_sandbox',), ('random:316x316:0.1:2',), ('random:1000x1000:0.1:4',),
+                     ('scene1', '--get-plan'), ('tb3_sandbox', '--get-plan'),
+                     ('depot', '--get-plan')), 3 if args.quick else args.repeats)
 
 
 if __name__ == '__main__':

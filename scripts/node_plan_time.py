@@ -16,12 +16,13 @@
 """
 Time a learner node from map arrival to final plan, with learner_real_maps.yaml.
 
-    python -m aeq_ros.rosenv python scripts/node_plan_time.py SPEC REPEATS
+    python -m aeq_ros.rosenv python scripts/node_plan_time.py SPEC REPEATS [--get-plan]
 
-SPEC is a generated map (random:..., maze:...) or the name of a nav2 map in ../shared/maps
-(robot_radius 0.15 there). Each repeat starts a fresh learner process, waits until it listens,
-publishes the map, start and goal, and stops the clock when the learner says it finished; the
-median of the repeats is printed.
+SPEC is a generated map (random:..., maze:...), scene1 or scene2 (with AEQ, the learner's
+defaults), or the name of a nav2 map in ../shared/maps (robot_radius 0.15 there). Each repeat
+starts a fresh learner process, waits until it listens, publishes the map, start and goal, and
+stops the clock when the learner says it finished; with --get-plan it publishes only the map
+and times a get_plan request for the same start and goal instead. The median is printed.
 """
 
 import os
@@ -39,6 +40,7 @@ from aeq_ros.topics import LATCHED
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
+from nav_msgs.srv import GetPlan
 import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -49,10 +51,11 @@ PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
 
 def problem(spec: str):
     """Return (values bottom-up, resolution, origin, start xy, goal xy, robot radius)."""
-    if spec.startswith(('random:', 'maze:')):
+    if spec.startswith(('random:', 'maze:', 'scene')):
         grid = load_scene(spec)
         values = np.where(grid.blocked, 100, 0).astype(np.int8)[::-1]
-        resolution, origin, radius = 0.05, (0.0, 0.0, 0.0), 0.0
+        resolution, origin, radius = (1.0 if spec.startswith('scene') else 0.05), \
+            (0.0, 0.0, 0.0), 0.0
         start, goal = grid.start, grid.goal
     else:
         data = load_map_yaml(os.path.join(REPO, os.pardir, 'shared', 'maps', spec + '.yaml'))
@@ -66,27 +69,47 @@ def problem(spec: str):
             geometry.centre_of(goal), radius)
 
 
-def once(node, executor, values, resolution, origin, start, goal, radius) -> float:
+def pose_at(xy, stamp) -> PoseStamped:
+    """A PoseStamped in the map frame."""
+    pose = PoseStamped()
+    pose.header.frame_id, pose.header.stamp = 'map', stamp
+    pose.pose.position.x, pose.pose.position.y = xy
+    pose.pose.orientation.w = 1.0
+    return pose
+
+
+def once(node, executor, values, resolution, origin, start, goal, radius, service=False,
+         preset=True) -> float:
     """Start a learner, feed it, return seconds from publishing the map to 'finished'."""
+    settings = ['--params-file', PRESET, '-p', f'robot_radius:={radius}'] if preset else []
     learner = subprocess.Popen(
-        [sys.executable, '-m', 'aeq_ros.nodes.learner', '--ros-args', '--params-file', PRESET,
-         '-p', f'robot_radius:={radius}'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        [sys.executable, '-m', 'aeq_ros.nodes.learner', '--ros-args'] + settings,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     map_pub = node.create_publisher(OccupancyGrid, 'map', LATCHED)
     start_pub = node.create_publisher(PoseStamped, 'aeq/start', LATCHED)
     goal_pub = node.create_publisher(PoseStamped, 'aeq/goal', LATCHED)
     states = []
     node.create_subscription(DiagnosticArray, 'diagnostics', lambda msg: states.extend(
         status.message for status in msg.status if status.name == 'learner'), 10)
+    planner = node.create_client(GetPlan, 'get_plan')
     try:
-        while map_pub.get_subscription_count() < 1 or not states:
+        while map_pub.get_subscription_count() < 1 or not states or \
+                not planner.service_is_ready():
             executor.spin_once(timeout_sec=0.05)
         stamp = node.get_clock().now().to_msg()
+        if service:
+            map_pub.publish(conversions.values_to_occupancy(values, resolution, origin, 'map',
+                                                            stamp))
+            while not any(state.startswith('waiting for start') for state in states):
+                executor.spin_once(timeout_sec=0.01)
+            request = GetPlan.Request(start=pose_at(start, stamp), goal=pose_at(goal, stamp))
+            began = time.perf_counter()
+            answer = planner.call_async(request)
+            while not answer.done():
+                executor.spin_once(timeout_sec=0.01)
+            return time.perf_counter() - began
         for pub, xy in ((start_pub, start), (goal_pub, goal)):
-            pose = PoseStamped()
-            pose.header.frame_id, pose.header.stamp = 'map', stamp
-            pose.pose.position.x, pose.pose.position.y = xy
-            pose.pose.orientation.w = 1.0
-            pub.publish(pose)
+            pub.publish(pose_at(xy, stamp))
         began = time.perf_counter()
         map_pub.publish(conversions.values_to_occupancy(values, resolution, origin, 'map',
                                                         stamp))
@@ -98,23 +121,26 @@ def once(node, executor, values, resolution, origin, start, goal, radius) -> flo
         learner.wait()
         for pub in (map_pub, start_pub, goal_pub):
             node.destroy_publisher(pub)
+        node.destroy_client(planner)
 
 
 def main() -> None:
     """Time the repeats and print the median."""
-    spec, repeats = sys.argv[1], int(sys.argv[2])
+    spec, repeats, service = sys.argv[1], int(sys.argv[2]), '--get-plan' in sys.argv[3:]
     values, resolution, origin, start, goal, radius = problem(spec)
     rclpy.init()
     node = rclpy.create_node('node_plan_time')
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    times = [once(node, executor, values, resolution, origin, start, goal, radius)
-             for _ in range(repeats)]
+    times = [once(node, executor, values, resolution, origin, start, goal, radius, service,
+                  preset=not spec.startswith('scene')) for _ in range(repeats)]
     node.destroy_node()
     rclpy.try_shutdown()
     free = int(((values < 50) & (values >= 0)).sum())
-    print(f'node, {spec} ({values.shape[1]} x {values.shape[0]} cells, {free} free): map '
-          f'arrival to final plan, median of {repeats}: {statistics.median(times):.2f} s '
+    what = 'a get_plan request to its answer' if service else 'map arrival to final plan'
+    learner = 'aeq (defaults)' if spec.startswith('scene') else 'learner_real_maps.yaml'
+    print(f'node, {spec} ({values.shape[1]} x {values.shape[0]} cells, {free} free, {learner}): '
+          f'{what}, median of {repeats}: {statistics.median(times):.2f} s '
           f'(runs: {", ".join(f"{t:.2f}" for t in times)})')
 
 
