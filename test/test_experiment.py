@@ -1,0 +1,119 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""The experiment command on map files, and the settings it honours."""
+
+import json
+import os
+import subprocess
+import sys
+
+from aeq_ros.core.grid import Grid
+from aeq_ros.core.mapfile import load_map_yaml, save_map
+from aeq_ros.core.planning_grid import build_planning_grid, clearance
+from aeq_ros.core.search import shortest_path_length
+from conftest import REPO, SHARED_MAPS
+import numpy as np
+import pytest
+
+PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
+
+
+def experiment(*arguments):
+    """Run the experiment command; return the finished process."""
+    return subprocess.run([sys.executable, '-m', 'aeq_ros.experiment', *arguments],
+                          capture_output=True, text=True, cwd=REPO)
+
+
+def check_runs(document, yaml_path, start, goal, radius, planning_resolution=0.0):
+    """Assert that every run's plan is a shortest clear path from start to goal, in metres."""
+    data = load_map_yaml(yaml_path)
+    values = np.asarray(data.values)
+    planning = build_planning_grid(values, data.resolution, data.origin, radius,
+                                   planning_resolution)
+    start_cell = planning.geometry.cell_of(*start)
+    goal_cell = planning.geometry.cell_of(*goal)
+    optimum = shortest_path_length(Grid(planning.blocked, start_cell, goal_cell))
+    assert document['optimal_length'] == optimum
+    rows, cols = np.nonzero((values >= 50) | (values < 0))
+    obstacles = np.column_stack([data.origin[0] + (cols + 0.5) * data.resolution,
+                                 data.origin[1] + (rows + 0.5) * data.resolution])
+    for run in document['runs']:
+        assert run['path_length'] == optimum
+        cells = [tuple(cell) for cell in run['path']]
+        assert cells[0] == start_cell and cells[-1] == goal_cell
+        assert np.allclose(run['path_xy'],
+                           [planning.geometry.centre_of(cell) for cell in cells], atol=1e-6)
+        assert clearance(planning, cells, obstacles) >= radius - 1e-9
+
+
+def test_a_map_file_experiment_plans_on_the_planning_grid(tmp_path):
+    values = np.zeros((60, 90), dtype=np.int8)
+    values[10:50, 45] = 100
+    values[:, [0, -1]] = 100
+    yaml_path = str(tmp_path / 'room.yaml')
+    save_map(values, 0.05, [1.0, -1.0, 0.0], yaml_path)
+    out = tmp_path / 'runs.json'
+    start, goal = (1.52, 0.27), (5.03, 0.31)
+    done = experiment('--map-yaml', yaml_path, f'--start={start[0]},{start[1]}',
+                      f'--goal={goal[0]},{goal[1]}', '--params-file', PRESET,
+                      '--set', 'robot_radius=0.15', '--set', 'planning_resolution=0.1',
+                      '--seeds', '3', '--json', str(out))
+    assert done.returncode == 0, done.stderr
+    assert 'prioritized_sweeping | 3/3' in done.stdout
+    assert 'obstacles inflated by 0.15 m' in done.stdout
+    check_runs(json.loads(out.read_text()), yaml_path, start, goal, 0.15, 0.1)
+
+
+@pytest.mark.parametrize('start, goal, words', [
+    ('--start=9,9', '--goal=1.2,0.3', 'START_OUTSIDE_MAP'),
+    ('--start=1.2,0.3', '--goal=1.03,0.3', 'GOAL_OCCUPIED'),  # within the radius of the wall
+    ('--start=1.2,x', '--goal=1.2,0.3', '--start takes X,Y'),
+])
+def test_bad_endpoints_of_a_map_file_are_named(tmp_path, start, goal, words):
+    values = np.zeros((20, 20), dtype=np.int8)
+    values[:, 0] = 100
+    yaml_path = str(tmp_path / 'small.yaml')
+    save_map(values, 0.05, [1.0, 0.0, 0.0], yaml_path)
+    done = experiment('--map-yaml', yaml_path, start, goal, '--set', 'robot_radius=0.1',
+                      '--seeds', '1')
+    assert done.returncode == 2 and words in done.stderr, done.stderr
+
+
+def test_settings_that_name_the_runs_are_honoured():
+    done = experiment('--scene', 'scene1', '--seeds', '2', '--set', 'episodes=50',
+                      '--set', 'algorithm=sarsa', '--set', 'seed=7')
+    assert done.returncode == 0, done.stderr
+    assert '2 seeds (from 7), 50 episodes each' in done.stdout
+    assert '| sarsa |' in done.stdout and '| aeq |' not in done.stdout
+    done = experiment('--scene', 'scene1', '--seeds', '2', '--set', 'episodes=50',
+                      '--episodes', '60', '--algorithms', 'aeq')
+    assert '60 episodes each' in done.stdout and '| aeq |' in done.stdout
+
+
+@pytest.mark.skipif(not os.path.isdir(SHARED_MAPS),
+                    reason='../shared/maps (the nav2 maps) is absent beside the repository')
+@pytest.mark.parametrize('name, start, goal', [
+    ('tb3_sandbox', (-1.49, -0.49), (1.81, 0.51)),
+    ('depot', (2.03, 2.02), (27.02, 12.98)),
+])
+def test_map_file_experiments_on_nav2s_maps(tmp_path, name, start, goal):
+    yaml_path = os.path.join(SHARED_MAPS, f'{name}.yaml')
+    out = tmp_path / 'runs.json'
+    done = experiment('--map-yaml', yaml_path, f'--start={start[0]},{start[1]}',
+                      f'--goal={goal[0]},{goal[1]}', '--params-file', PRESET,
+                      '--set', 'robot_radius=0.15', '--seeds', '3', '--json', str(out))
+    assert done.returncode == 0, done.stderr
+    check_runs(json.loads(out.read_text()), yaml_path, start, goal, 0.15)
