@@ -160,3 +160,22 @@ def test_the_preset_plans_on_nav2s_tb3_sandbox(start_node, client):
                      timeout=60, what='the end of training')
     check_plan(plans[-1], np.asarray(data.values), data.resolution, data.origin[:2], 0.15, 0.0,
                start, goal)
+
+
+def test_long_training_says_how_it_goes_and_stops_at_its_time_budget(start_node, client):
+    watcher = client()
+    plans = watcher.subscribe(Path, 'plan', LATCHED)
+    watcher.subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
+    learner = start_node('learner', preset(max_training_s=1.5, progress_period_s=0.2, seed=1))
+    # A 101 x 101 maze takes the learner about ten seconds: far beyond the budget.
+    start_node('gridmap', {'scene': 'maze:101x101:3', 'resolution': 0.05})
+    watcher.wait_for(lambda: any(state.startswith('finished') for state in states(watcher)),
+                     timeout=60, what='the end of training')
+    log = learner.output()
+    progress = [line for line in log.splitlines() if 'best path so far' in line]
+    assert len(progress) >= 3, log[-2000:]
+    assert 'of the time budget left' in progress[-1] and 'success rate' in progress[-1]
+    assert 'time budget of 1.5 s spent' in log
+    finished = [state for state in states(watcher) if state.startswith('finished')][-1]
+    if 'greedy path no path' not in finished:  # a path found in time is the plan
+        assert plans[-1].poses
