@@ -143,7 +143,7 @@ def test_derived_settings_follow_the_grid_size():
     small, note = derive_for_grid(config, 12, 12)
     large, _ = derive_for_grid(config, 1000, 1000)
     assert small.gamma == 0.99 and small.episodes == 1000 and '12 x 12' in note
-    assert large.gamma == pytest.approx(0.9999) and large.episodes == 1_000_000
+    assert large.gamma == pytest.approx(0.9999) and large.episodes == 2_000_000
     assert derive_for_grid(LearnerConfig(), 1000, 1000) == (LearnerConfig(), '')
 
 

@@ -143,11 +143,12 @@ class LearnerConfig:
 
 # derive_from_map: gamma keeps the longest possible path (every cell once) worth more than
 # exp(-GAMMA_HORIZON_NATS) of the goal, far from underflow; the budget allows EPISODES_PER_CELL
-# episodes a planning cell, since each episode that misses the goal teaches a new move.
+# episodes a planning cell: each episode that misses the goal teaches a new move (at most four
+# a cell), and mazes, the worst case measured, need about one a cell.
 GAMMA_FLOOR = 0.99
 GAMMA_CEILING = 1.0 - 1e-6
 GAMMA_HORIZON_NATS = 100.0
-EPISODES_PER_CELL = 1.0
+EPISODES_PER_CELL = 2.0
 MIN_DERIVED_EPISODES = 1000
 
 
