@@ -30,7 +30,13 @@ import pytest
 
 DOMAIN_ID = ensure_local_ros_env()
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# Map files made for the tests, in the repository; the real nav2 maps beside it are optional.
+TEST_DATA = os.path.join(REPO, 'test', 'data')
 SHARED_MAPS = os.path.join(REPO, os.pardir, 'shared', 'maps')
+needs_shared_maps = pytest.mark.skipif(
+    not os.path.isdir(SHARED_MAPS),
+    reason='../shared/maps is absent: the real nav2 maps (tb3_sandbox, depot, empty_room) sit '
+           'beside a development checkout, not in the repository')
 
 
 class NodeProcess:

@@ -25,6 +25,7 @@ import pickle
 import tempfile
 
 from aeq_ros.core.mapfile import load_map_yaml, MapData, MapFileError, save_map
+from conftest import needs_shared_maps, SHARED_MAPS, TEST_DATA
 from hypothesis import event, given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -32,10 +33,15 @@ from PIL import Image
 import pytest
 import yaml
 
-MAPS = os.path.join(os.path.dirname(__file__), '..', '..', 'shared', 'maps')
-TB3 = os.path.join(MAPS, 'tb3_sandbox.yaml')
-DEPOT = os.path.join(MAPS, 'depot.yaml')
-EMPTY_ROOM = os.path.join(MAPS, 'empty_room.yaml')
+# Hand-written maps of test/data (see its README.md), always there.
+WARD = os.path.join(TEST_DATA, 'ward.yaml')
+WARD_LENIENT = os.path.join(TEST_DATA, 'ward_lenient.yaml')
+SHADES = os.path.join(TEST_DATA, 'shades.yaml')
+MISSING_IMAGE = os.path.join(TEST_DATA, 'missing_image.yaml')
+# The real nav2 maps beside the repository; the tests that read them skip when they are absent.
+TB3 = os.path.join(SHARED_MAPS, 'tb3_sandbox.yaml')
+DEPOT = os.path.join(SHARED_MAPS, 'depot.yaml')
+EMPTY_ROOM = os.path.join(SHARED_MAPS, 'empty_room.yaml')
 
 
 def read_pgm(path):
@@ -89,8 +95,72 @@ def write_yaml(path, **keys):
     return str(path)
 
 
-# --- the real maps --------------------------------------------------------------------------
+# --- the hand-written maps of test/data ------------------------------------------------------
 
+def image_of(yaml_path):
+    """Return the path of the image a map YAML file names (relative to the YAML file)."""
+    with open(yaml_path) as stream:
+        meta = yaml.safe_load(stream)
+    return meta, os.path.join(os.path.dirname(yaml_path), meta['image'])
+
+
+def test_ward_metadata():
+    m = load_map_yaml(WARD)
+    assert isinstance(m, MapData)
+    assert m.values.dtype == np.int8
+    assert m.values.shape == (5, 7)
+    assert (m.width, m.height) == (7, 5)
+    assert m.resolution == 0.5
+    assert m.origin == (-1.0, -0.5, 0.0)
+    assert m.source == WARD
+    lenient = load_map_yaml(WARD_LENIENT)
+    assert (lenient.resolution, lenient.origin) == (0.25, (2.0, 1.0, 0.0))
+
+
+def test_ward_cells_by_hand():
+    # test/data/README.md shows ward.pgm top row first; the grid's row 0 is its bottom row.
+    unknown_kept = [[0, 0, 0, 0, 0, 100, -1],
+                    [-1, 100, 100, 100, 0, 100, 0],
+                    [0, 100, 0, 0, 0, 0, 0],
+                    [0, 100, 0, 100, 0, -1, -1],
+                    [0, 0, 0, 100, 0, 0, -1]]
+    assert load_map_yaml(WARD).values.tolist() == unknown_kept
+    # free_thresh 0.25: 205 (occ 0.196) is free; 128 (occ 0.498) stays unknown.
+    lenient = [[0, 0, 0, 0, 0, 100, -1],
+               [0, 100, 100, 100, 0, 100, 0],
+               [0, 100, 0, 0, 0, 0, 0],
+               [0, 100, 0, 100, 0, 0, 0],
+               [0, 0, 0, 100, 0, 0, 0]]
+    assert load_map_yaml(WARD_LENIENT).values.tolist() == lenient
+
+
+def test_scale_png_by_hand():
+    # test/data/shades.png in scale mode (thresholds 0.65 and 0.25): white 0, black 100,
+    # 128 -> rint(62.01) = 62, red (occ 0.667) 100, 180 -> 11, 200 (occ 0.216) 0, 100 -> 89,
+    # any alpha below 255 -> -1.
+    top_to_bottom = [[0, 100, 62, 100], [11, 0, -1, 89], [0, 0, 100, -1]]
+    assert load_map_yaml(SHADES).values.tolist() == top_to_bottom[::-1]
+
+
+def test_values_are_read_only():
+    m = load_map_yaml(WARD)
+    with pytest.raises(ValueError):
+        m.values[0, 0] = 0
+
+
+def test_missing_image_is_named():
+    with pytest.raises(MapFileError) as info:
+        load_map_yaml(MISSING_IMAGE)
+    message = str(info.value)
+    assert 'missing' in message
+    assert os.path.join(TEST_DATA, 'absent.pgm') in message
+    assert 'missing_image.yaml' in message
+    assert isinstance(info.value, ValueError)
+
+
+# --- the real maps (../shared/maps), and the hand-written ones by the same rules ---------------
+
+@needs_shared_maps
 def test_tb3_sandbox_metadata():
     m = load_map_yaml(TB3)
     assert isinstance(m, MapData)
@@ -103,6 +173,7 @@ def test_tb3_sandbox_metadata():
     assert m.source == TB3
 
 
+@needs_shared_maps
 def test_depot_metadata():
     m = load_map_yaml(DEPOT)
     assert m.values.shape == (307, 604)
@@ -113,7 +184,13 @@ def test_depot_metadata():
 
 # (yaml, image row, image column, the byte there); each byte differs from the one in the
 # mirrored row height - 1 - row, so an unflipped or wrongly flipped map fails.
-KNOWN_CELLS = [
+WARD_CELLS = [
+    (WARD, 0, 3, 0), (WARD, 3, 2, 0), (WARD, 0, 6, 205), (WARD, 3, 0, 205),
+    (WARD, 1, 2, 254), (WARD, 0, 5, 254), (WARD, 4, 6, 128),
+    (WARD_LENIENT, 0, 3, 0), (WARD_LENIENT, 3, 0, 205), (WARD_LENIENT, 1, 2, 254),
+    (WARD_LENIENT, 4, 6, 128),
+]
+SHARED_CELLS = [
     (TB3, 132, 178, 0), (TB3, 163, 225, 0),
     (TB3, 160, 177, 205), (TB3, 239, 236, 205),
     (TB3, 133, 180, 254), (TB3, 225, 180, 254),
@@ -121,16 +198,17 @@ KNOWN_CELLS = [
     (DEPOT, 5, 598, 205), (DEPOT, 306, 582, 205),
     (DEPOT, 0, 226, 254), (DEPOT, 303, 31, 254),
 ]
-# tb3_sandbox: free_thresh 0.196, so 205 (occ 0.19608) is unknown; depot: free_thresh 0.25, so
-# 205 is free. 0 is occupied (occ 1.0) and 254 free (occ 0.0039) in both.
-EXPECTED_BY_BYTE = {TB3: {0: 100, 205: -1, 254: 0}, DEPOT: {0: 100, 205: 0, 254: 0}}
+# free_thresh 0.196 (tb3_sandbox, ward), so 205 (occ 0.19608) is unknown; free_thresh 0.25
+# (depot, ward_lenient), so 205 is free. 0 is occupied (occ 1.0), 254 free (occ 0.0039) and
+# 128 unknown (occ 0.498) in all.
+EXPECTED_BY_BYTE = {TB3: {0: 100, 205: -1, 254: 0}, DEPOT: {0: 100, 205: 0, 254: 0},
+                    WARD: {0: 100, 205: -1, 254: 0, 128: -1},
+                    WARD_LENIENT: {0: 100, 205: 0, 254: 0, 128: -1}}
 
 
-@pytest.mark.parametrize('yaml_path,row,col,byte', KNOWN_CELLS)
-def test_known_cells(yaml_path, row, col, byte):
-    with open(yaml_path) as stream:
-        meta = yaml.safe_load(stream)
-    width, height, rows = read_pgm(os.path.join(MAPS, meta['image']))
+def check_known_cell(yaml_path, row, col, byte):
+    meta, image = image_of(yaml_path)
+    width, height, rows = read_pgm(image)
     assert rows[row][col] == byte
     assert rows[height - 1 - row][col] != byte
     expected = expected_trinary(byte, meta['occupied_thresh'], meta['free_thresh'])
@@ -142,11 +220,20 @@ def test_known_cells(yaml_path, row, col, byte):
     assert m.values.ravel()[width * (height - 1 - row) + col] == expected
 
 
-@pytest.mark.parametrize('yaml_path', [TB3, DEPOT])
-def test_whole_map_matches_raw_bytes(yaml_path):
-    with open(yaml_path) as stream:
-        meta = yaml.safe_load(stream)
-    width, height, rows = read_pgm(os.path.join(MAPS, meta['image']))
+@pytest.mark.parametrize('yaml_path,row,col,byte', WARD_CELLS)
+def test_known_cells(yaml_path, row, col, byte):
+    check_known_cell(yaml_path, row, col, byte)
+
+
+@needs_shared_maps
+@pytest.mark.parametrize('yaml_path,row,col,byte', SHARED_CELLS)
+def test_known_cells_of_nav2_maps(yaml_path, row, col, byte):
+    check_known_cell(yaml_path, row, col, byte)
+
+
+def check_whole_map(yaml_path):
+    meta, image = image_of(yaml_path)
+    width, height, rows = read_pgm(image)
     table = {b: expected_trinary(b, meta['occupied_thresh'], meta['free_thresh'])
              for b in range(256)}
     expected = np.array([[table[b] for b in rows[height - 1 - y]] for y in range(height)],
@@ -158,20 +245,25 @@ def test_whole_map_matches_raw_bytes(yaml_path):
     assert int((m.values == 100).sum()) == occupied
 
 
-def test_values_are_read_only():
-    m = load_map_yaml(TB3)
-    with pytest.raises(ValueError):
-        m.values[0, 0] = 0
+@pytest.mark.parametrize('yaml_path', [WARD, WARD_LENIENT])
+def test_whole_map_matches_raw_bytes(yaml_path):
+    check_whole_map(yaml_path)
 
 
+@needs_shared_maps
+@pytest.mark.parametrize('yaml_path', [TB3, DEPOT])
+def test_whole_nav2_map_matches_raw_bytes(yaml_path):
+    check_whole_map(yaml_path)
+
+
+@needs_shared_maps
 def test_empty_room_image_is_missing():
     with pytest.raises(MapFileError) as info:
         load_map_yaml(EMPTY_ROOM)
     message = str(info.value)
     assert 'missing' in message
-    assert os.path.join(MAPS, 'empty.pgm') in message
+    assert os.path.join(SHARED_MAPS, 'empty.pgm') in message
     assert 'empty_room.yaml' in message
-    assert isinstance(info.value, ValueError)
 
 
 def test_error_pickles():

@@ -21,9 +21,9 @@ from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.grid import Grid, load_scene
 from aeq_ros.core.learners import Trainer
-from aeq_ros.core.mapfile import load_map_yaml
+from aeq_ros.core.mapfile import load_map_yaml, save_map
 from aeq_ros.core.paths import is_valid_path
-from conftest import SHARED_MAPS
+from conftest import needs_shared_maps, SHARED_MAPS, TEST_DATA
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
@@ -187,13 +187,7 @@ def test_two_namespaced_suites_do_not_see_each_other(start_node, client):
     assert '/plan' not in topics and '/map' not in topics
 
 
-@pytest.mark.parametrize('name, start, goal', [
-    ('tb3_sandbox', [-2.0, -0.5], [1.5, 0.5]),
-    ('depot', [2.0, 2.0], [5.0, 3.0]),
-])
-def test_gridmap_publishes_map_server_maps_as_map_server_would(
-        start_node, client, name, start, goal):
-    yaml_path = os.path.join(SHARED_MAPS, f'{name}.yaml')
+def check_gridmap_publishes_as_map_server(start_node, client, yaml_path, start, goal):
     watcher = client()
     maps = watcher.subscribe(OccupancyGrid, 'map', LATCHED)
     starts = watcher.subscribe(PoseStamped, 'aeq/start', LATCHED)
@@ -209,15 +203,45 @@ def test_gridmap_publishes_map_server_maps_as_map_server_would(
     assert np.array_equal(np.asarray(grid_map.data, dtype=np.int8), data.values.ravel())
     assert set(np.unique(grid_map.data)) <= {-1, 0, 100}
     assert (starts[-1].pose.position.x, starts[-1].pose.position.y) == pytest.approx(start)
+    assert (goals[-1].pose.position.x, goals[-1].pose.position.y) == pytest.approx(goal)
     assert grid_map.header.frame_id == 'map'
+    return grid_map
+
+
+def test_gridmap_publishes_a_map_file_as_map_server_would(start_node, client, tmp_path):
+    # A map the project writes itself (save_map), 4 x 3 cells of 0.5 m from (-1, 2): the first
+    # row of data is the bottom row, so its last cell (3, 0) is the occupied one.
+    values = np.array([[0, 0, 0, 100], [0, -1, 0, 0], [0, 0, 100, 0]], dtype=np.int8)
+    yaml_path = str(tmp_path / 'made.yaml')
+    save_map(values, 0.5, (-1.0, 2.0, 0.0), yaml_path)
+    grid_map = check_gridmap_publishes_as_map_server(
+        start_node, client, yaml_path, [-0.75, 2.25], [0.75, 3.25])
+    assert list(grid_map.data) == [0, 0, 0, 100, 0, -1, 0, 0, 0, 0, 100, 0]
+
+
+def test_gridmap_publishes_a_hand_written_pgm_as_map_server_would(start_node, client):
+    # test/data/ward.yaml: 7 x 5 cells of 0.5 m from (-1, -0.5).
+    check_gridmap_publishes_as_map_server(
+        start_node, client, os.path.join(TEST_DATA, 'ward.yaml'), [-0.75, -0.25], [1.75, 1.75])
+
+
+@needs_shared_maps
+@pytest.mark.parametrize('name, start, goal', [
+    ('tb3_sandbox', [-2.0, -0.5], [1.5, 0.5]),
+    ('depot', [2.0, 2.0], [5.0, 3.0]),
+])
+def test_gridmap_publishes_map_server_maps_as_map_server_would(
+        start_node, client, name, start, goal):
+    check_gridmap_publishes_as_map_server(
+        start_node, client, os.path.join(SHARED_MAPS, f'{name}.yaml'), start, goal)
 
 
 def test_gridmap_reports_a_missing_map_image_and_keeps_running(start_node, client):
-    gridmap = start_node('gridmap', {'map_yaml': os.path.join(SHARED_MAPS, 'empty_room.yaml')})
+    gridmap = start_node('gridmap', {'map_yaml': os.path.join(TEST_DATA, 'missing_image.yaml')})
     watcher = client()
     watcher.wait_for(lambda: 'cannot publish a map' in gridmap.output() or not gridmap.alive(),
                      what='the error line')
     output = gridmap.output()
-    assert 'empty.pgm' in output and 'missing' in output
+    assert 'absent.pgm' in output and 'missing' in output
     assert 'Traceback' not in output
     assert gridmap.alive()
