@@ -12,26 +12,24 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The results report: statistics helpers, map generators, Dyna-AEQ's model, the command."""
+"""
+What the results report relies on: statistics helpers, map generators, Dyna-AEQ's model.
+
+The report's own modules are tested in the files that mirror them (test/test_report_*.py).
+"""
 
 from collections import deque
-import json
 import math
-import os
 
-from aeq_ros import report
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.generators import generate, maze, random_map
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid, load_scene, SceneError
 from aeq_ros.core.learners import N_ACTIONS, Trainer
-from aeq_ros.core.runs import run_once
 from aeq_ros.core.stats import (bootstrap_ci, format_p, mann_whitney, mean_ci, t_quantile,
                                 wilson_ci)
+from aeq_ros.report.variants import FAST
 import numpy as np
 import pytest
-
-RUN_KEYS = {'algorithm', 'seed', 'converged', 'convergence_episode', 'convergence_time_s',
-            'run_time_s', 'env_steps', 'path_length', 'turns', 'path'}
 
 
 # --- statistics ---------------------------------------------------------------------------
@@ -210,7 +208,7 @@ def _read_cells(trainer):
 
 @pytest.mark.parametrize('settings', [
     {},  # the defaults: planning_steps 10, q_init 0, the paper's stages
-    dict(report.FAST),
+    dict(FAST),
     {'planning_steps': 10, 'q_init': 2.0, 'alpha_start': 1.0, 'alpha_end': 1.0, 'T1': 2,
      'T2': 2, 'T3': 2}])
 def test_dyna_aeq_never_reads_cells_it_did_not_try(settings):
@@ -246,71 +244,3 @@ def test_dyna_aeq_never_reads_cells_it_did_not_try(settings):
     third.train()
     assert not np.array_equal(first.q, third.q)
     assert first.q.shape[1] == N_ACTIONS
-
-
-# --- the report's runs and the command ------------------------------------------------------
-
-def test_budgeted_run_is_run_once_without_limits():
-    grid = load_scene('scene2')
-    config = LearnerConfig(algorithm='sarsa', seed=4)
-    ours, theirs = report.budgeted_run(grid, config), run_once(grid, config)
-    for key in RUN_KEYS - {'run_time_s', 'convergence_time_s'}:
-        assert ours[key] == theirs[key]
-    capped = report.budgeted_run(grid, config, max_env_steps=500)
-    assert capped['stopped_early'] and capped['episodes_trained'] < config.episodes
-    assert capped['env_steps'] >= 500 and RUN_KEYS <= set(capped)
-
-
-def test_reward_optimal_path_and_moved_obstacles():
-    # At gamma 0.9 the reward of eq. 6 makes a 25 x 25 maze's optimal policy loop; on scene1
-    # its greedy path is a shortest one.
-    assert report.reward_optimal_path(load_scene('maze:25x25:1'), 0.9) is None
-    assert len(report.reward_optimal_path(load_scene('scene1'), 0.9)) - 1 == 22
-    before, after, moves = report.moved_grid('scene1')
-    assert int(before.blocked.sum()) == int(after.blocked.sum()) and len(moves) == 3
-    for old, new in moves:
-        assert before.blocked[old] and not after.blocked[old] and after.blocked[new]
-    _, random_after, _ = report.moved_grid(report.RECONVERGENCE_RANDOM)
-    assert random_after.goal in _reachable_cells(random_after)
-
-
-def test_scaling_task_on_a_small_map():
-    result = report.task_scale('random:12x12:0.2:1', 'dyna_fast', [0])
-    assert result['episodes'] == 300 and result['max_env_steps'] == 600 * 144
-    (run,) = result['runs']
-    assert RUN_KEYS | {'episodes_trained', 'stopped_early'} == set(run)
-    assert report.scaling_episodes(load_scene('maze:25x25:1')) == 1302
-    config = report.VARIANTS['aeq'].config(0, 1302)
-    assert (config.T1, config.T2, config.T3, config.episodes) == (434, 434, 434, 1302)
-
-
-def test_report_command_writes_every_file(tmp_path, capsys):
-    out = tmp_path / 'results'
-    assert report.main(['--seeds', '2', '--out', str(out), '--no-scaling', '--no-tuning',
-                        '--jobs', '1']) == 0
-    printed = capsys.readouterr().out
-    assert 'main scene1 aeq: 2 runs' in printed and 'wrote' in printed
-    names = set(os.listdir(out))
-    assert {'table.md', 'README.md', 'results.json', 'paths_scene1.png', 'paths_scene2.png',
-            'curves_scene1.png', 'curves_scene2.png', 'schedules.png'} <= names
-    for name in names:
-        assert os.path.getsize(out / name) > 0
-    with open(out / 'results.json', encoding='utf-8') as source:
-        document = json.load(source)
-    main_docs = [doc for doc in document['documents'] if doc['section'] == 'main']
-    assert {(doc['scene'], doc['variant']) for doc in main_docs} == {
-        (scene, name) for scene in report.SCENES for name in report.MAIN_VARIANTS}
-    for doc in document['documents']:
-        assert {'scene', 'optimal_length', 'runs'} <= set(doc)
-        assert len(doc['runs']) == 2
-        for run in doc['runs']:
-            assert RUN_KEYS <= set(run)
-    assert {doc['start'] for doc in document['documents']
-            if doc['section'] == 'reconvergence'} == {'cold', 'warm', 'warm_greedy'}
-    table = (out / 'table.md').read_text()
-    for heading in ("## The paper's Table 1 beside ours", '## Rank tests',
-                    "## The paper's claims, here", '## Beyond the paper',
-                    '## Warm against cold'):
-        assert heading in table
-    assert all(f'{number}. **' in table for number in range(1, 5))
-    assert '![paths_scene1.png](paths_scene1.png)' in (out / 'README.md').read_text()

@@ -1,0 +1,105 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The report command: every file written, in an order that does not depend on the workers."""
+
+import json
+import os
+import random
+import re
+
+from aeq_ros import report
+from aeq_ros.report import command
+from aeq_ros.report.variants import MAIN_VARIANTS, RECONVERGENCE_MAPS, SCENES
+
+RUN_KEYS = {'algorithm', 'seed', 'converged', 'convergence_episode', 'convergence_time_s',
+            'run_time_s', 'env_steps', 'path_length', 'turns', 'path'}
+# Measured times in the text: "1.234 ms", "[0.5, 0.7]" intervals, "12.3 s", ratios to AEQ.
+TIME_FIGURE = re.compile(r'-?\d+\.\d+')
+
+
+def without_times(document):
+    """Drop the measured times from a results.json document."""
+    for doc in document['documents']:
+        for run in doc['runs']:
+            run.pop('run_time_s')
+            run.pop('convergence_time_s')
+    return document
+
+
+def test_report_command_writes_every_file(tmp_path, capsys):
+    out = tmp_path / 'results'
+    assert report.main(['--seeds', '2', '--out', str(out), '--no-scaling', '--no-tuning',
+                        '--jobs', '1']) == 0
+    printed = capsys.readouterr().out
+    assert 'main scene1 aeq: 2 runs' in printed and 'wrote' in printed
+    names = set(os.listdir(out))
+    assert {'table.md', 'README.md', 'results.json', 'paths_scene1.png', 'paths_scene2.png',
+            'curves_scene1.png', 'curves_scene2.png', 'schedules.png'} <= names
+    for name in names:
+        assert os.path.getsize(out / name) > 0
+    with open(out / 'results.json', encoding='utf-8') as source:
+        document = json.load(source)
+    main_docs = [doc for doc in document['documents'] if doc['section'] == 'main']
+    assert [(doc['scene'], doc['variant']) for doc in main_docs] == [
+        (scene, name) for scene in SCENES for name in MAIN_VARIANTS]
+    for doc in document['documents']:
+        assert {'scene', 'optimal_length', 'runs'} <= set(doc)
+        assert len(doc['runs']) == 2
+        for run in doc['runs']:
+            assert RUN_KEYS <= set(run)
+    assert {doc['start'] for doc in document['documents']
+            if doc['section'] == 'reconvergence'} == {'cold', 'warm', 'warm_greedy'}
+    table = (out / 'table.md').read_text()
+    for heading in ("## The paper's Table 1 beside ours", '## Rank tests',
+                    "## The paper's claims, here", '## Beyond the paper',
+                    '## Warm against cold'):
+        assert heading in table
+    assert all(f'{number}. **' in table for number in range(1, 5))
+    assert '![paths_scene1.png](paths_scene1.png)' in (out / 'README.md').read_text()
+
+
+def test_two_reports_differ_only_in_time_figures(tmp_path):
+    # Two workers, so that blocks finish in either order.
+    outs = [tmp_path / 'first', tmp_path / 'second']
+    for out in outs:
+        assert report.main(['--seeds', '2', '--out', str(out), '--no-scaling', '--no-tuning',
+                            '--jobs', '2']) == 0
+    documents = []
+    for out in outs:
+        with open(out / 'results.json', encoding='utf-8') as source:
+            documents.append(without_times(json.load(source)))
+    assert documents[0] == documents[1]
+    tables = [(out / 'table.md').read_text().splitlines() for out in outs]
+    assert len(tables[0]) == len(tables[1])
+    for first, second in zip(*tables):
+        assert TIME_FIGURE.sub('T', first) == TIME_FIGURE.sub('T', second)
+    # Lines with no time in them are the same to the character: verdicts and counts.
+    verdicts = [line for line in tables[0] if line.startswith(('1. **', '2. **', '4. **'))]
+    assert len(verdicts) == 3 and all(line in tables[1] for line in verdicts)
+
+
+def test_results_are_put_in_a_fixed_order():
+    main = [{'kind': 'main', 'scene': scene, 'variant': name}
+            for scene in SCENES for name in MAIN_VARIANTS]
+    reconverge = [{'kind': 'reconverge', 'scene': key, 'variant': name}
+                  for key in RECONVERGENCE_MAPS for name in ('aeq', 'dyna_fast')]
+    tune = [{'kind': 'tune', 'scene': scene, 'setting': setting}
+            for setting in ((1, 0.5, 1), (1, 0.5, 2), (2, 0.75, 1)) for scene in SCENES]
+    shuffled = {'main': main[::-1], 'reconverge': reconverge[::-1], 'tune': list(tune),
+                'scale': [], 'qstar': []}
+    random.Random(3).shuffle(shuffled['tune'])
+    command.in_fixed_order(shuffled)
+    assert shuffled['main'] == main and shuffled['reconverge'] == reconverge
+    assert shuffled['tune'] == tune
