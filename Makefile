@@ -7,8 +7,15 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.aeq_ros-installed
 
 # Network rule: DDS discovery stays on this machine, and every make run gets a domain of its own
-# (a free one, claimed by aeq_ros.rosenv) unless the caller chose one.
-export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+# (a free one, claimed by aeq_ros.rosenv, which says which) unless the caller chose one. A variable
+# set but empty counts as unset: rcl reads an empty discovery range as SUBNET, and `?=` would keep
+# the empty value.
+ifeq ($(strip $(ROS_AUTOMATIC_DISCOVERY_RANGE)),)
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+endif
+ifeq ($(strip $(ROS_DOMAIN_ID)),)
+unexport ROS_DOMAIN_ID
+endif
 
 .PHONY: run test bench report clean
 
