@@ -52,13 +52,14 @@ def run_once(grid: Grid, config: LearnerConfig) -> Dict[str, Any]:
         'convergence_episode': convergence,
         'convergence_time_s': None if convergence_time is None else round(convergence_time, 7),
         'run_time_s': round(run_time, 7),
-        'episodes': trainer.episode,
-        'certified_episode': trainer.certified_episode,
-        'stop_reason': trainer.stop_reason,
         'env_steps': trainer.env_steps,
         'path_length': None if path is None else len(path) - 1,
         'turns': None if path is None else count_turns(path),
         'path': None if path is None else [list(cell) for cell in path],
+        # Beyond the paper's measures: where a run stopped, for the learners that stop early.
+        'episodes': trainer.episode,
+        'stop_reason': trainer.stop_reason,
+        'certified_episode': trainer.certified_episode,
     }
 
 
