@@ -39,6 +39,18 @@ needs_shared_maps = pytest.mark.skipif(
            'beside a development checkout, not in the repository')
 
 
+def pytest_sessionstart(session):
+    """
+    Compile the training kernel once, before any test starts a learner.
+
+    numba caches it beside the sources, so every learner process then loads it in seconds;
+    without this the first learners of a fresh clone compile it each, which takes tens of
+    seconds on a loaded machine, longer than a test waits for a node.
+    """
+    from aeq_ros.core.learners import warm_up
+    warm_up()
+
+
 class NodeProcess:
     """A node started as its own process (``python -m aeq_ros.nodes.NAME``), output to a file."""
 

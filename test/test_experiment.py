@@ -24,7 +24,7 @@ from aeq_ros.core.grid import Grid
 from aeq_ros.core.mapfile import load_map_yaml, save_map
 from aeq_ros.core.planning_grid import build_planning_grid, clearance
 from aeq_ros.core.search import shortest_path_length
-from conftest import REPO, SHARED_MAPS
+from conftest import needs_shared_maps, REPO, SHARED_MAPS
 import numpy as np
 import pytest
 
@@ -103,8 +103,7 @@ def test_settings_that_name_the_runs_are_honoured():
     assert '60 episodes each' in done.stdout and '| aeq |' in done.stdout
 
 
-@pytest.mark.skipif(not os.path.isdir(SHARED_MAPS),
-                    reason='../shared/maps (the nav2 maps) is absent beside the repository')
+@needs_shared_maps
 @pytest.mark.parametrize('name, start, goal', [
     ('tb3_sandbox', (-1.49, -0.49), (1.81, 0.51)),
     ('depot', (2.03, 2.02), (27.02, 12.98)),

@@ -22,7 +22,7 @@ from aeq_ros.core.grid import Grid
 from aeq_ros.core.mapfile import load_map_yaml, save_map
 from aeq_ros.core.planning_grid import build_planning_grid, clearance
 from aeq_ros.core.search import shortest_path_length
-from conftest import REPO, SHARED_MAPS
+from conftest import needs_shared_maps, REPO, SHARED_MAPS
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
@@ -145,8 +145,7 @@ def test_the_same_cells_at_another_origin_give_a_plan_at_the_new_place(start_nod
     assert plans[-1].poses[-1].pose.position.x == pytest.approx(111.5)
 
 
-@pytest.mark.skipif(not os.path.isdir(SHARED_MAPS),
-                    reason='../shared/maps (the nav2 maps) is absent beside the repository')
+@needs_shared_maps
 def test_the_preset_plans_on_nav2s_tb3_sandbox(start_node, client):
     yaml_path = os.path.join(SHARED_MAPS, 'tb3_sandbox.yaml')
     data = load_map_yaml(yaml_path)

@@ -26,7 +26,6 @@ from aeq_ros.core.generators import generate, maze, random_map
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid, SceneError
 from aeq_ros.core.kernel import N_ACTIONS
 from aeq_ros.core.learners import Trainer
-from aeq_ros.core.runs import run_once
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.stats import (bootstrap_ci, format_p, mann_whitney, mean_ci, t_quantile,
                                 wilson_ci)

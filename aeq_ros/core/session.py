@@ -334,10 +334,10 @@ class PlanningSession:
             return f'run {self.run_id}: the start is the goal, the plan is one pose'
         path = trainer.final_path()
         length = 'no path to the goal' if path is None else f'{len(path) - 1} moves'
-        text = (f'run {self.run_id} finished {trainer.episode} episodes ({trainer.stop_reason}, '
-                f'{trainer.elapsed_s:.3f} s of training): greedy path {length} '
+        text = (f'run {self.run_id} finished {trainer.episode} episodes: greedy path {length} '
                 f'(optimum {self.optimal_length}), converged at episode '
-                f'{trainer.convergence_episode}; path {path}')
+                f'{trainer.convergence_episode}; {trainer.stop_reason} after '
+                f'{trainer.elapsed_s:.3f} s of training; path {path}')
         if trainer.grid.cols <= DRAWN_COLUMNS:  # small enough to read in a terminal
             text += '\n' + draw_path(trainer.grid, path)
         return text
