@@ -12,4 +12,23 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The ROS 2 nodes: thin wiring of parameters, topics and timers around the core."""
+"""
+The ROS 2 nodes: thin wiring of parameters, topics and timers around the core.
+
+Importing this package (as ``python -m aeq_ros.nodes.NAME`` and the console scripts do, before
+the second or so of imports of numba, NumPy and rclpy) makes SIGINT and SIGTERM end the process
+with exit code 0 and no traceback until a node's entry point (``aeq_ros.nodes.entry``) takes
+over; a process that has chosen its own handlers keeps them.
+"""
+
+import signal
+
+
+def _stop_while_importing(signum, frame):
+    raise SystemExit(0)  # nothing has started yet: nothing to save, nothing to say
+
+
+for _signum, _default in ((signal.SIGINT, signal.default_int_handler),
+                          (signal.SIGTERM, signal.SIG_DFL)):
+    if signal.getsignal(_signum) is _default:
+        signal.signal(_signum, _stop_while_importing)

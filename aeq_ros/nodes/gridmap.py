@@ -19,19 +19,16 @@ Publishes map (OccupancyGrid), aeq/start and aeq/goal (PoseStamped at cell centr
 as nav2's map_server latches its map, and again whenever its parameters change.
 """
 
-import signal
-
 from aeq_ros import conversions
 from aeq_ros.core.config import GridmapConfig
 from aeq_ros.core.grid import load_scene, SceneError
 from aeq_ros.core.mapfile import load_map_yaml, MapFileError
-from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
+from aeq_ros.nodes.entry import main_of
+from aeq_ros.parameters import apply_changes, declare_settings, refusal
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 
@@ -108,26 +105,7 @@ class GridMap(Node):
         return refusal(problems)
 
 
-def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = GridMap()
-    except SettingsError as error:
-        rclpy.logging.get_logger('gridmap').fatal(f'refusing to start: {error}')
-        rclpy.try_shutdown()
-        raise SystemExit(1)
-    except (KeyboardInterrupt, ExternalShutdownException):  # stopped while starting up
-        rclpy.try_shutdown()
-        return
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut this short
-        node.destroy_node()
-        rclpy.try_shutdown()
-
+main = main_of(GridMap)
 
 if __name__ == '__main__':
     main()

@@ -20,20 +20,18 @@ diagnostics (relative names). Training runs in time-boxed chunks on a timer, so 
 answering parameter and topic traffic while it trains.
 """
 
-import signal
-
 from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.session import PlanError, PlanningSession
-from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
+from aeq_ros.nodes.entry import main_of
+from aeq_ros.parameters import apply_changes, declare_settings, refusal
 from aeq_ros.topics import EPISODES, LATCHED, publish_while_up, RELIABLE
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
 import rclpy
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 OK, ERROR = DiagnosticStatus.OK, DiagnosticStatus.ERROR
@@ -210,35 +208,15 @@ class Learner(Node):
         if changed:
             self.schedule_restart(f'a change of {", ".join(changed)}')
 
-    def save_checkpoint(self) -> None:
+    def destroy_node(self) -> None:
+        """Save the checkpoint (the last work of a stopping learner), then destroy the node."""
         error = self.session.save()
         if error:
             self.get_logger().error(error)
+        super().destroy_node()
 
 
-def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = Learner()
-    except SettingsError as error:  # a bad parameter at start-up: say why, exit non-zero
-        rclpy.logging.get_logger('learner').fatal(f'refusing to start: {error}')
-        rclpy.try_shutdown()
-        raise SystemExit(1)
-    except (KeyboardInterrupt, ExternalShutdownException):  # stopped while starting up
-        rclpy.try_shutdown()
-        return
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut this short
-        node.save_checkpoint()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    if node.exit_code:  # exit_when_done and no run could start: a script must know
-        raise SystemExit(node.exit_code)
-
+main = main_of(Learner)
 
 if __name__ == '__main__':
     main()

@@ -21,16 +21,15 @@ its summary on diagnostics with each log line; optionally writes every episode t
 
 import contextlib
 import csv
-import signal
 
 from aeq_ros import conversions
 from aeq_ros.core.config import MonitorConfig
 from aeq_ros.core.success import RunTally, SuccessTracker
-from aeq_ros.parameters import apply_changes, declare_settings, refusal, SettingsError
+from aeq_ros.nodes.entry import main_of
+from aeq_ros.parameters import apply_changes, declare_settings, refusal
 from aeq_ros.topics import EPISODES, publish_while_up, SUCCESS_RATES
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Float32
 
@@ -131,32 +130,13 @@ class Monitor(Node):
             self.open_csv()
 
     def destroy_node(self) -> None:
-        """Close the CSV file, then destroy the node."""
+        """Log the summary and close the CSV file, then destroy the node."""
+        self.log_summary()
         self.close_csv()
         super().destroy_node()
 
 
-def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = Monitor()
-    except SettingsError as error:
-        rclpy.logging.get_logger('monitor').fatal(f'refusing to start: {error}')
-        rclpy.try_shutdown()
-        raise SystemExit(1)
-    except (KeyboardInterrupt, ExternalShutdownException):  # Ctrl-C while starting up
-        rclpy.try_shutdown()
-        return
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut this short
-        node.log_summary()
-        node.destroy_node()
-        rclpy.try_shutdown()
-
+main = main_of(Monitor)
 
 if __name__ == '__main__':
     main()

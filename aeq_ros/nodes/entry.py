@@ -1,0 +1,101 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The one entry point of the three nodes: init, construct, spin, and a clean end on any signal.
+
+SIGINT or SIGTERM at any moment ends a node with exit code 0 and no traceback. rclpy's own
+handlers shut the context down from another thread, which races a node still being built
+(``RCLError: ... context is invalid``, ``failed to create guard_condition``); so they are
+installed only once the node and its executor exist. Until then a signal raises
+KeyboardInterrupt in the main thread, which unwinds the start-up; afterwards it wakes the
+executor and the spin ends. A failure of rcl once the context is down is that same end.
+"""
+
+import signal
+from typing import Callable, Optional
+
+from aeq_ros.parameters import SettingsError
+import rclpy
+from rclpy.exceptions import InvalidHandle
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.node import Node
+from rclpy.signals import install_signal_handlers, SignalHandlerOptions
+
+STOPPED_BY_SHUTDOWN = (KeyboardInterrupt, ExternalShutdownException)
+FAILED_BY_SHUTDOWN = (rclpy_implementation.RCLError, InvalidHandle)
+
+
+class _Signals:
+    """Python-level SIGINT and SIGTERM handling across a node's life."""
+
+    def __init__(self):
+        self.received: Optional[int] = None
+        self.starting = True
+
+    def __call__(self, signum, frame) -> None:
+        first = self.received is None
+        self.received = self.received or signum
+        if first and self.starting:  # later, rclpy's handler (installed over this) ends the spin
+            raise KeyboardInterrupt
+
+    def install(self) -> None:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, self)
+
+
+def run_node(node_class: Callable[[], Node], args=None) -> int:
+    """
+    Run one node until a signal or its own shutdown; return the process's exit code.
+
+    The node's ``destroy_node`` does its last work (the learner saves its checkpoint); its
+    ``exit_code`` attribute, if any, is the result. A SettingsError while it is built is logged
+    as fatal and gives 1.
+    """
+    signals = _Signals()
+    signals.install()
+    node = None
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        node = node_class()
+        executor = SingleThreadedExecutor()
+        install_signal_handlers(SignalHandlerOptions.ALL)  # from now on, a signal ends the spin
+        signals.starting = False
+        if signals.received is None:  # a signal that came during start-up and was swallowed
+            rclpy.spin(node, executor)
+    except SettingsError as error:  # a bad parameter at start-up: say why, exit non-zero
+        rclpy.logging.get_logger(node_class.__name__.lower()).fatal(
+            f'refusing to start: {error}')
+        return 1
+    except STOPPED_BY_SHUTDOWN:
+        pass
+    except FAILED_BY_SHUTDOWN:
+        if rclpy.ok() and signals.received is None:
+            raise
+    finally:
+        signals.starting = False  # a second signal must not cut the last work short
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return getattr(node, 'exit_code', 0)
+
+
+def main_of(node_class: Callable[[], Node]) -> Callable[..., None]:
+    """Return the ``main(args=None)`` of a node's module, as the console scripts call it."""
+    def main(args=None) -> None:
+        code = run_node(node_class, args)
+        if code:
+            raise SystemExit(code)
+    return main

@@ -1,0 +1,97 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The shared node entry point: SIGTERM at any moment ends each node with 0 and no traceback.
+
+Each node is started several times at once and each copy is sent SIGTERM at its own moment, from
+the imports through construction (the learner compiles its kernel) to spinning, and again while
+the node is busy: the learner training, the monitor flooded with episodes.
+"""
+
+import signal
+import time
+
+from aeq_ros import conversions
+from aeq_ros.core.learners import EpisodeResult
+from diagnostic_msgs.msg import DiagnosticStatus
+import pytest
+from test_nodes import EVERY
+from test_robustness import Feeder, SCENE1
+
+DELAYS_S = (0.1, 0.3, 0.6, 0.9, 1.2, 1.6, 2.0)
+
+
+def catches_sigterm(pid):
+    """
+    Whether the process has a SIGTERM handler (bit 15 of SigCgt in /proc/PID/status).
+
+    Before the interpreter has imported aeq_ros.nodes (0.1 to 0.3 s, more with several
+    starting at once), the signal's default action ends the process: the one other end allowed.
+    """
+    with open(f'/proc/{pid}/status') as status:
+        mask = next(int(line.split()[1], 16) for line in status if line.startswith('SigCgt'))
+    return bool(mask & (1 << (signal.SIGTERM - 1)))
+
+
+def ended_cleanly(node, timeout=30.0):
+    """Return (exit code, output) once the node ends; the output must hold no traceback."""
+    code = node.process.wait(timeout)
+    return code, node.output()
+
+
+@pytest.mark.parametrize('name', ['gridmap', 'learner', 'monitor'])
+def test_sigterm_at_any_moment_of_start_up(start_node, name):
+    nodes = [start_node(name) for _ in DELAYS_S]
+    began, caught = time.monotonic(), []
+    for node, delay in zip(nodes, DELAYS_S):
+        time.sleep(max(0.0, began + delay - time.monotonic()))  # the moments are the subject
+        caught.append(catches_sigterm(node.process.pid))
+        node.process.send_signal(signal.SIGTERM)
+    assert caught[-1], 'no node got as far as its imports in 2 s'
+    for node, delay, handled in zip(nodes, DELAYS_S, caught):
+        code, output = ended_cleanly(node)
+        allowed = (0,) if handled else (0, -signal.SIGTERM)
+        assert code in allowed and 'Traceback' not in output, f'after {delay} s:\n{output}'
+
+
+def episode(run_id, number):
+    """Return one aeq/episode message."""
+    result = EpisodeResult(number, number % 2 == 0, 20, -1.0, 0.5, 0.2, 22, False, 0.0)
+    return conversions.episode_status('tester', run_id, result, 22, 'aeq')
+
+
+def test_sigterm_under_load(start_node, client):
+    monitors = [start_node('monitor', {'log_every': 1}, namespace=f'/busy{index}')
+                for index in range(3)]
+    learner = start_node('learner', {'episodes': 1_000_000})
+    feeder = client()
+    publishers = [feeder.node.create_publisher(DiagnosticStatus, f'/busy{index}/aeq/episode',
+                                               EVERY) for index in range(3)]
+    learning = Feeder(feeder)
+    learning.connect()
+    learning.send(SCENE1)
+    learning.wait_state('training')
+    feeder.wait_for(lambda: all(publisher.get_subscription_count() for publisher in publishers),
+                    what='the monitors')
+    for number in range(3000):
+        for publisher in publishers:
+            publisher.publish(episode('flood', number))
+        if number in (500, 1500, 2900):  # each monitor is stopped while its queue is full
+            node = monitors[(500, 1500, 2900).index(number)]
+            node.process.send_signal(signal.SIGTERM)
+    learner.process.send_signal(signal.SIGTERM)
+    for node in monitors + [learner]:
+        code, output = ended_cleanly(node)
+        assert (code, 'Traceback' in output) == (0, False), output
