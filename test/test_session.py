@@ -44,6 +44,7 @@ def test_a_warm_run_resumes_warm_after_a_restart(tmp_path):
     assert first.begin().warm
     first.train_for(10.0, max_episodes=40)  # checkpoints at episodes 20 and 40
     learned = first.trainer.q.copy()
+    first.release()  # the node stops: its claim on the path ends with it
     again = session(path)  # the node starts again, on the moved wall
     again.blocked = MOVED_WALL
     run = again.begin()
@@ -79,6 +80,7 @@ def test_a_checkpoint_with_wrongly_typed_arrays_is_set_aside(tmp_path):
         run = made.begin()
         assert run.resumed_from is None and 'damaged' in run.checkpoint_note
         assert made.trainer.episode == 0 and not made.trainer.q.any()
+        made.release()
         (tmp_path / 'learner.npz.rejected').replace(path)
 
 

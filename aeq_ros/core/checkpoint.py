@@ -16,28 +16,44 @@
 Checkpoints: a Trainer's learned state and what identifies it, saved atomically, loaded safely.
 
 A checkpoint is a NumPy ``.npz`` archive of plain arrays plus one JSON text of metadata (map
-hash, shape, start, goal, algorithm, seed, episode and every training setting). Saving writes a
+hash, shape, start, goal, algorithm, seed, episode and every training setting). Its size follows
+the map, not the episode budget (aeq_ros.core.learners.Trainer.state_arrays). Saving writes a
 temporary file beside the target and moves it over with ``os.replace``, so a crash never leaves
-half a file under the checkpoint's name. Loading never unpickles (``allow_pickle=False``).
+half a file under the checkpoint's name; the temporaries of a write cut short (SIGKILL) are
+removed by the next learner that claims the path. Loading never unpickles
+(``allow_pickle=False``) and checks every value the compiled kernel trusts before the first step.
+
+What the user has at the path stays: anything but a regular file there is refused
+(aeq_ros.core.files), a rejected checkpoint is renamed to the first free ``.rejected``,
+``.rejected.1``, ... and a lock file (``PATH.lock``, held with ``flock`` while the learner lives)
+keeps a second learner from writing over the first one's checkpoint.
 """
 
 from dataclasses import asdict
+import fcntl
+import glob
 import hashlib
 import json
 import os
 import tempfile
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, List, Tuple
 import zipfile
 
+from aeq_ros.core.files import NotARegularFile, open_regular, path_problem
 from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer
+from aeq_ros.core.learners import (C_CONVERGENCE_EPISODE, C_ENV_STEPS, C_PATH_MOVES,
+                                   C_PLANNING_UPDATES, C_SEEN_PAIRS, C_STABLE_EPISODES, Trainer)
 import numpy as np
 
-FORMAT = 'aeq_ros-checkpoint-1'
+FORMAT = 'aeq_ros-checkpoint-2'
 
 
 class CheckpointError(ValueError):
     """A checkpoint that cannot be used: unreadable, not a checkpoint, or for another run."""
+
+
+class CheckpointPathError(OSError):
+    """The checkpoint path cannot be used at all (not a regular file, or another's); say why."""
 
 
 def map_hash(grid: Grid) -> str:
@@ -54,20 +70,30 @@ def identity(trainer: Trainer) -> Dict[str, Any]:
             'goal': list(trainer.grid.goal), 'config': asdict(trainer.config)}
 
 
+def _temporary_prefix(path: str) -> str:
+    return f'.{os.path.basename(path)}.tmp-'
+
+
 def save_checkpoint(path: str, trainer: Trainer) -> None:
-    """Write the trainer's state to ``path`` atomically."""
+    """Write the trainer's state to ``path`` atomically; CheckpointPathError if it is no file."""
+    problem = path_problem(path)
+    if problem:
+        raise CheckpointPathError(problem)
     meta = dict(identity(trainer), episode=trainer.episode,
                 algorithm=trainer.config.algorithm, seed=trainer.config.seed)
     arrays = trainer.state_arrays()
     arrays['meta'] = np.array(json.dumps(meta))
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix='.checkpoint-', suffix='.npz', dir=folder)
+    handle, temporary = tempfile.mkstemp(prefix=_temporary_prefix(path), dir=folder)
     try:
         with os.fdopen(handle, 'wb') as out:
             np.savez(out, **arrays)
             out.flush()
             os.fsync(out.fileno())
+        problem = path_problem(path)  # something put there while this one was written
+        if problem:
+            raise CheckpointPathError(problem)
         os.replace(temporary, path)
     except BaseException:
         if os.path.exists(temporary):
@@ -78,10 +104,16 @@ def save_checkpoint(path: str, trainer: Trainer) -> None:
 def load_checkpoint(path: str) -> Tuple[Dict[str, Any], Dict[str, np.ndarray]]:
     """Read a checkpoint's metadata and arrays; raise CheckpointError naming what is wrong."""
     try:
-        with np.load(path, allow_pickle=False) as archive:
-            arrays = {name: archive[name] for name in archive.files}
+        handle = open_regular(path, os.O_RDONLY)
+    except NotARegularFile as error:
+        raise CheckpointPathError(error.strerror) from None
     except FileNotFoundError:
         raise
+    except OSError as error:
+        raise CheckpointError(f'{path} cannot be opened ({error.strerror or error})') from None
+    try:
+        with os.fdopen(handle, 'rb') as source, np.load(source, allow_pickle=False) as archive:
+            arrays = {name: archive[name] for name in archive.files}
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
         raise CheckpointError(f'{path} is not a readable checkpoint ({error})') from None
     if 'meta' not in arrays:
@@ -95,12 +127,59 @@ def load_checkpoint(path: str) -> Tuple[Dict[str, Any], Dict[str, np.ndarray]]:
     return meta, arrays
 
 
+def kernel_problems(trainer: Trainer) -> List[str]:
+    """
+    List what in a loaded trainer the compiled kernel would trust and must not.
+
+    The kernel indexes with the counters, the path, the remembered pairs and the model without
+    bounds checks, so a crafted value there would write out of bounds; a Q-table that is not
+    finite would train on silently.
+    """
+    rows, cols = trainer.grid.rows, trainer.grid.cols
+    cells, counters, found = rows * cols, trainer.counters, []
+    if not np.isfinite(trainer.q).all():
+        found.append('its Q-table holds values that are not finite')
+    moves = int(counters[C_PATH_MOVES])
+    if not -1 <= moves < cells:
+        found.append(f'its path length {moves} is not in -1..{cells - 1}')
+    elif moves >= 0:
+        path = trainer.path[:moves + 1]
+        if not ((path >= 0).all() and (path[:, 0] < rows).all() and (path[:, 1] < cols).all()):
+            found.append('its greedy path leaves the map')
+    if min(counters[C_STABLE_EPISODES], counters[C_ENV_STEPS],
+           counters[C_PLANNING_UPDATES]) < 0:
+        found.append('a counter of it is negative')
+    if not -1 <= counters[C_CONVERGENCE_EPISODE] < max(trainer.episode, 0):
+        found.append(f'its convergence episode {counters[C_CONVERGENCE_EPISODE]} is not before '
+                     f'episode {trainer.episode}')
+    recent = trainer.history['success'][max(0, trainer.episode - trainer.config.success_window):
+                                        trainer.episode]
+    if not np.isin(recent, (0, 1)).all():
+        found.append('its recent successes are not all 0 or 1')
+    if not np.isin(trainer.model_terminal, (-1, 0, 1)).all():
+        found.append('its model holds terminal flags other than -1, 0 and 1')
+    seen = int(counters[C_SEEN_PAIRS])
+    remembered = np.flatnonzero(trainer.model_terminal.ravel() >= 0)
+    if trainer.config.algorithm != 'dyna_aeq':
+        remembered = remembered[:0]  # the model is not used
+    if seen != remembered.size:
+        found.append(f'it counts {seen} remembered pairs, its model {remembered.size}')
+    elif not np.array_equal(np.sort(trainer.seen_pairs[:seen]), remembered):
+        found.append('its remembered pairs do not match its model')
+    if remembered.size and not ((trainer.model_next >= 0) & (trainer.model_next < cells)).all():
+        found.append(f'its model leads to states outside 0..{cells - 1}')
+    if not np.isfinite(trainer.model_reward).all():
+        found.append('its model holds rewards that are not finite')
+    return found
+
+
 def resume(path: str, trainer: Trainer) -> int:
     """
     Load a matching checkpoint into a fresh trainer and return the episode it resumes from.
 
-    Raises FileNotFoundError when there is no checkpoint, and CheckpointError when there is one
-    that does not match this map, start, goal and settings, or is damaged.
+    Raises FileNotFoundError when there is no checkpoint, CheckpointPathError when the path is
+    not a regular file, and CheckpointError when there is one that does not match this map,
+    start, goal and settings, or is damaged (the trainer is then not to be used).
     """
     meta, arrays = load_checkpoint(path)
     wanted = identity(trainer)
@@ -112,14 +191,65 @@ def resume(path: str, trainer: Trainer) -> int:
         trainer.load_state_arrays(arrays)
     except (KeyError, ValueError) as error:
         raise CheckpointError(f'{path} is damaged: {error}') from None
+    problems = kernel_problems(trainer)
+    if problems:
+        raise CheckpointError(f'{path} is damaged: {"; ".join(problems)}')
     return trainer.episode
 
 
 def set_aside(path: str) -> str:
-    """Move a rejected checkpoint out of the way (keeping it for a person); say where."""
-    target = path + '.rejected'
-    try:
-        os.replace(path, target)
-    except OSError as error:
-        return f'could not be set aside ({error.strerror or error})'
-    return f'set aside as {target}'
+    """Move a rejected checkpoint to the first free .rejected name (keeping it); say where."""
+    for number in range(1000):
+        target = path + ('.rejected' if number == 0 else f'.rejected.{number}')
+        if os.path.lexists(target):
+            continue
+        try:
+            os.rename(path, target)
+        except OSError as error:
+            return f'could not be set aside ({error.strerror or error})'
+        return f'set aside as {target}'
+    return 'could not be set aside (1000 rejected copies are there already)'
+
+
+class CheckpointLock:
+    """The claim of one learner on a checkpoint path: ``PATH.lock``, held with flock."""
+
+    def __init__(self, path: str, owner: str):
+        """
+        Claim ``path`` for ``owner`` (words naming this learner), and remove stale temporaries.
+
+        Raises CheckpointPathError naming the holder when another learner has the path.
+        """
+        self.path, self._handle, lock_path = path, None, path + '.lock'
+        try:
+            folder = os.path.dirname(os.path.abspath(path))
+            os.makedirs(folder, exist_ok=True)
+            handle = open_regular(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as error:
+            where = f' ({error.filename})' if error.filename else ''
+            raise CheckpointPathError(f'cannot write the checkpoint {path}: '
+                                      f'{error.strerror or error}{where}') from None
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.read(handle, 200).decode(errors='replace').strip() or 'unknown'
+            os.close(handle)
+            raise CheckpointPathError(f'{path} is in use by another learner ({holder}, holding '
+                                      f'{lock_path}); this one keeps no checkpoint') from None
+        self._handle = handle
+        os.ftruncate(self._handle, 0)
+        os.pwrite(self._handle, f'{owner}, pid {os.getpid()}\n'.encode(), 0)
+        for stale in glob.glob(os.path.join(glob.escape(folder),
+                                            glob.escape(_temporary_prefix(path)) + '*')):
+            if not path_problem(stale):  # a write of an earlier learner, cut short
+                os.unlink(stale)
+
+    def release(self) -> None:
+        """Give the path up (the lock file stays: removing it would race a new claimant)."""
+        if self._handle is not None:
+            os.close(self._handle)
+            self._handle = None
+
+    def __del__(self):
+        """Release the claim when the lock is dropped."""
+        self.release()

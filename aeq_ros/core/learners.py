@@ -301,24 +301,37 @@ class Trainer:
         """
         Return everything a resumed run needs, as arrays (no pickling needed to save them).
 
-        The Generator's state goes in as its JSON text, so that a resumed run draws the same
-        numbers the uninterrupted one would have.
+        That is the learned state, the counters and the successes of the last
+        ``success_window`` episodes (all sRate reads), so the size follows the map, not the
+        episode budget; the per-episode history before a resume is not kept. The Generator's
+        state goes in as its JSON text, so that a resumed run draws the same numbers the
+        uninterrupted one would have.
         """
         arrays = {name: getattr(self, name) for name in self.LEARNED_STATE}
-        arrays.update({f'history_{key}': value for key, value in self.history.items()})
+        arrays['recent_success'] = self.history['success'][self._recent_episodes()].copy()
         arrays['episode'] = np.array(self.episode, dtype=np.int64)
+        arrays['elapsed_s'] = np.array(self.elapsed_s, dtype=np.float64)
         arrays['rng_state'] = np.array(json.dumps(self.rng.bit_generator.state))
         return arrays
+
+    def _recent_episodes(self, episode: Optional[int] = None) -> slice:
+        episode = self.episode if episode is None else episode
+        return slice(max(0, episode - self.config.success_window), episode)
 
     def load_state_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
         """
         Continue from :meth:`state_arrays` of a run with the same grid and settings.
 
-        Everything is checked before anything is copied: a ValueError leaves the trainer as it
-        was.
+        Shapes, types and the episode are checked before anything is copied: a ValueError
+        leaves the trainer as it was. The values the kernel trusts are checked by the caller
+        (aeq_ros.core.checkpoint) on the loaded trainer.
         """
         targets = {name: getattr(self, name) for name in self.LEARNED_STATE}
-        targets.update({f'history_{key}': value for key, value in self.history.items()})
+        episode = _whole_number(arrays.get('episode'), 'episode')
+        if not 0 <= episode <= self.config.episodes:
+            raise ValueError(f'saved episode {episode} is outside the budget of this run')
+        recent = self._recent_episodes(episode)
+        targets['recent_success'] = self.history['success'][recent]
         for name, target in targets.items():
             saved = arrays.get(name)
             if not isinstance(saved, np.ndarray) or saved.shape != target.shape or \
@@ -327,13 +340,10 @@ class Trainer:
                     f'{getattr(saved, "shape", "?")}'
                 raise ValueError(f'saved {name} is {found}, this run needs {target.dtype} '
                                  f'{target.shape}')
-        episode_array = arrays.get('episode')
-        if not isinstance(episode_array, np.ndarray) or episode_array.shape != () or \
-                episode_array.dtype.kind not in 'iu':
-            raise ValueError('saved episode is not one whole number')
-        episode = int(episode_array)
-        if not 0 <= episode <= self.config.episodes:
-            raise ValueError(f'saved episode {episode} is outside the budget of this run')
+        elapsed = arrays.get('elapsed_s')
+        if not isinstance(elapsed, np.ndarray) or elapsed.shape != () or \
+                elapsed.dtype != np.float64 or not 0.0 <= float(elapsed) < float('inf'):
+            raise ValueError('saved elapsed_s is not one finite number of seconds')
         try:
             state = json.loads(str(arrays['rng_state']))
             probe = np.random.Generator(type(self.rng.bit_generator)())
@@ -344,7 +354,7 @@ class Trainer:
             target[...] = arrays[name]
         self.rng.bit_generator.state = state
         self.episode = episode
-        self.elapsed_s = float(self.history['elapsed_s'][episode - 1]) if episode else 0.0
+        self.elapsed_s = float(elapsed)
 
     @property
     def finished(self) -> bool:
@@ -415,6 +425,12 @@ class Trainer:
                          if history['path_moves'][episode] >= 0 else None),
             converged=bool(history['converged'][episode]),
             elapsed_s=float(history['elapsed_s'][episode])) for episode in chosen]
+
+
+def _whole_number(saved, name: str) -> int:
+    if not isinstance(saved, np.ndarray) or saved.shape != () or saved.dtype.kind not in 'iu':
+        raise ValueError(f'saved {name} is not one whole number')
+    return int(saved)
 
 
 def warm_up() -> None:

@@ -26,7 +26,8 @@ import time
 from typing import List, Optional
 import uuid
 
-from aeq_ros.core.checkpoint import CheckpointError, resume, save_checkpoint, set_aside
+from aeq_ros.core.checkpoint import (CheckpointError, CheckpointLock, CheckpointPathError, resume,
+                                     save_checkpoint, set_aside)
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.learners import EpisodeResult, Trainer
@@ -67,6 +68,7 @@ class RunStart:
     warm: bool = False
     resumed_from: Optional[int] = None
     checkpoint_note: str = ''
+    checkpoint_error: Optional[str] = None  # the path cannot be used at all (said once)
     trivial: bool = False
 
 
@@ -86,6 +88,9 @@ class PlanningSession:
         self._last_run = None  # (Q-table, start, goal, settings) of the last run, for warm starts
         self._run_config = config
         self._resume_pending = True
+        self.owner = 'a learner'  # how another learner's error names this one
+        self._lock: Optional[CheckpointLock] = None
+        self._told: set = set()  # the checkpoint errors said already: each is said once
 
     def missing(self) -> List[str]:
         """List what is still needed before a run can start: 'map', 'start', 'goal'."""
@@ -150,11 +155,18 @@ class PlanningSession:
     def _resume(self, grid: Grid, run: RunStart) -> None:
         """Resume from the checkpoint if it holds this run, cold or warm; else set it aside."""
         path, first_error = self.node_config.checkpoint_path, None
+        problem = self._claim(path)
+        if problem:
+            run.checkpoint_error = self._once(problem)
+            return
         for warm in (False, True):
             trainer = Trainer(grid, self._config_for(warm))
             try:
                 run.resumed_from = resume(path, trainer)
             except FileNotFoundError:
+                return
+            except CheckpointPathError as error:
+                run.checkpoint_error = self._once(str(error))
                 return
             except CheckpointError as error:
                 first_error = first_error or error
@@ -162,6 +174,29 @@ class PlanningSession:
             self.trainer, run.warm = trainer, warm
             return
         run.checkpoint_note = f'{first_error}; {set_aside(path)}, starting fresh'
+
+    def _claim(self, path: str) -> Optional[str]:
+        """Hold the lock of ``path`` (giving up an earlier path's); return why not, or None."""
+        if self._lock is not None and self._lock.path == path:
+            return None
+        self.release()
+        try:
+            self._lock = CheckpointLock(path, self.owner)
+        except CheckpointPathError as error:
+            return str(error)
+        return None
+
+    def release(self) -> None:
+        """Give up the claim on the checkpoint path (a stopping learner's last act)."""
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
+
+    def _once(self, error: str) -> Optional[str]:
+        if error in self._told:
+            return None
+        self._told.add(error)
+        return error
 
     @property
     def training(self) -> bool:
@@ -200,13 +235,24 @@ class PlanningSession:
         return changed
 
     def save(self) -> Optional[str]:
-        """Write a checkpoint if one is configured; return why it failed, or None."""
-        if not self.node_config.checkpoint_path or self.trainer is None:
+        """
+        Write a checkpoint if one is configured; return why it failed, or None.
+
+        Each distinct failure is returned once, not at every attempt.
+        """
+        path = self.node_config.checkpoint_path
+        if not path or self.trainer is None:
             return None
+        problem = self._claim(path)
+        if problem:
+            return self._once(problem)
         try:
-            save_checkpoint(self.node_config.checkpoint_path, self.trainer)
+            save_checkpoint(path, self.trainer)
+        except CheckpointPathError as error:  # said as when the run began, so said once
+            return self._once(str(error))
         except OSError as error:
-            return f'cannot write the checkpoint {self.node_config.checkpoint_path}: {error}'
+            return self._once(f'cannot write the checkpoint {path}: '
+                              f'{error.strerror or error}')
         return None
 
     def describe(self, run: RunStart, why: str) -> str:

@@ -46,6 +46,7 @@ class Learner(Node):
         self.config = declare_settings(self, LearnerConfig)
         self.node_config = declare_settings(self, LearnerNodeConfig)
         self.session = PlanningSession(self.config, self.node_config)
+        self.session.owner = f'node {self.get_fully_qualified_name()}'
         self.map_info = self.start_pose = self.goal_pose = None
         self.exit_code, self.restart_reasons, self.restart_deadline = 0, [], None
         self.plan_pub = self.create_publisher(Path, 'plan', LATCHED)
@@ -128,6 +129,8 @@ class Learner(Node):
             return self.end_if_scripted(1)
         if run.checkpoint_note:
             self.get_logger().warn(f'checkpoint not used: {run.checkpoint_note}')
+        if run.checkpoint_error:
+            self.refuse(f'checkpoint not used: {run.checkpoint_error}')
         self.get_logger().info(self.session.describe(run, why))
         if run.trivial or not self.session.training:  # start == goal, or a finished checkpoint
             self.publish_plan([self.session.start] if run.trivial else
@@ -149,7 +152,7 @@ class Learner(Node):
                     self.config.algorithm)):
                 return
         if chunk.checkpoint_error:
-            self.get_logger().error(chunk.checkpoint_error)
+            self.refuse(chunk.checkpoint_error)
         path = self.session.trainer.greedy_path()
         if chunk.finished or (chunk.path_changed and path is not None):
             self.publish_plan(path)  # an empty plan only when the run ends without a path
@@ -213,6 +216,7 @@ class Learner(Node):
         error = self.session.save()
         if error:
             self.get_logger().error(error)
+        self.session.release()
         super().destroy_node()
 
 
