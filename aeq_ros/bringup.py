@@ -19,9 +19,10 @@ Start the monitor, gridmap and learner nodes as separate processes, without a la
             [--namespace NS] [--params-file PATH]
 
 Each node reads its parameter file from msg_configs/, then the --params-file, then the options.
-The learner trains once and exits; bringup then stops the others with SIGINT (SIGTERM, then
-SIGKILL, if they linger) and exits 0 only if every node ended cleanly. Ctrl-C and SIGTERM are
-passed on to every node.
+The learner trains once and exits; the monitor ends by itself once the run's last episode has
+arrived (code 1, saying how many, if any never did); bringup then stops the others with SIGINT
+(SIGTERM, then SIGKILL, if they linger) and exits 0 only if every node ended cleanly. Ctrl-C and
+SIGTERM are passed on to every node.
 """
 
 import argparse
@@ -44,6 +45,7 @@ import yaml
 NODES = ('monitor', 'gridmap', 'learner')
 POLL_S = 0.5  # how long to block on the learner before looking at the other nodes again
 STOP_S = 5.0  # how long a node may take to end after SIGINT, and again after SIGTERM
+DRAIN_S = 60.0  # how long the monitor may take, after the learner, to take the last episodes
 # The source tree's parameter files (a venv's editable install); installed ones are in share/.
 SOURCE_CONFIGS = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir,
                               'msg_configs')
@@ -159,7 +161,7 @@ def overrides(args: argparse.Namespace) -> Dict[str, Dict[str, object]]:
     gridmap = {'scene': args.scene, 'map_yaml': args.map_yaml}
     learner = {'algorithm': args.algorithm, 'episodes': args.episodes, 'seed': args.seed,
                'exit_when_done': True, 'min_episode_subscribers': 1}
-    return {'monitor': {},
+    return {'monitor': {'exit_when_done': True},
             'gridmap': {key: value for key, value in gridmap.items() if value is not None},
             'learner': {key: value for key, value in learner.items() if value is not None}}
 
@@ -219,17 +221,22 @@ class Suite:
         self.signalled = self.signalled or signum
         self.send(signal.SIGTERM if again else signum, list(self.processes))
 
-    def wait_for(self, name: str) -> Optional[str]:
-        """Block until node ``name`` exits or a signal came; return a node that ended first."""
-        watched = self.processes[name]
-        while self.signalled is None and watched.poll() is None:
+    def wait_for(self, name: str, timeout: float = float('inf'),
+                 ended: tuple = ()) -> Optional[str]:
+        """
+        Block until node ``name`` exits, a signal comes or ``timeout`` s pass.
+
+        Return another node that ended first (the nodes in ``ended`` had ended before).
+        """
+        watched, deadline = self.processes[name], time.monotonic() + timeout
+        while self.signalled is None and watched.poll() is None and time.monotonic() < deadline:
             for other, process in self.processes.items():
-                if other != name and process.poll() is not None:
+                if other != name and other not in ended and process.poll() is not None:
                     return other
             with contextlib.suppress(subprocess.TimeoutExpired):
-                watched.wait(timeout=POLL_S)
+                watched.wait(timeout=min(POLL_S, max(0.0, deadline - time.monotonic())))
         others = [other for other, process in self.processes.items()
-                  if other != name and process.poll() is not None]
+                  if other != name and other not in ended and process.poll() is not None]
         return others[0] if others and self.signalled is None else None
 
     def stop(self) -> List[str]:
@@ -268,6 +275,11 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
         if suite.signalled is None:
             suite.start(name, node_command(name, params[name], parameters[name], namespace))
     early = suite.wait_for('learner')
+    if early == 'monitor' and suite.processes['monitor'].returncode == 0:
+        early = suite.wait_for('learner', ended=('monitor',))  # it had every episode already
+    if early is None and suite.processes['learner'].returncode == 0:
+        # The monitor ends by itself once it has every episode (or says how many it lacks).
+        early = suite.wait_for('monitor', DRAIN_S, ended=('learner',))
     forced = suite.stop()
     codes = {name: process.returncode for name, process in suite.processes.items()}
     if suite.signalled is not None:

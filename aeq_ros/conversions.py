@@ -33,7 +33,11 @@ import numpy as np
 
 
 EPISODE_KEYS = ('run_id', 'episode', 'success', 'steps', 'return', 'epsilon', 'alpha',
-                'path_length', 'optimal_length', 'converged')
+                'path_length', 'optimal_length', 'converged', 'first_episode', 'episodes')
+# The episode a run began at (above 0 when it resumed from a checkpoint) and its budget: what a
+# subscriber needs to tell a resume or a lost episode from a gap. Optional, so that a message
+# without them (an older learner, a hand-made one) still reads: first 0, budget unknown.
+OPTIONAL_EPISODE_KEYS = {'first_episode': '0', 'episodes': ''}
 
 
 def yaw_to_quaternion(yaw: float) -> Quaternion:
@@ -182,13 +186,15 @@ def _word(value) -> str:
 
 
 def episode_status(node_name: str, run_id: str, result, optimal_length: Optional[int],
-                   algorithm: str) -> DiagnosticStatus:
+                   algorithm: str, first_episode: int = 0,
+                   episodes: Optional[int] = None) -> DiagnosticStatus:
     """One aeq/episode message: the keys of EPISODE_KEYS as strings, and a readable line."""
     values = {
         'run_id': run_id, 'episode': result.episode, 'success': result.success,
         'steps': result.steps, 'return': result.episode_return, 'epsilon': result.epsilon,
         'alpha': result.alpha, 'path_length': result.path_length,
-        'optimal_length': optimal_length, 'converged': result.converged}
+        'optimal_length': optimal_length, 'converged': result.converged,
+        'first_episode': first_episode, 'episodes': episodes}
     path = 'no path yet' if result.path_length is None else \
         f'greedy path {result.path_length} moves (optimum {optimal_length})'
     message = (f'{algorithm} run {run_id} episode {result.episode}: '
@@ -202,14 +208,15 @@ def episode_status(node_name: str, run_id: str, result, optimal_length: Optional
 
 def episode_fields(status: DiagnosticStatus) -> Dict[str, object]:
     """Parse an aeq/episode message back into typed values; raises ValueError if malformed."""
-    raw = {pair.key: pair.value for pair in status.values}
+    raw = dict(OPTIONAL_EPISODE_KEYS, **{pair.key: pair.value for pair in status.values})
     missing = [key for key in EPISODE_KEYS if key not in raw]
     if missing:
         raise ValueError(f'episode message from {status.name!r} lacks {", ".join(missing)}')
 
     kinds = {'run_id': str, 'episode': int, 'success': bool, 'steps': int, 'return': float,
              'epsilon': float, 'alpha': float, 'path_length': Optional[int],
-             'optimal_length': Optional[int], 'converged': bool}
+             'optimal_length': Optional[int], 'converged': bool, 'first_episode': int,
+             'episodes': Optional[int]}
     fields = {}
     for key, kind in kinds.items():
         text = raw[key]

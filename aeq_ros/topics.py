@@ -26,6 +26,16 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 EPISODES = QoSProfile(depth=10_000, history=HistoryPolicy.KEEP_LAST,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# The learner publishes at most this many episodes after the last moment its reliable
+# subscribers had acknowledged all, then waits until they have: far below the depth above, so
+# the writer never drops an episode a subscriber has not had.
+EPISODES_IN_FLIGHT = 1_000
+# The monitor's side of aeq/episode: KEEP_ALL, so that a sample, once acknowledged, stays until
+# the monitor has taken it. A KEEP_LAST reader acknowledges and then drops what it has no room
+# for; a full KEEP_ALL reader stops acknowledging, and the learner waits for it.
+EPISODES_KEPT = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 # aeq/success_rate: the last 100 rates stay for subscribers that come late (or whose discovery
 # was slow), so `ros2 topic echo` starts with that history.
 SUCCESS_RATES = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,

@@ -4,4 +4,5 @@ monitor:
   ros__parameters:
     window: 10                # episodes in the windowed success rate (the paper's sRate)
     log_every: 10             # log a line every this many episodes
-    csv_path: ''              # write every episode to this CSV file; empty: none
+    csv_path: ''              # write every episode to this CSV file (or append to its own); empty: none
+    exit_when_done: false     # end once a run's last episode has come; code 1 if any never did

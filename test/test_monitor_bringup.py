@@ -388,7 +388,7 @@ def test_bringup_runs_to_the_end(processes):
     monitor_lines = [line for line in log.splitlines() if '[monitor]: run ' in line]
     assert len(monitor_lines) == 30, log  # 300 episodes, a line every 10
     assert 'episode 299: success rate' in monitor_lines[-1]
-    assert '[monitor.summary]: run ' in log and ': 300 episodes, overall success rate' in log
+    assert '[monitor.summary]: run ' in log and ': 300 of 300 episodes (0 lost), overall ' in log
     assert 'finished 300 episodes: greedy path' in log and '; path [(0, 0), ' in log
     assert log.splitlines()[-1].startswith('bringup: done: the learner finished training')
 
@@ -440,3 +440,65 @@ def test_bringup_says_which_node_died(processes, tmp_path):
     assert int(log.split('using ', 1)[1].split(';')[0]) != int(os.environ['ROS_DOMAIN_ID'])
     assert 'refusing to start: window' in log
     assert 'bringup: failed: monitor ended early with code 1' in log
+
+
+# --- every episode, or a failure that says how many are missing ------------------------------
+
+def test_bringup_delivers_every_episode(processes, tmp_path):
+    quiet = tmp_path / 'quiet.yaml'
+    quiet.write_text('monitor:\n  ros__parameters:\n    log_every: 1000\n')
+    # More episodes than the monitor takes while the learner trains: it drains after the end.
+    bringup = processes.start('bringup', '-m', 'aeq_ros.bringup', '--episodes', '3000',
+                              '--params-file', str(quiet))
+    assert bringup.wait(timeout=120.0) == 0, output(bringup)
+    log = output(bringup)
+    assert ': 3000 of 3000 episodes (0 lost), overall success rate' in log, log
+    assert 'missing' not in log
+
+
+def budgeted_message(number, first_episode, budget):
+    """Make an episode of run R with its run's first episode and budget, as a learner would."""
+    message = episode_message('R', number, number % 2 == 0, 22, False)
+    values = {pair.key: pair for pair in message.values}
+    values['first_episode'].value, values['episodes'].value = str(first_episode), str(budget)
+    return message
+
+
+@pytest.mark.parametrize('numbers, code, words', [
+    (list(range(5, 10)), 0, 'R: 5 of 5 episodes from episode 5 (0 lost)'),  # a resume
+    ([5, 6, 8, 9], 1, 'run R: 1 of its 5 episodes never arrived'),
+])
+def test_the_monitor_says_how_many_episodes_never_arrived(client, processes, numbers, code,
+                                                          words):
+    namespace = f'/lost_check_{code}'
+    monitor = start_monitor(processes, namespace, 'exit_when_done:=true')
+    publisher, received = connect(client, namespace)
+    for number in numbers:
+        publisher.publish(budgeted_message(number, 5, 10))
+    spin_until(client, lambda: monitor.poll() is not None, 15.0, 'the monitor to end itself')
+    log = output(monitor)
+    assert monitor.returncode == code and words in log, log
+    assert ('missing' in log) == (code == 1), log  # a resume is not a gap
+
+
+def test_a_slow_subscriber_gets_every_episode(client, processes):
+    kept = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    numbers = []
+    client.node.create_subscription(
+        DiagnosticStatus, '/slow/aeq/episode',
+        lambda msg: numbers.append(conversions.episode_fields(msg)['episode']), kept)
+    processes.start('gridmap', '-m', 'aeq_ros.nodes.gridmap', '--ros-args', '-r', '__ns:=/slow')
+    learner = processes.start('learner', '-m', 'aeq_ros.nodes.learner', '--ros-args',
+                              '-r', '__ns:=/slow', '-p', 'episodes:=12000',
+                              '-p', 'min_episode_subscribers:=1', '-p', 'exit_when_done:=true')
+    deadline, pause_at = time.monotonic() + 120.0, 2000
+    while learner.poll() is None or len(numbers) < 12000:
+        assert time.monotonic() < deadline, f'{len(numbers)} episodes; {output(learner)}'
+        client.executor.spin_once(timeout_sec=0.01)
+        if len(numbers) >= pause_at:
+            pause_at += 2000
+            time.sleep(1.0)  # the subscriber being slow is the subject, not synchronisation
+    assert learner.returncode == 0, output(learner)
+    assert numbers == list(range(12000))

@@ -224,4 +224,8 @@ class MonitorConfig:
     window: int = _setting(10, "episodes in the windowed success rate (the paper's sRate)", 1,
                            1_000_000)
     log_every: int = _setting(10, 'log a line every this many episodes', 1, 1_000_000)
-    csv_path: str = _setting('', 'write every episode to this CSV file; empty: none')
+    csv_path: str = _setting('', 'write every episode to this CSV file (appending to one this '
+                             'monitor wrote before); empty: none')
+    exit_when_done: bool = _setting(False, "end the node once a run's last episode has arrived; "
+                                    'exit code 1 if any of its episodes never did',
+                                    restarts=False)

@@ -19,14 +19,20 @@ Per run id it counts the episodes seen and those that reached the goal. The wind
 share of successes among the last ``window`` episodes seen (fewer while the window fills, as the
 learner's sRate counts them); the overall rate is over every episode seen of the run.
 
-Episode numbers of a run count up from 0. A jump forward is a gap: the missing numbers are
-reported and the window starts again after it, so the windowed rate never spans the hole. A number
-that does not advance means the run started over: its tally starts again.
+Episode numbers of a run count up from its first episode (0, or the episode it resumed from a
+checkpoint at, which the learner says in each message). A jump forward is a gap: the missing
+numbers are reported and the window starts again after it, so the windowed rate never spans the
+hole. A number that does not advance means the run started over: its tally starts again. With
+the run's budget known, a tally can say how many of its episodes never arrived.
+
+Only the latest MAX_RUNS runs are kept, so a monitor that sees many restarts stays small.
 """
 
-from collections import deque
+from collections import deque, OrderedDict
 from dataclasses import dataclass, field
 from typing import Deque, Dict, List, Optional
+
+MAX_RUNS = 16
 
 
 @dataclass
@@ -42,6 +48,20 @@ class RunTally:
     optimal_length: Optional[int] = None
     converged_episode: Optional[int] = None
     recent: Deque[bool] = field(default_factory=deque)
+    first_episode: int = 0
+    budget: Optional[int] = None  # the run's episodes, when its learner says
+
+    @property
+    def complete(self) -> bool:
+        """Whether the run's last episode (by its budget) has arrived."""
+        return self.budget is not None and self.last_episode == self.budget - 1
+
+    @property
+    def lost(self) -> Optional[int]:
+        """How many of the run's episodes (from its first to its last) did not arrive."""
+        if self.budget is None:
+            return None
+        return max(0, self.budget - self.first_episode - self.episodes)
 
     @property
     def windowed_rate(self) -> float:
@@ -138,7 +158,8 @@ class SuccessTracker:
         if window < 1:
             raise ValueError(f'window must be at least 1, got {window}')
         self.window = window
-        self.runs: Dict[str, RunTally] = {}
+        self.runs: Dict[str, RunTally] = OrderedDict()  # the latest MAX_RUNS, oldest first
+        self.runs_seen = 0
         self.current: Optional[RunTally] = None
 
     def set_window(self, window: int) -> None:
@@ -150,21 +171,27 @@ class SuccessTracker:
             tally.resize_window(window)
 
     def summary(self) -> str:
-        """Say how the latest run ended up: episodes, overall rate, path, convergence."""
+        """Say how the latest run ended up: episodes, overall rate, path, convergence, losses."""
         tally = self.current
         if tally is None:
             return 'no episode received'
         converged = 'not converged' if tally.converged_episode is None else \
             f'convergence reported at episode {tally.converged_episode}'
         path = tally.path_words() if tally.path_length is None else 'last ' + tally.path_words()
-        earlier = len(self.runs) - 1
+        earlier = self.runs_seen - 1
         others = f" (and {earlier} earlier run{'s' if earlier > 1 else ''})" if earlier else ''
-        return (f'run {tally.run_id}: {tally.episodes} episodes, overall success rate '
+        count = f'{tally.episodes} episodes'
+        if tally.budget is not None:
+            expected = tally.budget - tally.first_episode
+            resumed = f' from episode {tally.first_episode}' if tally.first_episode else ''
+            count = f'{tally.episodes} of {expected} episodes{resumed} ({tally.lost} lost)'
+        return (f'run {tally.run_id}: {count}, overall success rate '
                 f'{tally.overall_rate:.2f}, {path}, {converged}{others}')
 
     def record(self, run_id: str, episode: int, success: bool,
                path_length: Optional[int] = None, optimal_length: Optional[int] = None,
-               converged: bool = False) -> EpisodeUpdate:
+               converged: bool = False, first_episode: int = 0,
+               budget: Optional[int] = None) -> EpisodeUpdate:
         """Count one episode of a run and say what its arrival revealed."""
         previous = self.current if self.current is not None and \
             self.current.run_id != run_id else None
@@ -174,11 +201,20 @@ class SuccessTracker:
         if tally is not None and episode <= tally.last_episode:
             update.restarted_after = tally.last_episode
             update.tally = RunTally(run_id, self.window)
-        elif episode > (0 if tally is None else tally.last_episode + 1):
-            update.missing_from = 0 if tally is None else tally.last_episode + 1
-            update.missing_to = episode - 1
+            tally = None
+        expected = first_episode if tally is None else tally.last_episode + 1
+        if episode > expected:
+            update.missing_from, update.missing_to = expected, episode - 1
             update.tally.restart_window()
+        if run_id not in self.runs:
+            self.runs_seen += 1
         tally = self.runs[run_id] = self.current = update.tally
+        self.runs.move_to_end(run_id)
+        while len(self.runs) > MAX_RUNS:
+            self.runs.popitem(last=False)
+        if tally.episodes == 0:
+            tally.first_episode = first_episode
+        tally.budget = budget
         tally.episodes += 1
         tally.successes += int(bool(success))
         tally.recent.append(bool(success))

@@ -26,7 +26,7 @@ from aeq_ros.core.learners import warm_up
 from aeq_ros.core.session import PlanError, PlanningSession
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.parameters import apply_changes, declare_settings, refusal
-from aeq_ros.topics import EPISODES, LATCHED, publish_while_up, RELIABLE
+from aeq_ros.topics import EPISODES, EPISODES_IN_FLIGHT, LATCHED, publish_while_up, RELIABLE
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
@@ -36,6 +36,8 @@ from rclpy.node import Node
 
 OK, ERROR = DiagnosticStatus.OK, DiagnosticStatus.ERROR
 MAX_WAIT_FACTOR = 10  # a burst restarts at most this many restart_delay_s after its first event
+ACK_POLL_S = 0.005  # how often to look again while a subscriber of aeq/episode is behind
+ACK_WAIT_S = 30.0  # how long a scripted learner waits at the end for its episodes to arrive
 
 
 class Learner(Node):
@@ -49,6 +51,7 @@ class Learner(Node):
         self.session.owner = f'node {self.get_fully_qualified_name()}'
         self.map_info = self.start_pose = self.goal_pose = None
         self.exit_code, self.restart_reasons, self.restart_deadline = 0, [], None
+        self.first_episode = self.in_flight = 0  # in flight: published since all were acked
         self.plan_pub = self.create_publisher(Path, 'plan', LATCHED)
         self.episode_pub = self.create_publisher(DiagnosticStatus, 'aeq/episode', EPISODES)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
@@ -131,6 +134,7 @@ class Learner(Node):
             self.get_logger().warn(f'checkpoint not used: {run.checkpoint_note}')
         if run.checkpoint_error:
             self.refuse(f'checkpoint not used: {run.checkpoint_error}')
+        self.first_episode = run.resumed_from or 0
         self.get_logger().info(self.session.describe(run, why))
         if run.trivial or not self.session.training:  # start == goal, or a finished checkpoint
             self.publish_plan([self.session.start] if run.trivial else
@@ -142,14 +146,17 @@ class Learner(Node):
     def on_train(self) -> None:
         if not self.session.training:
             return self.train_timer.cancel()
-        if self.episode_pub.get_subscription_count() < self.node_config.min_episode_subscribers:
+        if self.episode_pub.get_subscription_count() < self.node_config.min_episode_subscribers \
+                or not self.caught_up():
             return
         paced = self.node_config.episode_period_s > 0
-        chunk = self.session.train_for(self.node_config.chunk_seconds, 1 if paced else None)
+        chunk = self.session.train_for(self.node_config.chunk_seconds,
+                                       1 if paced else EPISODES_IN_FLIGHT - self.in_flight)
+        self.in_flight += len(chunk.results)
         for result in chunk.results:
             if not publish_while_up(self, self.episode_pub, conversions.episode_status(
                     self.get_name(), self.session.run_id, result, self.session.optimal_length,
-                    self.config.algorithm)):
+                    self.config.algorithm, self.first_episode, self.config.episodes)):
                 return
         if chunk.checkpoint_error:
             self.refuse(chunk.checkpoint_error)
@@ -161,6 +168,21 @@ class Learner(Node):
         if chunk.finished:
             self.train_timer.cancel()
             self.finish()
+
+    def caught_up(self) -> bool:
+        """
+        Whether fewer than EPISODES_IN_FLIGHT episodes may lack a subscriber's acknowledgement.
+
+        While more may, look again every ACK_POLL_S (the last few are acknowledged only at the
+        writer's next heartbeat, so waiting for all of them after each chunk would crawl).
+        """
+        if self.episode_pub.wait_for_all_acked(Duration()):  # a look, not a wait
+            self.in_flight = 0
+        behind = self.in_flight >= EPISODES_IN_FLIGHT
+        period = self.node_config.episode_period_s
+        self.train_timer.timer_period_ns = int((max(period, ACK_POLL_S) if behind else period)
+                                               * 1e9)
+        return not behind
 
     def publish_plan(self, path) -> None:
         publish_while_up(self, self.plan_pub, conversions.path_to_msg(
@@ -176,7 +198,10 @@ class Learner(Node):
         if self.node_config.exit_when_done:
             # Every episode must reach the monitor; the latched plan's readers (RViz) may ack
             # only at Fast DDS's next heartbeat, seconds away, so that wait is short.
-            self.episode_pub.wait_for_all_acked(Duration(seconds=5.0))
+            if not self.episode_pub.wait_for_all_acked(Duration(seconds=ACK_WAIT_S)):
+                self.get_logger().error(f'the last episodes were not acknowledged by every '
+                                        f'subscriber of aeq/episode in {ACK_WAIT_S:g} s')
+                code = code or 1
             self.plan_pub.wait_for_all_acked(Duration(seconds=0.5))
             self.exit_code = code
             rclpy.try_shutdown(context=self.context)

@@ -21,13 +21,15 @@ its summary on diagnostics with each log line; optionally writes every episode t
 
 import contextlib
 import csv
+import os
 
 from aeq_ros import conversions
 from aeq_ros.core.config import MonitorConfig
+from aeq_ros.core.files import open_regular
 from aeq_ros.core.success import RunTally, SuccessTracker
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.parameters import apply_changes, declare_settings, refusal
-from aeq_ros.topics import EPISODES, publish_while_up, SUCCESS_RATES
+from aeq_ros.topics import EPISODES_KEPT, publish_while_up, SUCCESS_RATES
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
 from rclpy.node import Node
@@ -47,12 +49,12 @@ class Monitor(Node):
         super().__init__('monitor')
         self.config = declare_settings(self, MonitorConfig)
         self.tracker = SuccessTracker(self.config.window)
-        self.pending_config = self.config
+        self.pending_config, self.exit_code = self.config, 0
         self.csv_file = self.csv_writer = None
-        self.open_csv()
         self.rate_pub = self.create_publisher(Float32, 'aeq/success_rate', SUCCESS_RATES)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
-        self.create_subscription(DiagnosticStatus, 'aeq/episode', self.on_episode, EPISODES)
+        self.open_csv()
+        self.create_subscription(DiagnosticStatus, 'aeq/episode', self.on_episode, EPISODES_KEPT)
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.after_set_parameters)
 
@@ -64,7 +66,8 @@ class Monitor(Node):
             return
         update = self.tracker.record(fields['run_id'], fields['episode'], fields['success'],
                                      fields['path_length'], fields['optimal_length'],
-                                     fields['converged'])
+                                     fields['converged'], fields['first_episode'],
+                                     fields['episodes'])
         if update.run_change():
             self.get_logger().info(update.run_change())
         for anomaly in update.anomalies():
@@ -76,6 +79,19 @@ class Monitor(Node):
             self.report(tally)
         # Last, so that whoever has the rate knows that the row and the log line are written.
         publish_while_up(self, self.rate_pub, Float32(data=float(tally.windowed_rate)))
+        if self.config.exit_when_done and tally.complete:
+            self.end_run()
+
+    def end_run(self) -> None:
+        """Say whether every episode of the run arrived (exit code 1 if not), then end."""
+        tally = self.tracker.current
+        if tally is not None and (not tally.complete or tally.lost):
+            self.exit_code = 1
+            when = 'never arrived' if tally.complete else 'had not arrived when it was stopped'
+            rclpy.logging.get_logger(self.get_logger().name).error(
+                f'run {tally.run_id}: {tally.lost} of its {tally.budget - tally.first_episode} '
+                f'episodes {when}')
+        rclpy.try_shutdown(context=self.context)
 
     def report(self, tally: RunTally) -> None:
         """Log the run's rates and path, and publish the same on diagnostics."""
@@ -91,14 +107,22 @@ class Monitor(Node):
             self.tracker.summary())
 
     def open_csv(self) -> None:
+        """Open csv_path (a regular file only, appending to this monitor's earlier CSV)."""
         self.close_csv()
-        if self.config.csv_path:
+        path = self.config.csv_path
+        if path:
             try:
-                self.csv_file = open(self.config.csv_path, 'w', newline='', encoding='utf-8')
-            except OSError as error:
+                handle = open_regular(path, os.O_RDWR | os.O_CREAT | os.O_APPEND)
+                self.csv_file = os.fdopen(handle, 'r+', newline='', encoding='utf-8')
+                first_line = self.csv_file.readline()
+            except (OSError, ValueError) as error:
                 return self.csv_failed(error)
+            if first_line and first_line.rstrip('\r\n') != ','.join(CSV_COLUMNS):
+                return self.csv_failed(OSError(f'{path} holds something else than this '
+                                               "monitor's CSV; it is left as it is"))
             self.csv_writer = csv.writer(self.csv_file)
-            self.write_row(CSV_COLUMNS)
+            if not first_line:
+                self.write_row(CSV_COLUMNS)
 
     def write_row(self, row) -> None:
         """Write one CSV row and flush it; on failure report it and go on without CSV."""
@@ -110,8 +134,12 @@ class Monitor(Node):
                 self.csv_failed(error)
 
     def csv_failed(self, error: OSError) -> None:
-        self.get_logger().error(f'cannot write {self.config.csv_path!r}, going on without CSV: '
-                                f'{error.strerror or error}')
+        message = (f'cannot write {self.config.csv_path!r}, going on without CSV: '
+                   f'{getattr(error, "strerror", None) or error}')
+        self.get_logger().error(message)
+        publish_while_up(self, self.diagnostics_pub, conversions.state_array(
+            self.get_name(), DiagnosticStatus.ERROR, message, {},
+            self.get_clock().now().to_msg()))
         self.close_csv()
 
     def close_csv(self) -> None:
@@ -132,6 +160,9 @@ class Monitor(Node):
     def destroy_node(self) -> None:
         """Log the summary and close the CSV file, then destroy the node."""
         self.log_summary()
+        if self.config.exit_when_done and self.exit_code == 0 and \
+                getattr(self.tracker.current, 'budget', None) is not None:
+            self.end_run()  # stopped before the run's last episode came
         self.close_csv()
         super().destroy_node()
 
