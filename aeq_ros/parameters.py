@@ -15,7 +15,7 @@
 """ROS parameters from the core's settings dataclasses: descriptors, ranges and validation."""
 
 from dataclasses import replace
-from typing import Any, Dict, List, Tuple, Type, TypeVar
+from typing import Any, Dict, List, Optional, Tuple, Type, TypeVar
 
 from aeq_ros.core.config import check_value, settings
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
@@ -32,6 +32,40 @@ _TYPES = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEG
 
 class SettingsError(ValueError):
     """Parameters a node cannot start with; the message names each problem."""
+
+
+def parameter_overrides(node: Node) -> Dict[str, Parameter]:
+    """
+    Return the parameters the node was given (command line and parameter files), by name.
+
+    rclpy 7.1 (Jazzy) has no public getter for them; Node keeps them in _parameter_overrides.
+    """
+    return dict(getattr(node, '_parameter_overrides', {}))
+
+
+def undeclared_parameters(node: Node) -> List[str]:
+    """List the parameters given to the node that it does not declare (a mistyped name)."""
+    return sorted(name for name in parameter_overrides(node) if not node.has_parameter(name))
+
+
+def _start_up_problem(name: str, default: Any, meta: Dict[str, Any],
+                      given: Optional[Parameter]) -> Optional[str]:
+    """Say, in this package's words, why a value given at start-up cannot be used."""
+    if given is None:
+        return None
+    value = given.value
+    if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+        return f'{name} must be written as a floating-point number ({value}.0, not {value})'
+    if isinstance(default, list) and isinstance(value, (list, tuple)) and \
+            any(isinstance(item, int) for item in value):
+        return f'{name} must be a list of floating-point numbers ([1.0, 2.0], not [1, 2])'
+    return check_value(name, value, meta, type(default))
+
+
+def _rclpy_words(name: str, error: Exception) -> str:
+    """Return rclpy's reason without the parameter name it appends (': gamma')."""
+    text = str(error)
+    return text[:-len(name) - 2] if text.endswith(f': {name}') else text
 
 
 def descriptor(name: str, default: Any, meta: Dict[str, Any]) -> ParameterDescriptor:
@@ -62,8 +96,12 @@ def declare_settings(node: Node, settings_class: Type[Settings]) -> Settings:
     Raises SettingsError, naming every problem, when a start-up value is out of range or the
     values break a rule across settings (the dataclass's own ``problems()``).
     """
-    values, problems = {}, []
+    values, problems, given = {}, [], parameter_overrides(node)
     for name, default, meta in settings(settings_class):
+        problem = _start_up_problem(name, default, meta, given.get(name))
+        if problem:  # said once, in the words of the range check, not rclpy's
+            problems.append(problem)
+            continue
         try:
             if isinstance(default, list) and not default:
                 # An empty list has no type of its own in ROS: declare the type, unset.
@@ -79,7 +117,7 @@ def declare_settings(node: Node, settings_class: Type[Settings]) -> Settings:
                 values[name] = node.declare_parameter(
                     name, default, descriptor(name, default, meta)).value
         except Exception as error:  # rclpy raises several types for a bad start-up value
-            problems.append(f'{name}: {error}')
+            problems.append(f'{name}: {_rclpy_words(name, error)}')
             continue
         if isinstance(default, list):
             values[name] = [float(item) for item in values[name]]

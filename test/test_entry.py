@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The shared node entry point: SIGTERM at any moment ends each node with 0 and no traceback.
+The shared node entry point: clean ends on SIGTERM, and the start-up mistakes it points out.
 
 Each node is started several times at once and each copy is sent SIGTERM at its own moment, from
 the imports through construction (the learner compiles its kernel) to spinning, and again while
@@ -21,14 +21,18 @@ the node is busy: the learner training, the monitor flooded with episodes.
 """
 
 import signal
+import subprocess
+import sys
 import time
 
 from aeq_ros import conversions
 from aeq_ros.core.learners import EpisodeResult
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 import pytest
+from rosgraph_msgs.msg import Clock
 from test_nodes import EVERY
-from test_robustness import Feeder, SCENE1
+from test_robustness import Feeder, latest_state, SCENE1, states
 
 DELAYS_S = (0.1, 0.3, 0.6, 0.9, 1.2, 1.6, 2.0)
 
@@ -95,3 +99,51 @@ def test_sigterm_under_load(start_node, client):
     for node in monitors + [learner]:
         code, output = ended_cleanly(node)
         assert (code, 'Traceback' in output) == (0, False), output
+
+
+def test_mistyped_parameters_are_named(start_node, tmp_path):
+    params = tmp_path / 'typo.yaml'
+    params.write_text('monitor:\n  ros__parameters:\n    widow: 5\n    window: 4\n')
+    log_path = tmp_path / 'monitor-from-file.log'
+    with open(log_path, 'w') as log:
+        from_file = subprocess.Popen([sys.executable, '-m', 'aeq_ros.nodes.monitor',
+                                      '--ros-args', '--params-file', str(params)],
+                                     stdout=log, stderr=subprocess.STDOUT)
+    learner = start_node('learner', {'episode': 5})
+    monitor = start_node('monitor', {'log_evry': 3})
+    for node, name in ((learner, 'episode'), (monitor, 'log_evry')):
+        wait_for_words(node.output, node.alive,
+                       f'ignoring parameters this node does not have: {name} (mistyped?')
+        assert node.stop() == 0
+    try:
+        wait_for_words(log_path.read_text, lambda: from_file.poll() is None,
+                       'ignoring parameters this node does not have: widow (mistyped?')
+    finally:
+        from_file.send_signal(signal.SIGINT)
+        assert from_file.wait(20) == 0
+
+
+def wait_for_words(output, alive, words, timeout=30.0):
+    """Wait until ``output()`` holds ``words``, while ``alive()``."""
+    deadline = time.monotonic() + timeout
+    while words not in output():
+        assert alive() and time.monotonic() < deadline, output()
+        time.sleep(0.1)  # polling a log file: there is no message to wait for
+
+
+def test_use_sim_time_without_a_clock_is_said(start_node, client):
+    start_node('learner', {'use_sim_time': True, 'min_episode_subscribers': 1})
+    feeder = Feeder(client())
+    feeder.connect()
+    feeder.send(SCENE1)
+    feeder.client.wait_for(lambda: any('waiting for /clock' in status.message and
+                                       status.level == DiagnosticStatus.WARN
+                                       for status in states(feeder.client)),
+                           what='the learner to say that it waits for /clock')
+    clock = feeder.client.node.create_publisher(Clock, '/clock', 10)
+    ticks = iter(range(1, 10**9))
+
+    def time_goes_on():
+        clock.publish(Clock(clock=Time(sec=next(ticks))))
+        return 'finished' in latest_state(feeder.client)
+    feeder.client.wait_for(time_goes_on, what='training on the simulated clock')

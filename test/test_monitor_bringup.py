@@ -32,7 +32,7 @@ from aeq_ros import conversions
 from aeq_ros.bringup import config_dir, namespaced_params_file
 from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig, MonitorConfig,
                                  settings)
-from aeq_ros.core.success import SuccessTracker
+from aeq_ros.core.success import MAX_RUNS, SuccessTracker
 from aeq_ros.rosenv import ensure_local_ros_env
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Path
@@ -502,3 +502,49 @@ def test_a_slow_subscriber_gets_every_episode(client, processes):
             time.sleep(1.0)  # the subscriber being slow is the subject, not synchronisation
     assert learner.returncode == 0, output(learner)
     assert numbers == list(range(12000))
+
+
+def test_the_monitor_keeps_the_latest_runs_only(client, processes):
+    monitor = start_monitor(processes, '/many_runs', 'log_every:=1000')
+    publisher, received = connect(client, '/many_runs')
+    runs = [f'run{index}' for index in range(MAX_RUNS + 4)] + ['run0', f'run{MAX_RUNS + 3}']
+    for run_id in runs:
+        publisher.publish(episode_message(run_id, 0, True, 22, False))
+    spin_until(client, lambda: len(received.rates) >= len(runs), 15.0, 'every rate')
+    assert processes.stop(monitor) == 0
+    log = output(monitor)
+    # run0 was forgotten (a new run, not a return); the latest run is still known.
+    assert f'new run run0 after run run{MAX_RUNS + 3}' in log, log
+    assert f'back to run run{MAX_RUNS + 3} after run run0' in log, log
+    assert f'(and {MAX_RUNS + 4} earlier runs)' in log, log
+
+
+def test_a_fifo_at_csv_path_neither_blocks_nor_is_touched(client, processes, tmp_path):
+    fifo = tmp_path / 'episodes.csv'
+    os.mkfifo(fifo)
+    monitor = start_monitor(processes, '/fifo_check', f'csv_path:={fifo}')
+    publisher, received = connect(client, '/fifo_check')
+    publisher.publish(episode_message('run', 0, True, 22, False))
+    spin_until(client, lambda: received.rates, 15.0, 'a success rate')
+    monitor.send_signal(signal.SIGTERM)
+    assert monitor.wait(timeout=15.0) == 0 and fifo.is_fifo()
+    assert f"cannot write '{fifo}', going on without CSV: {fifo} is a FIFO" in output(monitor)
+
+
+def test_a_second_monitor_appends_to_its_csv(client, processes, tmp_path):
+    csv_path = tmp_path / 'episodes.csv'
+    for number in range(2):
+        monitor = start_monitor(processes, '/append_check', f'csv_path:={csv_path}')
+        publisher, received = connect(client, '/append_check')
+        publisher.publish(episode_message(f'run{number}', 0, True, 22, False))
+        spin_until(client, lambda: received.rates, 15.0, 'a success rate')
+        assert processes.stop(monitor) == 0
+        client.node.destroy_publisher(publisher)
+    with open(csv_path, newline='', encoding='utf-8') as file:
+        assert [row['run_id'] for row in csv.DictReader(file)] == ['run0', 'run1']
+    other = tmp_path / 'notes.csv'
+    other.write_text('my,own\n1,2\n')
+    monitor = start_monitor(processes, '/append_check', f'csv_path:={other}')
+    publisher, received = connect(client, '/append_check')  # it is up
+    assert processes.stop(monitor) == 0
+    assert 'holds something else' in output(monitor) and other.read_text() == 'my,own\n1,2\n'

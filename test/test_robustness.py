@@ -241,7 +241,9 @@ def test_parameters_are_checked_at_run_time(start_node, client):
 
 
 @pytest.mark.parametrize('lines, words', [
-    ('    episodes: 0\n', 'Parameter episodes out of range. Min: 1'),
+    ('    episodes: 0\n', 'refusing to start: episodes must be at least 1, got 0\n'),
+    ('    gamma: 5.0\n', 'refusing to start: gamma must be at most 1.0, got 5.0\n'),
+    ('    gamma: 1\n', 'gamma must be written as a floating-point number (1.0, not 1)\n'),
     ('    step1: 0.3\n', 'step1 + step2 + step3 must be 1'),
     ('    algorithm: dqn\n', 'algorithm must be one of'),
 ])
@@ -254,6 +256,8 @@ def test_a_bad_parameter_file_ends_the_node_with_a_reason(tmp_path, lines, words
     assert done.returncode == 1
     assert words in done.stderr + done.stdout
     assert 'Traceback' not in done.stderr
+    name = lines.split(':')[0].strip()
+    assert (done.stderr + done.stdout).count(name) == 1  # said once, not three times
 
 
 @pytest.mark.parametrize('pose, words', [

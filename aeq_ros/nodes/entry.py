@@ -21,13 +21,22 @@ handlers shut the context down from another thread, which races a node still bei
 installed only once the node and its executor exist. Until then a signal raises
 KeyboardInterrupt in the main thread, which unwinds the start-up; afterwards it wakes the
 executor and the spin ends. A failure of rcl once the context is down is that same end.
+
+Once a node is built, two mistakes that would otherwise pass in silence are said: parameters it
+was given but does not declare (``-p episode:=5`` for ``episodes``) are a warning naming them,
+and with ``use_sim_time`` but no time on ``/clock`` a WARN on ``diagnostics`` (every second, on
+the steady clock) says that the node's timers wait for it.
 """
 
 import signal
 from typing import Callable, Optional
 
-from aeq_ros.parameters import SettingsError
+from aeq_ros import conversions
+from aeq_ros.parameters import SettingsError, undeclared_parameters
+from aeq_ros.topics import publish_while_up
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidHandle
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
@@ -70,6 +79,7 @@ def run_node(node_class: Callable[[], Node], args=None) -> int:
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         node = node_class()
+        say_start_up_mistakes(node)
         executor = SingleThreadedExecutor()
         install_signal_handlers(SignalHandlerOptions.ALL)  # from now on, a signal ends the spin
         signals.starting = False
@@ -90,6 +100,30 @@ def run_node(node_class: Callable[[], Node], args=None) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
     return getattr(node, 'exit_code', 0)
+
+
+def say_start_up_mistakes(node: Node) -> None:
+    """Warn about undeclared parameters; watch for a /clock that never comes."""
+    ignored = undeclared_parameters(node)
+    if ignored:
+        node.get_logger().warn(
+            f'ignoring parameters this node does not have: {", ".join(ignored)} (mistyped? '
+            f'`ros2 param list {node.get_fully_qualified_name()}` lists those it has)')
+    if not node.get_parameter('use_sim_time').value:
+        return
+    publisher = node.create_publisher(DiagnosticArray, 'diagnostics', 10)
+    message = ('waiting for /clock: use_sim_time is true and no time has come on /clock; the '
+               'timers of this node (training, restarts, its state) run on that clock')
+
+    def check_clock() -> None:
+        if node.get_clock().now().nanoseconds:
+            return watch.cancel()  # the time has come
+        node.get_logger().warn(message, once=True)
+        publish_while_up(node, publisher, conversions.state_array(
+            node.get_name(), DiagnosticStatus.WARN, message, {},
+            Clock(clock_type=ClockType.SYSTEM_TIME).now().to_msg()))
+
+    watch = node.create_timer(1.0, check_clock, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
 
 def main_of(node_class: Callable[[], Node]) -> Callable[..., None]:
