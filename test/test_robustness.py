@@ -343,7 +343,7 @@ def test_sigkill_then_resume_from_the_checkpoint(start_node, client, tmp_path):
     feeder.wait_state('finished', 'the resumed run to finish')
     assert f'resumed from checkpoint at episode {saved_episode}' in resumed.output()
     first = conversions.episode_fields(feeder.episodes[0])
-    assert first['episode'] == saved_episode
+    assert first['episode'] == first['first_episode'] == saved_episode  # a resume, not a gap
     reference = core_run('scene1', seed=6)
     feeder.client.wait_for(lambda: feeder.plan() == reference.greedy_path(),
                            what='the plan of an uninterrupted run')
