@@ -51,9 +51,9 @@ def undeclared_parameters(node: Node) -> List[str]:
 def _start_up_problem(name: str, default: Any, meta: Dict[str, Any],
                       given: Optional[Parameter]) -> Optional[str]:
     """Say, in this package's words, why a value given at start-up cannot be used."""
-    if given is None:
+    value = None if given is None else given.value
+    if value is None:  # not given, or given without a type (an empty list in YAML)
         return None
-    value = given.value
     if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
         return f'{name} must be written as a floating-point number ({value}.0, not {value})'
     if isinstance(default, list) and isinstance(value, (list, tuple)) and \

@@ -21,11 +21,14 @@ with exit code 0 and no traceback until a node's entry point (``aeq_ros.nodes.en
 over; a process that has chosen its own handlers keeps them.
 """
 
+import os
 import signal
 
 
 def _stop_while_importing(signum, frame):
-    raise SystemExit(0)  # nothing has started yet: nothing to save, nothing to say
+    # Nothing has started yet: nothing to save, nothing to say. Not an exception: raised inside
+    # an import (numba's), it can come out as another one (RuntimeError from __set_name__).
+    os._exit(0)
 
 
 for _signum, _default in ((signal.SIGINT, signal.default_int_handler),

@@ -94,6 +94,9 @@ def run_node(node_class: Callable[[], Node], args=None) -> int:
     except FAILED_BY_SHUTDOWN:
         if rclpy.ok() and signals.received is None:
             raise
+    except Exception:  # noqa: B902 the signal's KeyboardInterrupt inside an import comes out
+        if signals.received is None:  # as another exception (RuntimeError from __set_name__)
+            raise
     finally:
         signals.starting = False  # a second signal must not cut the last work short
         if node is not None:
