@@ -18,9 +18,12 @@ The one entry point of the three nodes: init, construct, spin, and a clean end o
 SIGINT or SIGTERM at any moment ends a node with exit code 0 and no traceback. rclpy's own
 handlers shut the context down from another thread, which races a node still being built
 (``RCLError: ... context is invalid``, ``failed to create guard_condition``); so they are
-installed only once the node and its executor exist. Until then a signal raises
-KeyboardInterrupt in the main thread, which unwinds the start-up; afterwards it wakes the
-executor and the spin ends. A failure of rcl once the context is down is that same end.
+installed only once the node and its executor exist. Until then a signal is noted, and the node
+ends as soon as it is built: an exception raised at an arbitrary point of the start-up could
+leave a lock held (a hang at shutdown) or come out of an import as another exception. Only a
+second signal, for a start-up that takes too long, raises KeyboardInterrupt. Once rclpy's
+handlers are in, a signal wakes the executor and the spin ends; a failure of rcl once the
+context is down is that same end.
 
 Once a node is built, two mistakes that would otherwise pass in silence are said: parameters it
 was given but does not declare (``-p episode:=5`` for ``episodes``) are a warning naming them,
@@ -57,8 +60,10 @@ class _Signals:
     def __call__(self, signum, frame) -> None:
         first = self.received is None
         self.received = self.received or signum
-        if first and self.starting:  # later, rclpy's handler (installed over this) ends the spin
+        if self.starting and not first:  # a start-up that takes too long: cut it short, once
+            self.starting = False
             raise KeyboardInterrupt
+        # Otherwise: noted. During the spin, rclpy's handler (installed over this) ends it.
 
     def install(self) -> None:
         for signum in (signal.SIGINT, signal.SIGTERM):
@@ -83,7 +88,7 @@ def run_node(node_class: Callable[[], Node], args=None) -> int:
         executor = SingleThreadedExecutor()
         install_signal_handlers(SignalHandlerOptions.ALL)  # from now on, a signal ends the spin
         signals.starting = False
-        if signals.received is None:  # a signal that came during start-up and was swallowed
+        if signals.received is None:  # else a signal came while the node was being built
             rclpy.spin(node, executor)
     except SettingsError as error:  # a bad parameter at start-up: say why, exit non-zero
         rclpy.logging.get_logger(node_class.__name__.lower()).fatal(
@@ -94,8 +99,8 @@ def run_node(node_class: Callable[[], Node], args=None) -> int:
     except FAILED_BY_SHUTDOWN:
         if rclpy.ok() and signals.received is None:
             raise
-    except Exception:  # noqa: B902 the signal's KeyboardInterrupt inside an import comes out
-        if signals.received is None:  # as another exception (RuntimeError from __set_name__)
+    except Exception:  # noqa: B902 the second signal's KeyboardInterrupt, raised inside an
+        if signals.received is None:  # import, can come out as another (RuntimeError)
             raise
     finally:
         signals.starting = False  # a second signal must not cut the last work short
