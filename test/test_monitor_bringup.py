@@ -32,7 +32,7 @@ from aeq_ros import conversions
 from aeq_ros.bringup import config_dir, namespaced_params_file
 from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig, MonitorConfig,
                                  settings)
-from aeq_ros.core.success import SuccessTracker
+from aeq_ros.core.success import MAX_RUNS, SuccessTracker
 from aeq_ros.rosenv import ensure_local_ros_env
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Path
@@ -388,7 +388,7 @@ def test_bringup_runs_to_the_end(processes):
     monitor_lines = [line for line in log.splitlines() if '[monitor]: run ' in line]
     assert len(monitor_lines) == 30, log  # 300 episodes, a line every 10
     assert 'episode 299: success rate' in monitor_lines[-1]
-    assert '[monitor.summary]: run ' in log and ': 300 episodes, overall success rate' in log
+    assert '[monitor.summary]: run ' in log and ': 300 of 300 episodes (0 lost), overall ' in log
     assert 'finished 300 episodes: greedy path' in log and '; path [(0, 0), ' in log
     assert log.splitlines()[-1].startswith('bringup: done: the learner finished training')
 
@@ -440,3 +440,111 @@ def test_bringup_says_which_node_died(processes, tmp_path):
     assert int(log.split('using ', 1)[1].split(';')[0]) != int(os.environ['ROS_DOMAIN_ID'])
     assert 'refusing to start: window' in log
     assert 'bringup: failed: monitor ended early with code 1' in log
+
+
+# --- every episode, or a failure that says how many are missing ------------------------------
+
+def test_bringup_delivers_every_episode(processes, tmp_path):
+    quiet = tmp_path / 'quiet.yaml'
+    quiet.write_text('monitor:\n  ros__parameters:\n    log_every: 1000\n')
+    # More episodes than the monitor takes while the learner trains: it drains after the end.
+    bringup = processes.start('bringup', '-m', 'aeq_ros.bringup', '--episodes', '3000',
+                              '--params-file', str(quiet))
+    assert bringup.wait(timeout=120.0) == 0, output(bringup)
+    log = output(bringup)
+    assert ': 3000 of 3000 episodes (0 lost), overall success rate' in log, log
+    assert 'missing' not in log
+
+
+def budgeted_message(number, first_episode, budget):
+    """Make an episode of run R with its run's first episode and budget, as a learner would."""
+    message = episode_message('R', number, number % 2 == 0, 22, False)
+    values = {pair.key: pair for pair in message.values}
+    values['first_episode'].value, values['episodes'].value = str(first_episode), str(budget)
+    return message
+
+
+@pytest.mark.parametrize('numbers, code, words', [
+    (list(range(5, 10)), 0, 'R: 5 of 5 episodes from episode 5 (0 lost)'),  # a resume
+    ([5, 6, 8, 9], 1, 'run R: 1 of its 5 episodes never arrived'),
+])
+def test_the_monitor_says_how_many_episodes_never_arrived(client, processes, numbers, code,
+                                                          words):
+    namespace = f'/lost_check_{code}'
+    monitor = start_monitor(processes, namespace, 'exit_when_done:=true')
+    publisher, received = connect(client, namespace)
+    for number in numbers:
+        publisher.publish(budgeted_message(number, 5, 10))
+    spin_until(client, lambda: monitor.poll() is not None, 15.0, 'the monitor to end itself')
+    log = output(monitor)
+    assert monitor.returncode == code and words in log, log
+    assert ('missing' in log) == (code == 1), log  # a resume is not a gap
+
+
+def test_a_slow_subscriber_gets_every_episode(client, processes):
+    kept = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    numbers = []
+    client.node.create_subscription(
+        DiagnosticStatus, '/slow/aeq/episode',
+        lambda msg: numbers.append(conversions.episode_fields(msg)['episode']), kept)
+    processes.start('gridmap', '-m', 'aeq_ros.nodes.gridmap', '--ros-args', '-r', '__ns:=/slow')
+    learner = processes.start('learner', '-m', 'aeq_ros.nodes.learner', '--ros-args',
+                              '-r', '__ns:=/slow', '-p', 'episodes:=12000',
+                              '-p', 'min_episode_subscribers:=1', '-p', 'exit_when_done:=true')
+    deadline, pause_at = time.monotonic() + 120.0, 2000
+    while learner.poll() is None or len(numbers) < 12000:
+        assert time.monotonic() < deadline, f'{len(numbers)} episodes; {output(learner)}'
+        client.executor.spin_once(timeout_sec=0.01)
+        if len(numbers) >= pause_at:
+            pause_at += 2000
+            time.sleep(1.0)  # the subscriber being slow is the subject, not synchronisation
+    assert learner.returncode == 0, output(learner)
+    assert numbers == list(range(12000))
+
+
+def test_the_monitor_keeps_the_latest_runs_only(client, processes):
+    monitor = start_monitor(processes, '/many_runs', 'log_every:=1000')
+    publisher, received = connect(client, '/many_runs')
+    runs = [f'run{index}' for index in range(MAX_RUNS + 4)] + ['run0', f'run{MAX_RUNS + 3}']
+    for run_id in runs:
+        publisher.publish(episode_message(run_id, 0, True, 22, False))
+    spin_until(client, lambda: len(received.rates) >= len(runs), 15.0, 'every rate')
+    assert processes.stop(monitor) == 0
+    log = output(monitor)
+    # run0 was forgotten (a new run, not a return); the latest run is still known.
+    assert f'new run run0 after run run{MAX_RUNS + 3}' in log, log
+    assert f'back to run run{MAX_RUNS + 3} after run run0' in log, log
+    assert f'(and {MAX_RUNS + 4} earlier runs)' in log, log
+
+
+def test_a_fifo_at_csv_path_neither_blocks_nor_is_touched(client, processes, tmp_path):
+    fifo = tmp_path / 'episodes.csv'
+    os.mkfifo(fifo)
+    monitor = start_monitor(processes, '/fifo_check', f'csv_path:={fifo}')
+    publisher, received = connect(client, '/fifo_check')
+    publisher.publish(episode_message('run', 0, True, 22, False))
+    spin_until(client, lambda: received.rates, 15.0, 'a success rate')
+    monitor.send_signal(signal.SIGTERM)
+    assert monitor.wait(timeout=15.0) == 0 and fifo.is_fifo()
+    assert f"cannot write '{fifo}', going on without CSV: {fifo} is a FIFO" in output(monitor)
+
+
+def test_a_second_monitor_appends_to_its_csv(client, processes, tmp_path):
+    csv_path = tmp_path / 'episodes.csv'
+    for number in range(2):
+        monitor = start_monitor(processes, '/append_check', f'csv_path:={csv_path}')
+        publisher, received = connect(client, '/append_check')
+        publisher.publish(episode_message(f'run{number}', 0, True, 22, False))
+        spin_until(client, lambda: received.rates, 15.0, 'a success rate')
+        assert processes.stop(monitor) == 0
+        client.node.destroy_publisher(publisher)
+    with open(csv_path, newline='', encoding='utf-8') as file:
+        assert [row['run_id'] for row in csv.DictReader(file)] == ['run0', 'run1']
+    other = tmp_path / 'notes.csv'
+    other.write_text('my,own\n1,2\n')
+    monitor = start_monitor(processes, '/append_check', f'csv_path:={other}')
+    publisher, received = connect(client, '/append_check')  # it is up
+    assert processes.stop(monitor) == 0
+    assert 'holds something else' in output(monitor) and other.read_text() == 'my,own\n1,2\n'

@@ -1,0 +1,145 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The one entry point of the three nodes: init, construct, spin, and a clean end on any signal.
+
+SIGINT or SIGTERM at any moment ends a node with exit code 0 and no traceback. rclpy's own
+handlers shut the context down from another thread, which races a node still being built
+(``RCLError: ... context is invalid``, ``failed to create guard_condition``); so they are
+installed only once the node and its executor exist. Until then a signal is noted, and the node
+ends as soon as it is built: an exception raised at an arbitrary point of the start-up could
+leave a lock held (a hang at shutdown) or come out of an import as another exception. Only a
+second signal, for a start-up that takes too long, raises KeyboardInterrupt. Once rclpy's
+handlers are in, a signal wakes the executor and the spin ends; a failure of rcl once the
+context is down is that same end.
+
+Once a node is built, two mistakes that would otherwise pass in silence are said: parameters it
+was given but does not declare (``-p episode:=5`` for ``episodes``) are a warning naming them,
+and with ``use_sim_time`` but no time on ``/clock`` a WARN on ``diagnostics`` (every second, on
+the steady clock) says that the node's timers wait for it.
+"""
+
+import signal
+from typing import Callable, Optional
+
+from aeq_ros import conversions
+from aeq_ros.parameters import SettingsError, undeclared_parameters
+from aeq_ros.topics import publish_while_up
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidHandle
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.node import Node
+from rclpy.signals import install_signal_handlers, SignalHandlerOptions
+
+STOPPED_BY_SHUTDOWN = (KeyboardInterrupt, ExternalShutdownException)
+FAILED_BY_SHUTDOWN = (rclpy_implementation.RCLError, InvalidHandle)
+
+
+class _Signals:
+    """Python-level SIGINT and SIGTERM handling across a node's life."""
+
+    def __init__(self):
+        self.received: Optional[int] = None
+        self.starting = True
+
+    def __call__(self, signum, frame) -> None:
+        first = self.received is None
+        self.received = self.received or signum
+        if self.starting and not first:  # a start-up that takes too long: cut it short, once
+            self.starting = False
+            raise KeyboardInterrupt
+        # Otherwise: noted. During the spin, rclpy's handler (installed over this) ends it.
+
+    def install(self) -> None:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, self)
+
+
+def run_node(node_class: Callable[[], Node], args=None,
+             make_executor: Callable[[], Executor] = SingleThreadedExecutor) -> int:
+    """
+    Run one node until a signal or its own shutdown; return the process's exit code.
+
+    The node's ``destroy_node`` does its last work (the learner saves its checkpoint); its
+    ``exit_code`` attribute, if any, is the result. A SettingsError while it is built is logged
+    as fatal and gives 1. ``make_executor`` makes the executor it spins in.
+    """
+    signals = _Signals()
+    signals.install()
+    node = None
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        node = node_class()
+        say_start_up_mistakes(node)
+        executor = make_executor()
+        install_signal_handlers(SignalHandlerOptions.ALL)  # from now on, a signal ends the spin
+        signals.starting = False
+        if signals.received is None:  # else a signal came while the node was being built
+            rclpy.spin(node, executor)
+    except SettingsError as error:  # a bad parameter at start-up: say why, exit non-zero
+        rclpy.logging.get_logger(node_class.__name__.lower()).fatal(
+            f'refusing to start: {error}')
+        return 1
+    except STOPPED_BY_SHUTDOWN:
+        pass
+    except FAILED_BY_SHUTDOWN:
+        if rclpy.ok() and signals.received is None:
+            raise
+    except Exception:  # noqa: B902 the second signal's KeyboardInterrupt, raised inside an
+        if signals.received is None:  # import, can come out as another (RuntimeError)
+            raise
+    finally:
+        signals.starting = False  # a second signal must not cut the last work short
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return getattr(node, 'exit_code', 0)
+
+
+def say_start_up_mistakes(node: Node) -> None:
+    """Warn about undeclared parameters; watch for a /clock that never comes."""
+    ignored = undeclared_parameters(node)
+    if ignored:
+        node.get_logger().warn(
+            f'ignoring parameters this node does not have: {", ".join(ignored)} (mistyped? '
+            f'`ros2 param list {node.get_fully_qualified_name()}` lists those it has)')
+    if not node.get_parameter('use_sim_time').value:
+        return
+    publisher = node.create_publisher(DiagnosticArray, 'diagnostics', 10)
+    message = ('waiting for /clock: use_sim_time is true and no time has come on /clock; the '
+               'timers of this node (training, restarts, its state) run on that clock')
+
+    def check_clock() -> None:
+        if node.get_clock().now().nanoseconds:
+            return watch.cancel()  # the time has come
+        node.get_logger().warn(message, once=True)
+        publish_while_up(node, publisher, conversions.state_array(
+            node.get_name(), DiagnosticStatus.WARN, message, {},
+            Clock(clock_type=ClockType.SYSTEM_TIME).now().to_msg()))
+
+    watch = node.create_timer(1.0, check_clock, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+
+def main_of(node_class: Callable[[], Node],
+            make_executor: Callable[[], Executor] = SingleThreadedExecutor) -> Callable[..., None]:
+    """Return the ``main(args=None)`` of a node's module, as the console scripts call it."""
+    def main(args=None) -> None:
+        code = run_node(node_class, args, make_executor)
+        if code:
+            raise SystemExit(code)
+    return main
