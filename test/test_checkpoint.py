@@ -26,7 +26,8 @@ import signal
 from aeq_ros.core.checkpoint import (CheckpointLock, CheckpointPathError, kernel_problems,
                                      load_checkpoint, resume, save_checkpoint)
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learners import C_CONVERGENCE_EPISODE, C_PATH_MOVES, C_SEEN_PAIRS, Trainer
+from aeq_ros.core.kernel import C_CONVERGENCE_EPISODE, C_PATH_MOVES, C_SEEN_PAIRS
+from aeq_ros.core.learners import Trainer
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
