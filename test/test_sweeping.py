@@ -19,9 +19,11 @@ import os
 import subprocess
 import sys
 
+from aeq_ros.core.checkpoint import CheckpointError, kernel_problems, resume, save_checkpoint
 from aeq_ros.core.config import derive_for_grid, LearnerConfig
 from aeq_ros.core.environment import REWARD_OTHERWISE
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
+from aeq_ros.core.kernel import C_HEAP_SIZE
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.paths import is_valid_path
 from aeq_ros.core.scenes import load_scene
@@ -33,8 +35,8 @@ import pytest
 
 def sweeping(grid, seed=0, **settings):
     """Return a prioritized_sweeping trainer with the preset's settings for the grid."""
-    config = LearnerConfig(algorithm='prioritized_sweeping', derive_from_map=True,
-                           planning_steps=0, seed=seed, **settings)
+    config = LearnerConfig(**{'algorithm': 'prioritized_sweeping', 'derive_from_map': True,
+                              'planning_steps': 0, 'seed': seed, **settings})
     return Trainer(grid, derive_for_grid(config, grid.rows, grid.cols)[0])
 
 
@@ -171,3 +173,43 @@ def test_compiled_and_plain_python_runs_are_bit_identical(tmp_path):
     assert outputs['0'].keys() == outputs['1'].keys()
     for key in outputs['0']:
         assert np.array_equal(outputs['0'][key], outputs['1'][key]), key
+
+
+def test_a_resumed_run_continues_bit_for_bit(tmp_path):
+    grid = load_scene('random:40x40:0.2:3')
+    whole = sweeping(grid, 4)
+    whole.train()
+    first = sweeping(grid, 4)
+    first.train(whole.episode // 2)
+    path = str(tmp_path / 'sweeping.npz')
+    save_checkpoint(path, first)
+    resumed = sweeping(grid, 4)
+    assert resume(path, resumed) == whole.episode // 2
+    resumed.train()
+    assert resumed.episode == whole.episode
+    for name in ('q', 'model_next', 'model_terminal', 'heap_position', 'counters', 'path'):
+        assert np.array_equal(getattr(resumed, name), getattr(whole, name)), name
+
+
+@pytest.mark.parametrize('damage, words', [
+    (lambda t: t.heap.__setitem__(0, 10 ** 9), 'backup queue'),
+    (lambda t: t.heap_position.__setitem__(3, 7), 'backup queue'),
+    (lambda t: t.model_next.__setitem__((0, 1), -5), 'outside'),
+    (lambda t: t.best_path.__setitem__((0, 0), 10 ** 6), 'best path'),
+])
+def test_a_crafted_checkpoint_of_it_is_refused_before_the_kernel_runs(tmp_path, damage, words):
+    grid = load_scene('scene2')
+    trainer = sweeping(grid, 1, planning_steps=1)  # leaves backups pending in the queue
+    trainer.train(3)
+    trainer.counters[C_HEAP_SIZE] = max(1, trainer.counters[C_HEAP_SIZE])
+    trainer.heap_position[:] = -1
+    trainer.heap_position[trainer.heap[:trainer.counters[C_HEAP_SIZE]]] = np.arange(
+        trainer.counters[C_HEAP_SIZE])
+    trainer.model_terminal[0, 1] = 0
+    assert kernel_problems(trainer) == []
+    damage(trainer)
+    path = str(tmp_path / 'crafted.npz')
+    save_checkpoint(path, trainer)
+    with pytest.raises(CheckpointError) as error:
+        resume(path, sweeping(grid, 1, planning_steps=1))
+    assert words in str(error.value)
