@@ -25,22 +25,19 @@ from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_cha
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.session import MapInput, PlanError, PlanningSession
 from aeq_ros.nodes.entry import main_of
+from aeq_ros.nodes.episode_flow import EpisodeFlow
 from aeq_ros.nodes.learned_views import LearnedViews
+from aeq_ros.nodes.learner_state import LearnerState
 from aeq_ros.nodes.plan_service import EXECUTOR_THREADS, PlanService
+from aeq_ros.nodes.restarts import RestartBurst
 from aeq_ros.parameters import apply_changes, declare_settings, refusal
-from aeq_ros.topics import EPISODES, EPISODES_IN_FLIGHT, LATCHED, publish_while_up, RELIABLE
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from aeq_ros.topics import LATCHED, publish_while_up, RELIABLE
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
-
-OK, ERROR = DiagnosticStatus.OK, DiagnosticStatus.ERROR
-MAX_WAIT_FACTOR = 10  # a burst restarts at most this many restart_delay_s after its first event
-ACK_POLL_S = 0.005  # how often to look again while a subscriber of aeq/episode is behind
-ACK_WAIT_S = 30.0  # how long a scripted learner waits at the end for its episodes to arrive
 
 
 class Learner(Node):
@@ -53,13 +50,10 @@ class Learner(Node):
         self.session = PlanningSession(self.config, self.node_config)
         self.session.owner = f'node {self.get_fully_qualified_name()}'
         self.map_input = self.start_pose = self.goal_pose = None
-        self.progress_at = self.last_plan = None
-        self.converged_said = False
-        self.exit_code, self.restart_reasons, self.restart_deadline = 0, [], None
-        self.first_episode = self.in_flight = 0  # in flight: published since all were acked
+        self.last_plan, self.converged_said, self.exit_code = None, False, 0
         self.plan_pub = self.create_publisher(Path, 'plan', LATCHED)
-        self.episode_pub = self.create_publisher(DiagnosticStatus, 'aeq/episode', EPISODES)
-        self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
+        self.episodes = EpisodeFlow(self)
+        self.state = LearnerState(self)
         self.create_subscription(OccupancyGrid, 'map', self.on_map, LATCHED)
         self.create_subscription(PoseStamped, 'aeq/start', self.on_start, LATCHED)
         self.create_subscription(PoseStamped, 'aeq/goal', self.on_goal, LATCHED)
@@ -71,69 +65,44 @@ class Learner(Node):
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.add_post_set_parameters_callback(self.after_set_parameters)
         self.train_timer = self.create_timer(self.node_config.episode_period_s, self.on_train)
-        # Restarts wait restart_delay_s, so a burst of maps restarts once, on the latest.
-        self.restart_timer = self.create_timer(self.node_config.restart_delay_s, self.restart)
-        for timer in (self.train_timer, self.restart_timer):
-            timer.cancel()
-        self.create_timer(1.0, self.publish_state)
+        self.train_timer.cancel()
+        self.restarts = RestartBurst(self, self.node_config.restart_delay_s, self.restart)
         warm_up()  # load the compiled kernel now, not when the first map arrives
-        self.set_state(OK, 'waiting for a map, a start and a goal')
+        self.state.set('waiting for a map, a start and a goal')
 
     def on_map(self, msg: OccupancyGrid) -> None:
         problem = conversions.map_problem(msg, self.node_config.max_cells)
         if problem:  # the last good map, run and plan stay
-            return self.refuse(f'map refused: {problem}')
+            return self.state.refuse(f'map refused: {problem}')
         self.map_input = MapInput(conversions.occupancy_values_bottom_up(msg),
                                   conversions.geometry_of(msg.info), msg.header.frame_id)
-        self.schedule_restart('a new map')
+        self.restarts.schedule('a new map')
 
     def on_start(self, msg) -> None:
         if self.accept_pose(msg, 'start'):
             self.start_pose = conversions.pose_input(msg)
-            self.schedule_restart('a new start')
+            self.restarts.schedule('a new start')
 
     def on_goal(self, msg: PoseStamped) -> None:
         if self.accept_pose(msg, 'goal'):
             self.goal_pose = conversions.pose_input(msg)
-            self.schedule_restart('a new goal')
+            self.restarts.schedule('a new goal')
 
-    def plan_for(self, start, goal) -> None:
-        """Train on a get_plan request's start (None: the current one) and goal now."""
-        if self.accept_pose_input(start, 'start') and self.accept_pose_input(goal, 'goal'):
-            return self.start_run('a get_plan request')
-        self.plans.answer(self.plan_msg([]))
-
-    def accept_pose_input(self, pose, what: str) -> bool:
-        frame = self.map_input and self.map_input.frame_id
-        if pose is not None and frame and pose.frame_id != frame:
-            self.refuse(f'get_plan {what} refused: TF_ERROR: it is in frame {pose.frame_id!r}; '
-                        f'the map is in {frame!r}')
-            return False
-        return True
+    def plan_for(self) -> None:
+        """Train on the get_plan request that begins (the session checks its frames)."""
+        self.start_run('a get_plan request')
 
     def accept_pose(self, msg, what: str) -> bool:
         problem = conversions.pose_problem(msg, self.map_input and self.map_input.frame_id)
         if problem:
-            self.refuse(f'{what} refused: {problem}')
+            self.state.refuse(f'{what} refused: {problem}')
         return not problem
 
-    def schedule_restart(self, why: str) -> None:
-        self.restart_reasons.append(why)
-        now, delay = self.get_clock().now(), self.node_config.restart_delay_s
-        if self.restart_deadline is None:  # the first event of a burst
-            self.restart_deadline = now + Duration(seconds=MAX_WAIT_FACTOR * delay)
-            self.restart_timer.reset()
-        elif now + Duration(seconds=delay) < self.restart_deadline:
-            self.restart_timer.reset()  # wait for the rest of the burst, up to the deadline
-
-    def restart(self) -> None:
-        self.restart_timer.cancel()
-        why = ', '.join(dict.fromkeys(self.restart_reasons))
-        self.restart_reasons, self.restart_deadline = [], None
+    def restart(self, why: str) -> None:
         try:
             self.start_run(why)
         except Exception as error:  # noqa: B902 (whatever it is, the node goes on)
-            self.refuse(f'cannot start a run after {why}: {type(error).__name__}: {error}')
+            self.state.refuse(f'cannot start a run after {why}: {type(error).__name__}: {error}')
 
     def start_run(self, why: str) -> None:
         # Every time, as unknown_is_free or robot_radius may have changed. A get_plan request's
@@ -142,9 +111,9 @@ class Learner(Node):
         self.session.set_inputs(self.map_input, start or self.start_pose, goal or self.goal_pose)
         if self.session.missing():
             if self.plans.busy and self.session.missing() == ['map']:
-                self.refuse(f'cannot plan after {why}: no map yet')
+                self.state.refuse(f'cannot plan after {why}: no map yet')
                 self.plans.answer(Path())
-            return self.set_state(OK, f'waiting for {", ".join(self.session.missing())}')
+            return self.state.set(f'waiting for {", ".join(self.session.missing())}')
         if self.session.unchanged():  # e.g. the same map republished: keep the run
             if not self.session.training:
                 self.plans.answer(self.last_plan or Path())
@@ -153,81 +122,53 @@ class Learner(Node):
         try:
             run = self.session.begin()
         except PlanError as error:
-            self.refuse(f'cannot plan after {why}: {error}')
+            self.state.refuse(f'cannot plan after {why}: {error}')
             self.plans.answer(self.plan_msg([]))  # the last good plan stays on plan
             return self.end_if_scripted(1)
         if run.checkpoint_note:
             self.get_logger().warn(f'checkpoint not used: {run.checkpoint_note}')
         if run.checkpoint_error:
-            self.refuse(f'checkpoint not used: {run.checkpoint_error}')
-        self.first_episode = run.resumed_from or 0
+            self.state.refuse(f'checkpoint not used: {run.checkpoint_error}')
+        self.episodes.first_episode = run.resumed_from or 0
         self.get_logger().info(self.session.describe(run, why))
         if run.trivial or not self.session.training:  # start == goal, or a finished checkpoint
             self.publish_plan([self.session.start] if run.trivial else
                               self.session.trainer.final_path())
             return self.finish()
-        self.set_state(OK, 'training')
-        self.progress_at, self.converged_said = self.get_clock().now(), False
+        self.state.training_began()
+        self.converged_said = False
         self.train_timer.reset()
 
     def on_train(self) -> None:
         if not self.session.training:
             return self.train_timer.cancel()
-        if self.episode_pub.get_subscription_count() < self.node_config.min_episode_subscribers \
-                or not self.caught_up():
+        room = self.episodes.room(self.train_timer, self.node_config.episode_period_s,
+                                  self.node_config.min_episode_subscribers)
+        if not room:
             return
         paced = self.node_config.episode_period_s > 0
-        chunk = self.session.train_for(self.node_config.chunk_seconds,
-                                       1 if paced else EPISODES_IN_FLIGHT - self.in_flight)
-        self.in_flight += len(chunk.results)
-        trainer = self.session.trainer
-        # The run's budget; a run that ends early (certain, or out of time) says so in its last.
-        budget = trainer.episode if chunk.finished else trainer.config.episodes
-        for result in chunk.results:
-            if not publish_while_up(self, self.episode_pub, conversions.episode_status(
-                    self.get_name(), self.session.run_id, result, self.session.optimal_length,
-                    self.config.algorithm, self.first_episode, budget)):
-                return
+        chunk = self.session.train_for(self.node_config.chunk_seconds, 1 if paced else room)
+        if not self.episodes.publish(self.session, chunk.results, self.config.algorithm,
+                                     chunk.finished):
+            return
         if chunk.checkpoint_error:
-            self.refuse(chunk.checkpoint_error)
+            self.state.refuse(chunk.checkpoint_error)
         path = self.session.trainer.final_path()
-        self.log_progress()
+        self.state.log_progress(self.node_config.progress_period_s)
         if not chunk.finished:
             self.views.publish(self.session, self.node_config.visual_period_s)
         if chunk.finished or (chunk.path_changed and path is not None):
             self.publish_plan(path)  # an empty plan only when the run ends without a path
         if chunk.results and chunk.results[-1].converged and not self.converged_said:
             self.converged_said = True
-            self.set_state(OK, 'converged')
+            self.state.set('converged')
         if chunk.finished:
             self.train_timer.cancel()
             self.finish()
 
-    def log_progress(self) -> None:
-        now = self.get_clock().now()
-        if (now - self.progress_at).nanoseconds < self.node_config.progress_period_s * 1e9:
-            return
-        self.progress_at = now
-        self.get_logger().info(self.session.progress())
-
     def plan_msg(self, path) -> Path:
         return conversions.path_to_msg(path or [], self.session.geometry, self.session.frame_id,
                                        self.get_clock().now().to_msg())
-
-    def caught_up(self) -> bool:
-        """
-        Whether fewer than EPISODES_IN_FLIGHT episodes may lack a subscriber's acknowledgement.
-
-        While more may, look again every ACK_POLL_S (the last few are acknowledged only at the
-        writer's next heartbeat, so waiting for all of them after each chunk would crawl).
-        """
-        if self.episode_pub.wait_for_all_acked(Duration()):  # a look, not a wait
-            self.in_flight = 0
-        behind = self.in_flight >= EPISODES_IN_FLIGHT
-        period = self.node_config.episode_period_s
-        self.train_timer.timer_period_ns = int((max(period, ACK_POLL_S) if behind else period)
-                                               * 1e9)
-        return not behind
 
     def publish_plan(self, path) -> None:
         self.last_plan = self.plan_msg(path)
@@ -236,7 +177,7 @@ class Learner(Node):
     def finish(self) -> None:
         summary = self.session.summary()
         self.get_logger().info(summary)
-        self.set_state(OK, 'finished: ' + summary.split('\n')[0])
+        self.state.set('finished: ' + summary.split('\n')[0])
         self.views.publish(self.session, 0.0, force=True)
         self.plans.answer(self.last_plan)
         self.end_if_scripted(0)
@@ -245,28 +186,11 @@ class Learner(Node):
         if self.node_config.exit_when_done:
             # Every episode must reach the monitor; the latched plan's readers (RViz) may ack
             # only at Fast DDS's next heartbeat, seconds away, so that wait is short.
-            if not self.episode_pub.wait_for_all_acked(Duration(seconds=ACK_WAIT_S)):
-                self.get_logger().error(f'the last episodes were not acknowledged by every '
-                                        f'subscriber of aeq/episode in {ACK_WAIT_S:g} s')
+            if not self.episodes.all_arrived():
                 code = code or 1
             self.plan_pub.wait_for_all_acked(Duration(seconds=0.5))
             self.exit_code = code
             rclpy.try_shutdown(context=self.context)
-
-    def refuse(self, message: str) -> None:
-        self.get_logger().error(message)
-        self.set_state(ERROR, message)
-
-    def set_state(self, level: bytes, message: str) -> None:
-        self.state = (level, message)
-        self.publish_state()
-
-    def publish_state(self) -> None:
-        trainer = self.session.trainer
-        publish_while_up(self, self.diagnostics_pub, conversions.state_array(
-            self.get_name(), self.state[0], self.state[1],
-            {'algorithm': self.config.algorithm, 'run_id': self.session.run_id,
-             'episode': trainer.episode if trainer else 0}, self.get_clock().now().to_msg()))
 
     def on_set_parameters(self, parameters):
         self.pending_config, problems = apply_changes(self.config, parameters)
@@ -279,9 +203,9 @@ class Learner(Node):
         self.config, self.node_config = self.pending_config, self.pending_node_config
         self.session.config, self.session.node_config = self.config, self.node_config
         self.train_timer.timer_period_ns = int(self.node_config.episode_period_s * 1e9)
-        self.restart_timer.timer_period_ns = int(self.node_config.restart_delay_s * 1e9)
+        self.restarts.set_delay(self.node_config.restart_delay_s)
         if changed:
-            self.schedule_restart(f'a change of {", ".join(changed)}')
+            self.restarts.schedule(f'a change of {", ".join(changed)}')
 
     def destroy_node(self) -> None:
         """Save the checkpoint (the last work of a stopping learner), then destroy the node."""

@@ -91,7 +91,7 @@ class PlanService:
                 return
             pending = self.requests[0]
             pending.started = True
-        self.learner.plan_for(pending.start, pending.goal)
+        self.learner.plan_for()
 
     def endpoints(self):
         """Return the (start, goal) of the request that trains, or (None, None)."""

@@ -1,0 +1,79 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+A learner's ``aeq/episode``: every episode published, and none lost to a slow subscriber.
+
+The writer keeps the last 10,000 episodes; training pauses while more than EPISODES_IN_FLIGHT
+may lack a subscriber's acknowledgement, so a subscriber that falls behind slows training
+instead of losing episodes. A scripted learner (exit_when_done) waits at the end until every
+episode is acknowledged, or says that some were not.
+"""
+
+from aeq_ros import conversions
+from aeq_ros.topics import EPISODES, EPISODES_IN_FLIGHT, publish_while_up
+from diagnostic_msgs.msg import DiagnosticStatus
+from rclpy.duration import Duration
+
+ACK_POLL_S = 0.005  # how often to look again while a subscriber of aeq/episode is behind
+ACK_WAIT_S = 30.0  # how long a scripted learner waits at the end for its episodes to arrive
+
+
+class EpisodeFlow:
+    """Publish a run's episodes on ``aeq/episode`` at the pace its subscribers acknowledge."""
+
+    def __init__(self, node):
+        self.node = node
+        self.publisher = node.create_publisher(DiagnosticStatus, 'aeq/episode', EPISODES)
+        self.in_flight = 0  # published since all were acknowledged
+        self.first_episode = 0  # of the run, after a resume from a checkpoint
+
+    def room(self, train_timer, episode_period_s: float, subscribers: int) -> int:
+        """
+        Return how many episodes may be trained now (0: wait).
+
+        While a subscriber is behind, ``train_timer`` looks again every ACK_POLL_S (the last
+        few are acknowledged only at the writer's next heartbeat, so waiting for all of them
+        after each chunk would crawl).
+        """
+        if self.publisher.get_subscription_count() < subscribers:
+            return 0
+        if self.publisher.wait_for_all_acked(Duration()):  # a look, not a wait
+            self.in_flight = 0
+        behind = self.in_flight >= EPISODES_IN_FLIGHT
+        train_timer.timer_period_ns = int(
+            (max(episode_period_s, ACK_POLL_S) if behind else episode_period_s) * 1e9)
+        return 0 if behind else EPISODES_IN_FLIGHT - self.in_flight
+
+    def publish(self, session, results, algorithm: str, finished: bool) -> bool:
+        """Publish one message per result; False when the node is shutting down."""
+        trainer = session.trainer
+        # The run's budget; a run that ends early (certain, or out of time) says so in its last.
+        budget = trainer.episode if finished else trainer.config.episodes
+        self.in_flight += len(results)
+        for result in results:
+            if not publish_while_up(self.node, self.publisher, conversions.episode_status(
+                    self.node.get_name(), session.run_id, result, session.optimal_length,
+                    algorithm, self.first_episode, budget)):
+                return False
+        return True
+
+    def all_arrived(self) -> bool:
+        """Wait up to ACK_WAIT_S for every episode to be acknowledged; say it if not."""
+        if self.publisher.wait_for_all_acked(Duration(seconds=ACK_WAIT_S)):
+            return True
+        self.node.get_logger().error(f'the last episodes were not acknowledged by every '
+                                     f'subscriber of aeq/episode in {ACK_WAIT_S:g} s')
+        return False
