@@ -68,7 +68,7 @@ class Learner(Node):
         self.train_timer.cancel()
         self.restarts = RestartBurst(self, self.node_config.restart_delay_s, self.restart)
         warm_up()  # load the compiled kernel now, not when the first map arrives
-        self.state.set('waiting for a map, a start and a goal')
+        self.state.say('waiting for a map, a start and a goal')
 
     def on_map(self, msg: OccupancyGrid) -> None:
         problem = conversions.map_problem(msg, self.node_config.max_cells)
@@ -113,7 +113,7 @@ class Learner(Node):
             if self.plans.busy and self.session.missing() == ['map']:
                 self.state.refuse(f'cannot plan after {why}: no map yet')
                 self.plans.answer(Path())
-            return self.state.set(f'waiting for {", ".join(self.session.missing())}')
+            return self.state.say(f'waiting for {", ".join(self.session.missing())}')
         if self.session.unchanged():  # e.g. the same map republished: keep the run
             if not self.session.training:
                 self.plans.answer(self.last_plan or Path())
@@ -161,7 +161,7 @@ class Learner(Node):
             self.publish_plan(path)  # an empty plan only when the run ends without a path
         if chunk.results and chunk.results[-1].converged and not self.converged_said:
             self.converged_said = True
-            self.state.set('converged')
+            self.state.say('converged')
         if chunk.finished:
             self.train_timer.cancel()
             self.finish()
@@ -177,7 +177,7 @@ class Learner(Node):
     def finish(self) -> None:
         summary = self.session.summary()
         self.get_logger().info(summary)
-        self.state.set('finished: ' + summary.split('\n')[0])
+        self.state.say('finished: ' + summary.split('\n')[0])
         self.views.publish(self.session, 0.0, force=True)
         self.plans.answer(self.last_plan)
         self.end_if_scripted(0)

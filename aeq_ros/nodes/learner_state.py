@@ -37,7 +37,7 @@ class LearnerState:
         self.progress_at = None
         node.create_timer(1.0, self.publish)
 
-    def set(self, message: str, level: bytes = OK) -> None:
+    def say(self, message: str, level: bytes = OK) -> None:
         """Change the state and publish it."""
         self.level, self.message = level, message
         self.publish()
@@ -45,7 +45,7 @@ class LearnerState:
     def refuse(self, message: str) -> None:
         """Log an error and make it the state."""
         self.node.get_logger().error(message)
-        self.set(message, ERROR)
+        self.say(message, ERROR)
 
     def publish(self) -> None:
         node, trainer = self.node, self.node.session.trainer
@@ -57,7 +57,7 @@ class LearnerState:
     def training_began(self) -> None:
         """Start the clock of the progress lines."""
         self.progress_at = self.node.get_clock().now()
-        self.set('training')
+        self.say('training')
 
     def log_progress(self, period_s: float) -> None:
         """Log the run's progress when ``period_s`` has passed since the last line."""
