@@ -393,8 +393,8 @@ def test_experiment_command_writes_the_run_format(tmp_path):
     assert len(document['runs']) == 6
     run = document['runs'][0]
     assert list(run) == ['algorithm', 'seed', 'converged', 'convergence_episode',
-                         'convergence_time_s', 'run_time_s', 'env_steps', 'path_length',
-                         'turns', 'path', 'episodes', 'stop_reason', 'certified_episode',
+                         'convergence_time_s', 'run_time_s', 'env_steps',
+                         'convergence_env_steps', 'path_length', 'turns', 'path', 'episodes', 'stop_reason', 'certified_episode',
                          'path_xy']
     assert (run['algorithm'], run['seed']) == ('aeq', 0)
     for run in document['runs']:

@@ -29,7 +29,8 @@ def test_run_is_run_once_without_a_warm_start_or_a_cap():
     grid = load_scene('scene2')
     config = LearnerConfig(algorithm='sarsa', seed=4)
     (ours, trainer), theirs = runs.run(grid, config), run_once(grid, config)
-    assert RUN_KEYS | {'convergence_env_steps'} == set(ours)
+    assert RUN_KEYS | {'convergence_env_steps', 'episodes', 'stop_reason',
+                       'certified_episode'} == set(ours) == set(theirs)
     for key in RUN_KEYS - {'run_time_s', 'convergence_time_s'}:
         assert ours[key] == theirs[key]
     assert ours['converged'] and ours['convergence_time_s'] > 0
@@ -65,7 +66,8 @@ def test_scaling_task_on_a_small_map():
     result = runs.task_scale('random:12x12:0.2:1', 'dyna_fast', [0])
     assert result['episodes'] == 300 and result['max_env_steps'] == 600 * 144
     (run,) = result['runs']
-    assert RUN_KEYS | {'convergence_env_steps', 'episodes_trained', 'stopped_early'} == set(run)
+    assert RUN_KEYS | {'convergence_env_steps', 'episodes_trained', 'stopped_early', 'episodes',
+                       'stop_reason', 'certified_episode'} == set(run)
     assert scaling_episodes(load_scene('maze:25x25:1')) == 1302
     config = VARIANTS['aeq'].config(0, 1302)
     assert (config.T1, config.T2, config.T3, config.episodes) == (434, 434, 434, 1302)

@@ -16,36 +16,52 @@
 
 import statistics
 import time
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from aeq_ros.core.config import derive_for_grid, LearnerConfig
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.paths import count_turns
+import numpy as np
 
 
-def run_once(grid: Grid, config: LearnerConfig) -> Dict[str, Any]:
+def train_run(grid: Grid, config: LearnerConfig, initial_q: Optional[np.ndarray] = None,
+              max_env_steps: Optional[int] = None, time_convergence: bool = True,
+              greedy_only: bool = False) -> Tuple[Dict[str, Any], Trainer]:
     """
-    Train one run to the end of its budget and describe it as the experiment's JSON does.
+    Train one run and describe it as the experiment's JSON does; return it and the trainer.
 
     The whole budget is one kernel call, timed. The time to convergence (READING 8) is measured
-    by replaying the same seed up to the end of the convergence episode, also in one call: the
-    replay trains exactly the same episodes, and per-episode calls would mostly time the calls.
+    by replaying the same seed (and warm start, ``initial_q``) up to the end of the convergence
+    episode, also in one call: the replay trains exactly the same episodes, and per-episode
+    calls would mostly time the calls. ``convergence_env_steps`` is the work up to then: exact,
+    where times vary with load; ``time_convergence=False`` skips the replay (its time is then
+    None). With ``max_env_steps`` training goes in chunks of a hundredth of the budget and stops
+    after the first chunk that passes the cap, adding ``episodes_trained`` and
+    ``stopped_early``. The path is the final plan (the greedy path, or the best earlier one when
+    it misses the goal), or with ``greedy_only`` the greedy path after the last episode.
     """
     config = derive_for_grid(config, grid.rows, grid.cols)[0]
-    trainer = Trainer(grid, config)
+    trainer = Trainer(grid, config, initial_q=initial_q)
     began = time.perf_counter()
-    trainer.train()
+    if max_env_steps is None:
+        trainer.train()
+    else:
+        chunk = max(1, config.episodes // 100)
+        while not trainer.finished and trainer.env_steps < max_env_steps:
+            trainer.train(chunk)
     run_time = time.perf_counter() - began
-    path = trainer.final_path()
+    path = trainer.greedy_path() if greedy_only else trainer.final_path()
     convergence = trainer.convergence_episode
-    convergence_time = None
+    convergence_time = convergence_steps = None
     if convergence is not None:
-        replay = Trainer(grid, config)
+        convergence_steps = int(trainer.history['steps'][:convergence + 1].sum())
+    if convergence is not None and time_convergence:
+        replay = Trainer(grid, config, initial_q=initial_q)
         began = time.perf_counter()
         replay.train(convergence + 1)
         convergence_time = time.perf_counter() - began
-    return {
+    described = {
         'algorithm': config.algorithm,
         'seed': config.seed,
         'converged': convergence is not None,
@@ -53,6 +69,7 @@ def run_once(grid: Grid, config: LearnerConfig) -> Dict[str, Any]:
         'convergence_time_s': None if convergence_time is None else round(convergence_time, 7),
         'run_time_s': round(run_time, 7),
         'env_steps': trainer.env_steps,
+        'convergence_env_steps': convergence_steps,
         'path_length': None if path is None else len(path) - 1,
         'turns': None if path is None else count_turns(path),
         'path': None if path is None else [list(cell) for cell in path],
@@ -61,6 +78,15 @@ def run_once(grid: Grid, config: LearnerConfig) -> Dict[str, Any]:
         'stop_reason': trainer.stop_reason,
         'certified_episode': trainer.certified_episode,
     }
+    if max_env_steps is not None:
+        described['episodes_trained'] = trainer.episode
+        described['stopped_early'] = not trainer.finished
+    return described, trainer
+
+
+def run_once(grid: Grid, config: LearnerConfig, **options: Any) -> Dict[str, Any]:
+    """Train one run and describe it as the experiment's JSON does (:func:`train_run`)."""
+    return train_run(grid, config, **options)[0]
 
 
 def _median(values: Sequence[float]) -> Optional[float]:

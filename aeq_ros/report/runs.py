@@ -15,11 +15,10 @@
 """
 The report's runs: one run function for every kind of run, and the blocks of work built on it.
 
-:func:`run` is :func:`aeq_ros.core.runs.run_once` (the experiment command's run and its JSON)
-with what the report needs besides: a warm start from a Q-table, a cap on environment steps,
-the per-episode history and the learned Q-table. Without those it trains and times exactly as
-``run_once`` does (test/test_report_runs.py checks key for key). The blocks (``task_*``) are
-top-level functions so that worker processes can run them.
+:func:`run` is the core's one run loop, :func:`aeq_ros.core.runs.train_run` (the experiment
+command's run and its JSON), with the trainer returned for the per-episode history and the
+learned Q-table (test/test_report_runs.py checks it against ``run_once`` key for key). The
+blocks (``task_*``) are top-level functions so that worker processes can run them.
 """
 
 from dataclasses import asdict
@@ -29,7 +28,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer, warm_up
-from aeq_ros.core.paths import count_turns
+from aeq_ros.core.runs import train_run
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import shortest_path_length
 from aeq_ros.report.map_editing import moved_grid
@@ -45,49 +44,13 @@ def run(grid: Grid, config: LearnerConfig, initial_q: Optional[np.ndarray] = Non
         max_env_steps: Optional[int] = None,
         time_convergence: bool = True) -> Tuple[Dict[str, Any], Trainer]:
     """
-    Train one run and describe it in run_once's format; return the description and the trainer.
+    Train one run with :func:`aeq_ros.core.runs.train_run`; return its description and trainer.
 
-    The whole budget is one timed kernel call; with ``max_env_steps`` training goes in chunks of
-    a hundredth of the budget and stops after the first chunk that passes the cap, and the keys
-    ``episodes_trained`` and ``stopped_early`` are added. The time to convergence replays the
-    same seed (and warm start) up to the end of the convergence episode, as run_once does.
-    ``convergence_env_steps`` is the work up to then: exact, where times vary with load.
-    ``time_convergence=False`` skips the replay, for runs whose times nobody reads (their
-    ``convergence_time_s`` is then None).
+    The report judges the paper's measure, the greedy path after the last episode, so a run
+    that ends off the goal has no path even if an earlier episode found one.
     """
-    trainer = Trainer(grid, config, initial_q=initial_q)
-    began = time.perf_counter()
-    if max_env_steps is None:
-        trainer.train()
-    else:
-        chunk = max(1, config.episodes // 100)
-        while not trainer.finished and trainer.env_steps < max_env_steps:
-            trainer.train(chunk)
-    run_time = time.perf_counter() - began
-    path = trainer.greedy_path()
-    convergence = trainer.convergence_episode
-    convergence_time = convergence_steps = None
-    if convergence is not None:
-        convergence_steps = int(trainer.history['steps'][:convergence + 1].sum())
-    if convergence is not None and time_convergence:
-        replay = Trainer(grid, config, initial_q=initial_q)
-        began = time.perf_counter()
-        replay.train(convergence + 1)
-        convergence_time = time.perf_counter() - began
-    described = {
-        'algorithm': config.algorithm, 'seed': config.seed,
-        'converged': convergence is not None, 'convergence_episode': convergence,
-        'convergence_time_s': None if convergence_time is None else round(convergence_time, 7),
-        'run_time_s': round(run_time, 7), 'env_steps': trainer.env_steps,
-        'convergence_env_steps': convergence_steps,
-        'path_length': None if path is None else len(path) - 1,
-        'turns': None if path is None else count_turns(path),
-        'path': None if path is None else [list(cell) for cell in path],
-    }
-    if max_env_steps is not None:
-        described['episodes_trained'] = trainer.episode
-        described['stopped_early'] = not trainer.finished
-    return described, trainer
+    return train_run(grid, config, initial_q=initial_q, max_env_steps=max_env_steps,
+                     time_convergence=time_convergence, greedy_only=True)
 
 
 def task_main(scene: str, variant_name: str, seeds: Sequence[int]) -> Dict[str, Any]:
