@@ -36,59 +36,20 @@ import subprocess
 import sys
 import time
 
-from aeq_ros.core.config import derive_for_grid, LearnerConfig
+from aeq_ros.core.config import derive_for_grid
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer, warm_up
-from aeq_ros.core.mapfile import load_map_yaml
-from aeq_ros.core.planning_grid import build_planning_grid
+from aeq_ros.core.map_problems import bfs_seconds, map_file_problem, NAV2_MAPS, preset_config
 from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import _bfs_parents, far_apart_cells, shortest_path_length
+from aeq_ros.core.search import shortest_path_length
 import numpy as np
-import yaml
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHARED_MAPS = os.path.join(REPO, os.pardir, 'shared', 'maps')
 PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
-ROBOT_RADIUS = 0.15
-# name, source, planning resolution (0: the map's own)
-REAL_MAPS = (('tb3_sandbox', 'tb3_sandbox.yaml', 0.0), ('depot', 'depot.yaml', 0.0),
-             ('depot at 0.1 m', 'depot.yaml', 0.1))
 GENERATED = ('random:100x100:0.1:1', 'random:316x316:0.1:2', 'maze:101x101:3',
              'random:1000x1000:0.1:4')
 QUICK = ('random:100x100:0.1:1', 'maze:51x51:3')
-
-
-def preset_config(**changes) -> LearnerConfig:
-    """Return the preset's training settings, with changes."""
-    with open(PRESET, encoding='utf-8') as params:
-        values = yaml.safe_load(params)['learner']['ros__parameters']
-    names = set(LearnerConfig.__dataclass_fields__)
-    values = {name: value for name, value in values.items() if name in names}
-    values.update(changes)
-    return LearnerConfig(**values)
-
-
-def real_map_grid(source: str, planning_resolution: float):
-    """Return the planning grid of a nav2 map with start and goal far apart, and its info."""
-    data = load_map_yaml(os.path.join(SHARED_MAPS, source))
-    planning = build_planning_grid(data.values, data.resolution, data.origin, ROBOT_RADIUS,
-                                   planning_resolution)
-    rows, cols = planning.blocked.shape
-    start, goal = far_apart_cells(planning.blocked, (rows // 2, cols // 2))
-    return Grid(planning.blocked, start, goal, source), planning.geometry.resolution
-
-
-def bfs_seconds(grid: Grid, repeats: int) -> float:
-    """Median time of the compiled breadth-first search from start to goal."""
-    parent = np.empty(grid.rows * grid.cols, dtype=np.int64)
-    _bfs_parents(grid.blocked, grid.start[0], grid.start[1], grid.goal[0], grid.goal[1], parent)
-    times = []
-    for _ in range(repeats):
-        began = time.perf_counter()
-        _bfs_parents(grid.blocked, grid.start[0], grid.start[1], grid.goal[0], grid.goal[1],
-                     parent)
-        times.append(time.perf_counter() - began)
-    return statistics.median(times)
 
 
 def measure(name: str, grid: Grid, resolution: float, seeds: int, repeats: int) -> dict:
@@ -96,7 +57,7 @@ def measure(name: str, grid: Grid, resolution: float, seeds: int, repeats: int) 
     optimum = shortest_path_length(grid)
     episodes, seconds, optimal = [], [], 0
     for seed in range(seeds):
-        config = derive_for_grid(preset_config(seed=seed, max_training_s=0.0), grid.rows,
+        config = derive_for_grid(preset_config(PRESET, seed=seed, max_training_s=0.0), grid.rows,
                                  grid.cols)[0]
         trainer = Trainer(grid, config)
         began = time.perf_counter()
@@ -105,7 +66,7 @@ def measure(name: str, grid: Grid, resolution: float, seeds: int, repeats: int) 
         episodes.append(trainer.episode)
         path = trainer.final_path()
         optimal += path is not None and len(path) - 1 == optimum
-    bfs = bfs_seconds(grid, repeats)
+    bfs = bfs_seconds(grid, repeats)[0]
     return {'map': name, 'resolution': resolution, 'cols': grid.cols, 'rows': grid.rows,
             'free': int((~grid.blocked).sum()), 'optimum': optimum, 'optimal': optimal,
             'seeds': seeds, 'episodes': statistics.median(episodes),
@@ -128,7 +89,7 @@ def print_table(rows) -> None:
 def memory_report() -> None:
     """Print what the arrays of a run on a 10^6-cell grid take, and this process's peak."""
     grid = load_scene('random:1000x1000:0.1:4')
-    trainer = Trainer(grid, derive_for_grid(preset_config(), grid.rows, grid.cols)[0])
+    trainer = Trainer(grid, derive_for_grid(preset_config(PRESET), grid.rows, grid.cols)[0])
     arrays = [value for value in vars(trainer).values() if isinstance(value, np.ndarray)]
     arrays += list(trainer.history.values())
     total = sum(array.nbytes for array in arrays) + grid.blocked.nbytes
@@ -162,9 +123,11 @@ def main() -> None:
     seeds = 3 if args.quick else args.seeds
     rows = []
     if os.path.isdir(SHARED_MAPS) and not args.quick:
-        for name, source, planning_resolution in REAL_MAPS:
-            grid, resolution = real_map_grid(source, planning_resolution)
-            rows.append(measure(name, grid, resolution, seeds, args.repeats))
+        for name, source, planning_resolution in NAV2_MAPS:
+            problem = map_file_problem(os.path.join(SHARED_MAPS, source), planning_resolution,
+                                       name=source)
+            rows.append(measure(name, problem.grid, problem.geometry.resolution, seeds,
+                                args.repeats))
     else:
         print(f'{SHARED_MAPS} is absent (or --quick): the nav2 maps are skipped')
     for spec in QUICK if args.quick else GENERATED:

@@ -1,0 +1,94 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Planning problems on real maps, as the benchmark and the report pose them.
+
+One place for their shared choices: which nav2 maps, the robot's radius, start and goal far
+apart (two breadth-first sweeps; the learner never sees them), a preset's training settings,
+and the time of the compiled breadth-first search that every learner time is compared with.
+"""
+
+from dataclasses import dataclass
+import os
+import statistics
+import time
+from typing import Any, Optional, Tuple
+
+from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.grid import Grid
+from aeq_ros.core.mapfile import load_map_yaml, MapData
+from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
+from aeq_ros.core.search import _bfs_parents, far_apart_cells
+import numpy as np
+import yaml
+
+# A TurtleBot3's radius, used on every nav2 map.
+ROBOT_RADIUS = 0.15
+# name, map file (in the maps folder), planning resolution (0: the map's own)
+NAV2_MAPS = (('tb3_sandbox', 'tb3_sandbox.yaml', 0.0), ('depot', 'depot.yaml', 0.0),
+             ('depot at 0.1 m', 'depot.yaml', 0.1))
+
+
+@dataclass(frozen=True)
+class MapProblem:
+    """A planning grid with start and goal far apart; ``data`` and ``planning`` for map files."""
+
+    grid: Grid
+    geometry: GridGeometry
+    data: Optional[MapData] = None
+    planning: Optional[PlanningGrid] = None
+
+
+def far_apart_grid(blocked: np.ndarray, name: str) -> Grid:
+    """Return the grid with start and goal far apart, in the free region nearest its centre."""
+    rows, cols = blocked.shape
+    found = far_apart_cells(blocked, (rows // 2, cols // 2))
+    if found is None:
+        raise ValueError(f'{name}: no free cell to start from')
+    return Grid(blocked, found[0], found[1], name)
+
+
+def map_file_problem(yaml_path: str, planning_resolution: float = 0.0,
+                     robot_radius: float = ROBOT_RADIUS, name: str = '') -> MapProblem:
+    """Build a map file's planning grid (the learner node's defaults) with far-apart endpoints."""
+    data = load_map_yaml(yaml_path)
+    planning = build_planning_grid(data.values, data.resolution, data.origin, robot_radius,
+                                   planning_resolution)
+    grid = far_apart_grid(planning.blocked, name or os.path.basename(yaml_path))
+    return MapProblem(grid, planning.geometry, data, planning)
+
+
+def preset_config(path: str, **changes: Any) -> LearnerConfig:
+    """Return the training settings of a learner parameters file, with changes."""
+    with open(path, encoding='utf-8') as params:
+        values = yaml.safe_load(params)['learner']['ros__parameters']
+    names = set(LearnerConfig.__dataclass_fields__)
+    values = {name: value for name, value in values.items() if name in names}
+    values.update(changes)
+    return LearnerConfig(**values)
+
+
+def bfs_seconds(grid: Grid, repeats: int) -> Tuple[float, bool]:
+    """Median time of the compiled breadth-first search from start to goal, and if it reached."""
+    parent = np.empty(grid.rows * grid.cols, dtype=np.int64)
+    reached = _bfs_parents(grid.blocked, grid.start[0], grid.start[1], grid.goal[0],
+                           grid.goal[1], parent)
+    times = []
+    for _ in range(repeats):
+        began = time.perf_counter()
+        _bfs_parents(grid.blocked, grid.start[0], grid.start[1], grid.goal[0], grid.goal[1],
+                     parent)
+        times.append(time.perf_counter() - began)
+    return statistics.median(times), bool(reached)
