@@ -41,7 +41,7 @@ def without_times(document):
 def test_report_command_writes_every_file(tmp_path, capsys):
     out = tmp_path / 'results'
     assert report.main(['--seeds', '2', '--out', str(out), '--no-scaling', '--no-tuning',
-                        '--jobs', '1']) == 0
+                        '--no-real-maps', '--jobs', '1']) == 0
     printed = capsys.readouterr().out
     assert 'main scene1 aeq: 2 runs' in printed and 'wrote' in printed
     names = set(os.listdir(out))
@@ -75,7 +75,7 @@ def test_two_reports_differ_only_in_time_figures(tmp_path):
     outs = [tmp_path / 'first', tmp_path / 'second']
     for out in outs:
         assert report.main(['--seeds', '2', '--out', str(out), '--no-scaling', '--no-tuning',
-                            '--jobs', '2']) == 0
+                            '--no-real-maps', '--jobs', '2']) == 0
     documents = []
     for out in outs:
         with open(out / 'results.json', encoding='utf-8') as source:
@@ -98,7 +98,7 @@ def test_results_are_put_in_a_fixed_order():
     tune = [{'kind': 'tune', 'scene': scene, 'setting': setting}
             for setting in ((1, 0.5, 1), (1, 0.5, 2), (2, 0.75, 1)) for scene in SCENES]
     shuffled = {'main': main[::-1], 'reconverge': reconverge[::-1], 'tune': list(tune),
-                'scale': [], 'qstar': []}
+                'scale': [], 'qstar': [], 'real': []}
     random.Random(3).shuffle(shuffled['tune'])
     command.in_fixed_order(shuffled)
     assert shuffled['main'] == main and shuffled['reconverge'] == reconverge

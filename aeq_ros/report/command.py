@@ -35,7 +35,9 @@ from aeq_ros.core.learners import warm_up
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import shortest_path_length
 from aeq_ros.report import figures as draw
+from aeq_ros.report import real_maps
 from aeq_ros.report.map_editing import moved_grid
+from aeq_ros.report.real_maps_figures import figure_real_map
 from aeq_ros.report.runs import merge_scaling, run_task
 from aeq_ros.report.tables import main_rows, qstar_text, scaling_rows
 from aeq_ros.report.text import readme_text, report_text
@@ -45,7 +47,7 @@ from aeq_ros.report.variants import (MAIN_VARIANTS, RECONVERGENCE_MAPS, RECONVER
                                      TUNING_SEEDS, TUNING_STAGES, VARIANTS, WARM_GREEDY)
 
 DEFAULT_OUT = os.path.join('docs', 'results')
-KINDS = ('main', 'tune', 'scale', 'qstar', 'reconverge')
+KINDS = ('main', 'tune', 'scale', 'qstar', 'reconverge', 'real')
 # Scaling blocks by cost, so that the pool ends together: cells times this weight.
 SCALING_WEIGHT = {'dyna_admissible': 4, 'dyna_admissible_g99': 4, 'dyna_fast': 2}
 
@@ -67,6 +69,9 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     parser.add_argument('--no-tuning', action='store_true',
                         help=f'skip the tuning sweep of Dyna-AEQ (seeds {TUNING_SEEDS.start}..'
                         f'{TUNING_SEEDS.stop - 1})')
+    parser.add_argument('--no-real-maps', action='store_true',
+                        help='skip the real-maps section (nav2 maps and maps of up to 10^6 '
+                        'cells)')
     args = parser.parse_args(argv)
     if args.seeds < 1 or args.jobs < 1:
         parser.error('--seeds and --jobs must be at least 1')
@@ -93,6 +98,10 @@ def build_tasks(args: argparse.Namespace) -> List[Tuple]:
                   for stage in TUNING_STAGES for scene in SCENES]
     tasks += [('reconverge', key, name, seeds) for key in RECONVERGENCE_MAPS
               for name in RECONVERGENCE_VARIANTS]
+    if not args.no_real_maps:
+        # First among the pooled blocks: the 10^6-cell runs are the longest of the report.
+        real = sorted(real_maps.build_tasks(), key=lambda item: -item[0])
+        tasks[len(SCENES) * len(MAIN_VARIANTS):0] = [task for _, task in real]
     return tasks
 
 
@@ -108,6 +117,7 @@ def in_fixed_order(results: Dict[str, List[Dict[str, Any]]]) -> None:
     results['tune'].sort(key=lambda r: (tuple(r['setting']), SCENES.index(r['scene'])))
     results['reconverge'].sort(key=lambda r: (RECONVERGENCE_MAPS.index(r['scene']),
                                               RECONVERGENCE_VARIANTS.index(r['variant'])))
+    results['real'] = real_maps.merge(results['real'], real_maps.map_names())
 
 
 def describe(result: Dict[str, Any]) -> str:
@@ -125,6 +135,12 @@ def describe(result: Dict[str, Any]) -> str:
                 f'path {run["path_length"]}')
     if kind == 'tune':
         return f'tuning {result["scene"]} {result["setting"]}: {result["optimal"]} optimal'
+    if kind == 'real':
+        runs = result['runs']
+        return (f'real map {result["scene"]} {result["variant"]} seeds '
+                f'{",".join(str(run["seed"]) for run in runs)}: '
+                f'{sum(1 for run in runs if run["path_length"] == result["optimal_length"])} '
+                'optimal')
     if kind == 'qstar':
         return f'Q* {result["scene"]}: {qstar_text(result["lengths"])}'
     return f'warm/cold {result["scene"]} {result["variant"]}: {len(result["warm"])} seeds'
@@ -181,6 +197,12 @@ def write_json(path: str, results: Dict[str, List[Dict[str, Any]]], optimum) -> 
                               'start': start, 'moves': result['moves'], 'settings': settings,
                               'scene': after.name, 'optimal_length': shortest_path_length(after),
                               'runs': result[start]})
+    for result in results['real']:
+        documents.append({'section': 'real_maps', 'variant': result['variant'],
+                          'settings': dict(asdict(real_maps.config(result['variant'], 0)),
+                                           seed=None),
+                          'max_env_steps': result['max_env_steps'], 'scene': result['scene'],
+                          'optimal_length': result['optimal_length'], 'runs': result['runs']})
     with open(path, 'w', encoding='utf-8') as out:
         json.dump({'format': "a list of documents in the experiment command's format "
                    '({"scene", "optimal_length", "runs"}), one per section, scene and '
@@ -234,11 +256,16 @@ def main(argv: Optional[List[str]] = None) -> int:
     if scale_rows:
         figures.append(draw.figure_scaling(scale_rows, args.out))
         figures.append(draw.figure_generated(scale_rows, args.out))
+    real_figures = [figure_real_map(result, args.out) for result in results['real']
+                    if result['variant'] == 'prioritized_sweeping']
+    figures += real_figures
+    real_lines = real_maps.section_lines(results['real'], real_figures,
+                                         real_maps.nav2_present()) if results['real'] else []
     print(f'[{time.perf_counter() - began:6.1f} s] figures: {", ".join(figures)}', flush=True)
     write_json(os.path.join(args.out, 'results.json'), results, optimum)
     total_s = time.perf_counter() - began
     text = report_text(args.seeds, args.jobs, rows, results, scale_rows, qstar, figures,
-                       (compute_s, total_s, cpu_s), machine_text(), code_version())
+                       (compute_s, total_s, cpu_s), machine_text(), code_version(), real_lines)
     with open(os.path.join(args.out, 'table.md'), 'w', encoding='utf-8') as out:
         out.write(text)
     with open(os.path.join(args.out, 'README.md'), 'w', encoding='utf-8') as out:

@@ -130,7 +130,8 @@ def scaling_section(rows, qstar) -> List[str]:
 
 
 def report_text(seeds: int, jobs: int, rows, results, scale_rows, qstar, figures: List[str],
-                times: Tuple[float, float, Dict[str, float]], machine: str, code: str) -> str:
+                times: Tuple[float, float, Dict[str, float]], machine: str, code: str,
+                real_maps_lines: Optional[List[str]] = None) -> str:
     """Compose table.md; ``times`` is (compute seconds, total seconds, CPU seconds per part)."""
     compute_s, total_s, cpu_s = times
     episodes = LearnerConfig.episodes
@@ -187,7 +188,8 @@ def report_text(seeds: int, jobs: int, rows, results, scale_rows, qstar, figures
               'to re-convergence (non-converged runs as the budget, also in the median).', '']
     lines += tables.reconvergence_lines(results['reconverge'])
     lines += ['', conclusions.reconvergence_sentence(results['reconverge'])]
-    lines += ['', '## Figures', '']
+    lines += [''] + (real_maps_lines or [])
+    lines += ['## Figures', '']
     lines += [f'- [{name}]({name})' for name in figures]
     lines += ['', '## Cost', '',
               f'Compute {compute_s:.1f} s of wall time; worker CPU seconds per part: ' +
