@@ -15,7 +15,7 @@
 """
 The report command: build the blocks of work, run them, and write docs/results/.
 
-    report [--seeds N] [--out DIR] [--jobs J] [--no-scaling] [--no-tuning]
+    report [--seeds N] [--out DIR] [--jobs J] [--no-scaling] [--no-tuning] [--no-real-maps]
 
 Results are put in a fixed order (scenes, variants, maps, settings) before anything is written,
 so the files do not depend on which worker finished first.

@@ -205,11 +205,12 @@ def readme_text(rows, figures: List[str], total_s: float, scale_rows: Optional[D
              '', '```', '.venv/bin/report    # the same as: .venv/bin/python -m aeq_ros.report '
              f'--seeds 100 --out {os.path.join("docs", "results")}', '```', '',
              'Options: `--seeds N` (default 100), `--out DIR` (default docs/results), '
-             '`--jobs J` (worker processes, default one per CPU), `--no-scaling` and '
-             '`--no-tuning` (skip the two slow parts).', '',
+             '`--jobs J` (worker processes, default one per CPU), `--no-scaling`, '
+             '`--no-tuning` and `--no-real-maps` (skip the three slow parts).', '',
              f'It took {total_s:.1f} s here. [table.md](table.md) has every table, the '
              'rank tests, the verdict on each claim of the paper, the faster learner, the '
-             'scaling table and warm restarts; [results.json](results.json) has every run.', '',
+             'scaling table, warm restarts and real robot maps (with a picture of each: '
+             '`real_map_*.png`); [results.json](results.json) has every run.', '',
              '## Generated maps', '',
              'Any command that takes a scene (`experiment --scene ...`) also takes a generated '
              'map; sizes are columns x rows:', '',
