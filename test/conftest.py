@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Shared fixtures: the network rule, real node processes, and a test client on real DDS.
+Shared fixtures: the network rule, real node processes, a test client on real DDS; little grids.
 
 Importing this file claims a free ROS domain for the whole test session and keeps discovery on
 localhost, before anything initialises ROS, so that no test can forget it.
@@ -25,7 +25,9 @@ import subprocess
 import sys
 import time
 
+from aeq_ros.core.grid import Grid
 from aeq_ros.rosenv import ensure_local_ros_env
+import numpy as np
 import pytest
 
 DOMAIN_ID = ensure_local_ros_env()
@@ -33,10 +35,17 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Map files made for the tests, in the repository; the real nav2 maps beside it are optional.
 TEST_DATA = os.path.join(REPO, 'test', 'data')
 SHARED_MAPS = os.path.join(REPO, os.pardir, 'shared', 'maps')
+# The actions as the kernel numbers them (aeq_ros.core.grid.ACTIONS).
+LEFT, RIGHT, UP, DOWN = range(4)
 needs_shared_maps = pytest.mark.skipif(
     not os.path.isdir(SHARED_MAPS),
     reason='../shared/maps is absent: the real nav2 maps (tb3_sandbox, depot, empty_room) sit '
            'beside a development checkout, not in the repository')
+
+
+def corridor(length=3):
+    """One row: start at the left end, goal at the right end."""
+    return Grid(np.zeros((1, length), dtype=bool), (0, 0), (0, length - 1))
 
 
 class NodeProcess:

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 
-"""The experiment command on map files, and the settings it honours."""
+"""The experiment command: its run format, on scenes and map files, the settings it honours."""
 
 import json
 import os
@@ -117,3 +117,60 @@ def test_map_file_experiments_on_nav2s_maps(tmp_path, name, start, goal):
                       '--set', 'robot_radius=0.15', '--seeds', '3', '--json', str(out))
     assert done.returncode == 0, done.stderr
     check_runs(json.loads(out.read_text()), yaml_path, start, goal, 0.15)
+
+
+def test_experiment_command_writes_the_run_format(tmp_path):
+    out = tmp_path / 'runs.json'
+    done = subprocess.run(
+        [sys.executable, '-m', 'aeq_ros.experiment', '--scene', 'scene1', '--seeds', '3',
+         '--algorithms', 'aeq,sarsa', '--json', str(out)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert '| aeq |' in done.stdout and '| sarsa |' in done.stdout
+    document = json.loads(out.read_text())
+    assert document['scene'] == 'scene1' and document['optimal_length'] == 22
+    assert len(document['runs']) == 6
+    run = document['runs'][0]
+    assert list(run) == ['algorithm', 'seed', 'converged', 'convergence_episode',
+                         'convergence_time_s', 'run_time_s', 'env_steps',
+                         'convergence_env_steps', 'path_length', 'turns', 'path', 'episodes',
+                         'stop_reason', 'certified_episode', 'path_xy']
+    assert (run['algorithm'], run['seed']) == ('aeq', 0)
+    for run in document['runs']:
+        if run['path'] is not None:
+            assert run['path'][0] == [0, 0] and run['path'][-1] == [9, 11]
+            assert run['path_length'] == len(run['path']) - 1
+        # Times are measured, not asserted (speed belongs to the benchmark): only that they exist.
+        assert run['run_time_s'] > 0
+        assert (run['convergence_time_s'] is None) == (not run['converged'])
+
+
+def test_experiment_command_refuses_a_malformed_scene(tmp_path):
+    scene = tmp_path / 'ragged.txt'
+    scene.write_text('S...\n..\n...G\n')
+    done = subprocess.run([sys.executable, '-m', 'aeq_ros.experiment', '--scene', str(scene)],
+                          capture_output=True, text=True)
+    assert done.returncode == 2
+    assert 'ragged.txt:2: ragged rows' in done.stderr
+    assert 'Traceback' not in done.stderr
+
+
+def test_experiment_takes_a_learner_parameters_file_and_settings(tmp_path):
+    preset = os.path.join(os.path.dirname(__file__), '..', 'msg_configs',
+                          'learner_dyna_fast.yaml')
+    out = tmp_path / 'runs.json'
+    done = subprocess.run(
+        [sys.executable, '-m', 'aeq_ros.experiment', '--scene', 'scene2', '--seeds', '5',
+         '--algorithms', 'dyna_aeq', '--params-file', preset, '--set', 'planning_steps=3',
+         '--json', str(out)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    runs = json.loads(out.read_text())['runs']
+    assert all(run['path_length'] == 23 and run['convergence_episode'] < 60 for run in runs)
+    refused = subprocess.run([sys.executable, '-m', 'aeq_ros.experiment', '--set', 'gamma=2'],
+                             capture_output=True, text=True)
+    assert refused.returncode == 2 and 'gamma must be at most 1.0' in refused.stderr
+
+
+def test_experiment_accepts_a_generated_scene(capsys):
+    from aeq_ros.experiment import main
+    assert main(['--scene', 'maze:9x9:1', '--seeds', '2', '--algorithms', 'aeq,dyna_aeq']) == 0
+    assert 'maze:9x9:1: 9 x 9' in capsys.readouterr().out

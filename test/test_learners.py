@@ -1,0 +1,177 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Whole training runs: seeded, chunked, converged as defined (READING 8).
+
+And Dyna-AEQ's model, which holds only the transitions the agent experienced.
+"""
+
+import os
+import subprocess
+import sys
+
+from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.generators import random_map
+from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
+from aeq_ros.core.kernel import N_ACTIONS
+from aeq_ros.core.learners import Trainer
+from aeq_ros.core.paths import is_valid_path
+from aeq_ros.core.scenes import load_scene
+from aeq_ros.report.variants import FAST
+import numpy as np
+import pytest
+
+
+@pytest.mark.parametrize('algorithm', ['aeq', 'qlearning', 'sarsa', 'dyna_aeq'])
+def test_same_seed_same_q_table_and_path(algorithm):
+    grid = load_scene('scene1')
+    first = Trainer(grid, LearnerConfig(algorithm=algorithm, seed=7))
+    second = Trainer(grid, LearnerConfig(algorithm=algorithm, seed=7))
+    other = Trainer(grid, LearnerConfig(algorithm=algorithm, seed=8))
+    for trainer in (first, second, other):
+        trainer.train()
+    assert np.array_equal(first.q, second.q)
+    assert first.greedy_path() == second.greedy_path()
+    assert first.results() == [
+        result.__class__(**{**vars(result), 'elapsed_s': first_result.elapsed_s})
+        for result, first_result in zip(second.results(), first.results())]
+    assert not np.array_equal(first.q, other.q)
+
+
+def test_chunks_give_the_same_run_as_one_call():
+    grid = load_scene('scene2')
+    whole = Trainer(grid, LearnerConfig(seed=3))
+    whole.train()
+    chunked = Trainer(grid, LearnerConfig(seed=3))
+    while not chunked.finished:
+        chunked.train(7)
+    assert np.array_equal(whole.q, chunked.q)
+    assert whole.convergence_episode == chunked.convergence_episode
+
+
+def test_convergence_matches_its_definition():
+    """READING 8: the first episode whose greedy path reaches the goal and stays for K more."""
+    grid = load_scene('scene1')
+    window = 20
+    trainer = Trainer(grid, LearnerConfig(seed=5, convergence_window=window))
+    paths = []
+    while not trainer.finished:
+        trainer.train(1)
+        paths.append(trainer.greedy_path())
+    expected = next((episode for episode in range(len(paths) - window)
+                     if paths[episode] is not None
+                     and all(paths[later] == paths[episode]
+                             for later in range(episode + 1, episode + window + 1))), None)
+    assert expected is not None
+    assert trainer.convergence_episode == expected
+    assert is_valid_path(paths[expected], grid)
+
+
+def test_aeq_learns_the_shortest_path_on_both_scenes():
+    for scene, optimum in (('scene1', 22), ('scene2', 23)):
+        grid = load_scene(scene)
+        lengths = []
+        for seed in range(10):
+            trainer = Trainer(grid, LearnerConfig(seed=seed))
+            trainer.train()
+            path = trainer.greedy_path()
+            assert path is None or is_valid_path(path, grid)
+            lengths.append(None if path is None else len(path) - 1)
+        assert lengths.count(optimum) >= 8, (scene, lengths)
+
+
+def test_jitted_and_plain_python_runs_are_bit_identical(tmp_path):
+    script = (
+        'import sys, numpy as np\n'
+        'from aeq_ros.core.config import LearnerConfig\n'
+        'from aeq_ros.core.scenes import load_scene\n'
+        'from aeq_ros.core.learners import Trainer\n'
+        'tables = {}\n'
+        'for algorithm in ("aeq", "qlearning", "sarsa", "dyna_aeq"):\n'
+        '    t = Trainer(load_scene("scene1"), LearnerConfig(algorithm=algorithm, seed=11,\n'
+        '                episodes=120, T1=40, T2=40, T3=40, planning_steps=3))\n'
+        '    t.train()\n'
+        '    tables[algorithm] = t.q\n'
+        '    tables[algorithm + "_steps"] = t.history["steps"]\n'
+        'np.savez(sys.argv[1], **tables)\n')
+    outputs = {}
+    for mode in ('0', '1'):
+        out = str(tmp_path / f'jit{mode}.npz')
+        env = dict(os.environ, NUMBA_DISABLE_JIT=mode)
+        subprocess.run([sys.executable, '-c', script, out], check=True, env=env)
+        outputs[mode] = dict(np.load(out))
+    assert outputs['0'].keys() == outputs['1'].keys()
+    for key in outputs['0']:
+        assert np.array_equal(outputs['0'][key], outputs['1'][key]), key
+
+
+def _read_cells(trainer):
+    """
+    Return every cell whose content the learning could have depended on.
+
+    The environment reads the map only in step_cell, for the cell a move goes to (a move off
+    the map reads nothing). Every real step is stored in the Dyna model, so the cells read are
+    the start and the targets of the remembered (state, action) pairs. The greedy-path
+    bookkeeping after each episode also reads cells, but it never feeds back into actions or
+    Q-values, which is why only the learning state and the final path are compared.
+    """
+    grid = trainer.grid
+    cells = {grid.start}
+    for state, action in zip(*np.nonzero(trainer.model_terminal >= 0)):
+        row = state // grid.cols + ACTION_ROW_OFFSETS[action]
+        col = state % grid.cols + ACTION_COL_OFFSETS[action]
+        if 0 <= row < grid.rows and 0 <= col < grid.cols:
+            cells.add((int(row), int(col)))
+    return cells
+
+
+@pytest.mark.parametrize('settings', [
+    {},  # the defaults: planning_steps 10, q_init 0, the paper's stages
+    dict(FAST),
+    {'planning_steps': 10, 'q_init': 2.0, 'alpha_start': 1.0, 'alpha_end': 1.0, 'T1': 2,
+     'T2': 2, 'T3': 2}])
+def test_dyna_aeq_never_reads_cells_it_did_not_try(settings):
+    base = random_map(30, 30, 0.15, 5)
+    grid = base.with_endpoints((0, 0), next((r, c) for r, c in [(4, 5), (5, 4), (5, 5), (6, 6)]
+                                            if not base.blocked[r, c]))
+    config = LearnerConfig(algorithm='dyna_aeq', seed=3, **settings)
+    first = Trainer(grid, config)
+    first.train()
+    read = _read_cells(first)
+    unread = [(r, c) for r in range(grid.rows) for c in range(grid.cols) if (r, c) not in read]
+    assert len(unread) > 0.3 * grid.rows * grid.cols, 'the test needs cells left unexplored'
+    # Another map: every cell the agent never tried flipped (free <-> occupied).
+    flipped = grid.blocked.copy()
+    for cell in unread:
+        flipped[cell] = not flipped[cell]
+    second = Trainer(Grid(flipped, grid.start, grid.goal, 'flipped'), config)
+    second.train()
+    assert np.array_equal(first.q, second.q)
+    for name in ('model_next', 'model_reward', 'model_terminal', 'seen_pairs'):
+        assert np.array_equal(getattr(first, name), getattr(second, name))
+    for key in ('success', 'steps', 'return', 'epsilon'):
+        assert np.array_equal(first.history[key], second.history[key])
+    path = first.greedy_path()
+    assert path is not None and set(path) <= read
+    assert second.greedy_path() == path
+    # The control: changing one cell the agent did step into changes what it learns.
+    entered = sorted(cell for cell in read if not grid.blocked[cell]
+                     and cell not in (grid.start, grid.goal))
+    changed = grid.blocked.copy()
+    changed[entered[len(entered) // 2]] = True
+    third = Trainer(Grid(changed, grid.start, grid.goal, 'changed'), config)
+    third.train()
+    assert not np.array_equal(first.q, third.q)
+    assert first.q.shape[1] == N_ACTIONS

@@ -1,0 +1,60 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Scene files: malformed ones named with their line, endpoints checked, text round trips."""
+
+from aeq_ros.core.grid import Grid, SceneError
+from aeq_ros.core.scenes import check_endpoints, load_scene, parse_scene, scene_text
+import numpy as np
+import pytest
+
+
+@pytest.mark.parametrize('text, line, words', [
+    ('', None, 'empty'),
+    ('S..\n..\n..G\n', 2, 'ragged'),
+    ('...\n..G\n', None, 'no start'),
+    ('S..\n...\n', None, 'no goal'),
+    ('S.S\n..G\n', 1, 'more than one start'),
+    ('S.G\n..G\n', 2, 'more than one goal'),
+    ('S.x\n..G\n', 1, "unknown character 'x'"),
+    ('S#.\n#.G\n', 2, 'cannot be reached'),
+])
+def test_malformed_scenes_name_the_problem_and_line(text, line, words):
+    with pytest.raises(SceneError) as raised:
+        parse_scene(text, 'bad.txt')
+    assert words in str(raised.value)
+    assert raised.value.line == line
+    if line is not None:
+        assert str(raised.value).startswith(f'bad.txt:{line}:')
+
+
+def test_endpoints_on_obstacles_are_refused():
+    blocked = np.zeros((2, 2), dtype=bool)
+    blocked[1, 1] = True
+    with pytest.raises(SceneError, match='goal .* is on an obstacle'):
+        check_endpoints(Grid(blocked, (0, 0), (1, 1)))
+    with pytest.raises(SceneError, match='start .* outside'):
+        check_endpoints(Grid(blocked, (5, 0), (0, 1)))
+
+
+def test_scene_text_round_trips():
+    grid = load_scene('scene2')
+    again = parse_scene(scene_text(grid))
+    assert np.array_equal(again.blocked, grid.blocked)
+    assert (again.start, again.goal) == (grid.start, grid.goal)
+
+
+def test_unknown_scene_name():
+    with pytest.raises(SceneError, match='built-in: scene1, scene2'):
+        load_scene('scene9')
