@@ -53,8 +53,8 @@ def test_value_and_policy_show_what_the_learner_learned(start_node, client):
     path = conversions.path_cells(plans[-1], maps[-1].info)
     assert all(grid[cell] >= 0 for cell in path[:-1])
     marker = policies[-1].markers[0]
-    assert (marker.type, marker.action, marker.header.frame_id) == (Marker.LINE_LIST,
-                                                                     Marker.ADD, 'map')
+    assert (marker.type, marker.action, marker.header.frame_id) == (
+        Marker.LINE_LIST, Marker.ADD, 'map')
     learned = int((grid >= 0).sum())
     assert len(marker.points) == 6 * learned  # three segments an arrow
     # The arrow of the start cell points to the plan's second cell.
