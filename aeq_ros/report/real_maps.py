@@ -39,10 +39,11 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 SHARED_MAPS = os.path.join(REPO, os.pardir, 'shared', 'maps')
 GENERATED_MAPS = ('random:100x100:0.1:1', 'random:316x316:0.1:2', 'random:1000x1000:0.1:4')
 # Maps of at least this many planning cells (the 10^6 one) get only prioritized sweeping, with
-# fewer seeds: its three runs there take about as long as the whole rest of the section.
+# one seed: a run there takes half a minute with the cores shared, and three pushed the report
+# past five minutes.
 LARGE_CELLS = 500_000
 SWEEPING_SEEDS = 10
-LARGE_SWEEPING_SEEDS = 3
+LARGE_SWEEPING_SEEDS = 1
 OTHER_SEEDS = 3
 # The other learners stop after this many environment steps a planning cell (a cap that repeats
 # exactly, where a time budget would not): 300 episodes take far fewer on these maps, except
@@ -253,7 +254,9 @@ def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool)
              'the nav2 maps, opposite corners on the generated ones (as scripts/'
              'benchmark_real_maps.py). Seeds: prioritized sweeping '
              f'{SWEEPING_SEEDS} a map, {LARGE_SWEEPING_SEEDS} on the maps of {LARGE_CELLS:,} '
-             f'cells or more (the 10^6 one, for the time); the others {OTHER_SEEDS}, and only '
+             'cells or more (the 10^6 one: a run there takes about half a minute with the '
+             'cores shared, and more seeds would keep the report from finishing within five '
+             f'minutes); the others {OTHER_SEEDS}, and only '
              f'below {LARGE_CELLS:,} cells, each stopped after {ENV_STEPS_PER_CELL} x cells '
              'environment steps. A run is *optimal* when its final plan (the greedy path, or '
              'the best earlier one when that misses the goal, as the learner node publishes) is '
