@@ -33,8 +33,8 @@ from aeq_ros.topics import LATCHED
 from diagnostic_msgs.msg import DiagnosticArray
 import matplotlib
 matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
 from nav_msgs.msg import OccupancyGrid, Path  # noqa: E402
 import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
@@ -52,10 +52,10 @@ CASES = (('scene2, aeq', ['-p', 'scene:=scene2'], ['-p', 'seed:=1']),
 def collect(node, executor, gridmap_args, learner_args):
     """Run one case; return its last map, plan, value and policy messages."""
     got = {}
+    topics = (('map', OccupancyGrid), ('plan', Path), ('aeq/value', OccupancyGrid),
+              ('aeq/policy', MarkerArray))
     subscriptions = [node.create_subscription(kind, topic, lambda msg, t=topic: got.update(
-        {t: msg}), LATCHED) for topic, kind in (('map', OccupancyGrid), ('plan', Path),
-                                               ('aeq/value', OccupancyGrid),
-                                               ('aeq/policy', MarkerArray))]
+        {t: msg}), LATCHED) for topic, kind in topics]
     done = []
     subscriptions.append(node.create_subscription(DiagnosticArray, 'diagnostics', lambda msg: (
         done.extend(s for s in msg.status if s.name == 'learner'
@@ -86,8 +86,8 @@ def extent(info):
 def draw(axes, title, got) -> None:
     """Draw one case as RViz would show it."""
     grid_map, value, policy, plan = got['map'], got['aeq/value'], got['aeq/policy'], got['plan']
-    cells = np.asarray(grid_map.data, dtype=np.int16).reshape(grid_map.info.height,
-                                                             grid_map.info.width)
+    cells = np.asarray(grid_map.data, dtype=np.int16).reshape(
+        grid_map.info.height, grid_map.info.width)
     shade = np.where(cells < 0, 0.6, 1.0 - np.clip(cells, 0, 100) / 100.0)
     axes.imshow(shade, cmap='gray', vmin=0, vmax=1, origin='lower',
                 extent=extent(grid_map.info), interpolation='nearest')

@@ -70,7 +70,7 @@ def problem(spec: str):
 
 
 def pose_at(xy, stamp) -> PoseStamped:
-    """A PoseStamped in the map frame."""
+    """Return a PoseStamped in the map frame."""
     pose = PoseStamped()
     pose.header.frame_id, pose.header.stamp = 'map', stamp
     pose.pose.position.x, pose.pose.position.y = xy
