@@ -389,7 +389,8 @@ def test_bringup_runs_to_the_end(processes):
     assert len(monitor_lines) == 30, log  # 300 episodes, a line every 10
     assert 'episode 299: success rate' in monitor_lines[-1]
     assert '[monitor.summary]: run ' in log and ': 300 episodes, overall success rate' in log
-    assert 'finished 300 episodes: greedy path' in log and '; path [(0, 0), ' in log
+    assert 'finished 300 episodes (episode budget spent, ' in log and '): greedy path' in log
+    assert '; path [(0, 0), ' in log
     assert log.splitlines()[-1].startswith('bringup: done: the learner finished training')
 
 
