@@ -130,7 +130,8 @@ def scaling_section(rows, qstar) -> List[str]:
 
 
 def report_text(seeds: int, jobs: int, rows, results, scale_rows, qstar, figures: List[str],
-                times: Tuple[float, float, Dict[str, float]], machine: str, code: str) -> str:
+                times: Tuple[float, float, Dict[str, float]], machine: str, code: str,
+                real_maps_lines: Optional[List[str]] = None) -> str:
     """Compose table.md; ``times`` is (compute seconds, total seconds, CPU seconds per part)."""
     compute_s, total_s, cpu_s = times
     episodes = LearnerConfig.episodes
@@ -161,7 +162,7 @@ def report_text(seeds: int, jobs: int, rows, results, scale_rows, qstar, figures
               'Dyna-Q planning: after each real step, `planning_steps` Q-learning updates on '
               '(state, action) pairs drawn from those the agent itself has tried, with the '
               "next state and reward it saw (the kernel's model stores only experienced "
-              'transitions; test/test_report.py checks that a map differing only in cells the '
+              'transitions; test/test_learners.py checks that a map differing only in cells the '
               'agent never tried gives bit-identical Q-tables). Optimistic initial values '
               '(`q_init`) make untried actions look good, so the greedy policy explores them '
               'on purpose instead of by chance, and short stages (T1 = T2 = T3 = T) let it act '
@@ -187,7 +188,8 @@ def report_text(seeds: int, jobs: int, rows, results, scale_rows, qstar, figures
               'to re-convergence (non-converged runs as the budget, also in the median).', '']
     lines += tables.reconvergence_lines(results['reconverge'])
     lines += ['', conclusions.reconvergence_sentence(results['reconverge'])]
-    lines += ['', '## Figures', '']
+    lines += [''] + (real_maps_lines or [])
+    lines += ['## Figures', '']
     lines += [f'- [{name}]({name})' for name in figures]
     lines += ['', '## Cost', '',
               f'Compute {compute_s:.1f} s of wall time; worker CPU seconds per part: ' +
@@ -203,11 +205,12 @@ def readme_text(rows, figures: List[str], total_s: float, scale_rows: Optional[D
              '', '```', '.venv/bin/report    # the same as: .venv/bin/python -m aeq_ros.report '
              f'--seeds 100 --out {os.path.join("docs", "results")}', '```', '',
              'Options: `--seeds N` (default 100), `--out DIR` (default docs/results), '
-             '`--jobs J` (worker processes, default one per CPU), `--no-scaling` and '
-             '`--no-tuning` (skip the two slow parts).', '',
+             '`--jobs J` (worker processes, default one per CPU), `--no-scaling`, '
+             '`--no-tuning` and `--no-real-maps` (skip the three slow parts).', '',
              f'It took {total_s:.1f} s here. [table.md](table.md) has every table, the '
              'rank tests, the verdict on each claim of the paper, the faster learner, the '
-             'scaling table and warm restarts; [results.json](results.json) has every run.', '',
+             'scaling table, warm restarts and real robot maps (with a picture of each: '
+             '`real_map_*.png`); [results.json](results.json) has every run.', '',
              '## Generated maps', '',
              'Any command that takes a scene (`experiment --scene ...`) also takes a generated '
              'map; sizes are columns x rows:', '',
