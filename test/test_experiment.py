@@ -21,7 +21,8 @@ import subprocess
 import sys
 
 from aeq_ros.core.grid import Grid
-from aeq_ros.core.mapfile import load_map_yaml, save_map
+from aeq_ros.core.map_saver import save_map
+from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.planning_grid import build_planning_grid, clearance
 from aeq_ros.core.search import shortest_path_length
 from conftest import needs_shared_maps, REPO, SHARED_MAPS

@@ -16,7 +16,7 @@
 
 import time
 
-from aeq_ros.core.mapfile import save_map
+from aeq_ros.core.map_saver import save_map
 from aeq_ros.core.scenes import load_scene
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid

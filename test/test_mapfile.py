@@ -24,8 +24,9 @@ import os
 import pickle
 import tempfile
 
+from aeq_ros.core.map_saver import save_map
 from aeq_ros.core.mapfile import (IMAGE, load_map_yaml, MapData, MapFileError, METADATA,
-                                  MISSING, save_map)
+                                  MISSING)
 from conftest import needs_shared_maps, SHARED_MAPS, TEST_DATA
 from hypothesis import event, given, HealthCheck, settings
 from hypothesis import strategies as st

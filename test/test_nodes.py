@@ -21,7 +21,8 @@ from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer
-from aeq_ros.core.mapfile import load_map_yaml, save_map
+from aeq_ros.core.map_saver import save_map
+from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.paths import is_valid_path
 from aeq_ros.core.scenes import load_scene
 from conftest import needs_shared_maps, SHARED_MAPS, TEST_DATA
