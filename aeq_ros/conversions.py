@@ -94,7 +94,7 @@ def pose_problem(msg, map_frame: Optional[str]) -> Optional[str]:
     if not all(math.isfinite(value) for value in (position.x, position.y)):
         return f'its position ({position.x}, {position.y}) is not finite'
     if msg.header.frame_id and map_frame and msg.header.frame_id != map_frame:
-        return f'it is in frame {msg.header.frame_id!r}; the map is in {map_frame!r}'
+        return f'TF_ERROR: it is in frame {msg.header.frame_id!r}; the map is in {map_frame!r}'
     return None
 
 

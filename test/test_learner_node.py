@@ -179,3 +179,40 @@ def test_long_training_says_how_it_goes_and_stops_at_its_time_budget(start_node,
     finished = [state for state in states(watcher) if state.startswith('finished')][-1]
     if 'greedy path no path' not in finished:  # a path found in time is the plan
         assert plans[-1].poses
+
+
+def test_a_start_in_another_frame_is_refused_though_it_came_before_the_map(start_node, client):
+    watcher = client()
+    plans = watcher.subscribe(Path, 'plan', LATCHED)
+    watcher.subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
+    map_pub = watcher.node.create_publisher(OccupancyGrid, 'map', LATCHED)
+    start_pub = watcher.node.create_publisher(PoseStamped, 'aeq/start', LATCHED)
+    goal_pub = watcher.node.create_publisher(PoseStamped, 'aeq/goal', LATCHED)
+    learner = start_node('learner', preset(seed=1))
+    watcher.wait_for(lambda: map_pub.get_subscription_count() >= 1, what='the learner')
+
+    def pose(x, y, frame):
+        made = PoseStamped()
+        made.header.frame_id = frame
+        made.pose.position.x, made.pose.position.y = x, y
+        made.pose.orientation.w = 1.0
+        return made
+
+    start_pub.publish(pose(0.5, 0.5, 'odom'))  # before any map: nothing to compare with yet
+    goal_pub.publish(pose(9.5, 0.5, 'map'))
+    watcher.wait_for(lambda: states(watcher) and states(watcher)[-1] == 'waiting for map',
+                     what='the learner to hold a start and a goal')
+    values = np.zeros((4, 10), dtype=np.int8)
+    map_pub.publish(conversions.values_to_occupancy(
+        values, 1.0, [0.0, 0.0, 0.0], 'map', watcher.node.get_clock().now().to_msg()))
+    watcher.wait_for(lambda: any('TF_ERROR' in state for state in states(watcher)),
+                     what='TF_ERROR')
+    assert not plans and "frame 'odom'" in learner.output()
+    start_pub.publish(pose(0.5, 0.5, 'map'))
+    watcher.wait_for(lambda: plans and len(plans[-1].poses) == 10, what='the plan')
+    # The same cells in another frame: a new run, and its plan in that frame.
+    map_pub.publish(conversions.values_to_occupancy(
+        values, 1.0, [0.0, 0.0, 0.0], 'world', watcher.node.get_clock().now().to_msg()))
+    for pub, x in ((start_pub, 0.5), (goal_pub, 9.5)):
+        pub.publish(pose(x, 0.5, 'world'))
+    watcher.wait_for(lambda: plans[-1].header.frame_id == 'world', what='a plan in world')

@@ -108,6 +108,7 @@ class PlanningSession:
         self.planning: Optional[PlanningGrid] = None
         self._planning_key = None
         self._frame_problem: Optional[PlanError] = None
+        self._poses_given = (False, False)  # received as poses, though no map places them yet
         self.derived_note = ''
         self.trainer: Optional[Trainer] = None
         self.run_id = ''
@@ -124,8 +125,11 @@ class PlanningSession:
 
     def missing(self) -> List[str]:
         """List what is still needed before a run can start: 'map', 'start', 'goal'."""
-        return [name for name, value in (('map', self.blocked), ('start', self.start),
-                                         ('goal', self.goal)) if value is None]
+        start_given, goal_given = self._poses_given
+        return [name for name, present in (('map', self.blocked is not None),
+                                           ('start', self.start is not None or start_given),
+                                           ('goal', self.goal is not None or goal_given))
+                if not present]
 
     def set_inputs(self, map_input: Optional[MapInput], start: Optional[PoseInput],
                    goal: Optional[PoseInput]) -> None:
@@ -137,6 +141,7 @@ class PlanningSession:
         :meth:`check` (TF_ERROR), whichever arrived first.
         """
         self._frame_problem = None
+        self._poses_given = (start is not None, goal is not None)
         if map_input is None:
             self.blocked = self.geometry = self.planning = None
             self.start = self.goal = None
