@@ -258,6 +258,10 @@ class LearnerNodeConfig:
                                     'checkpoints', restarts=False)
     checkpoint_every: int = _setting(50, 'episodes between checkpoints', 1, 100_000_000,
                                      restarts=False)
+    plan_period_s: float = _setting(0.5, 'while training, publish a changed greedy path on plan '
+                                    'at most this often (every change when episode_period_s '
+                                    'paces the run; always when it ends)', 0.0, 3600.0,
+                                    restarts=False)
     visual_period_s: float = _setting(2.0, 'seconds between updates of aeq/value and aeq/policy '
                                       'while training (they are also sent when a run ends)',
                                       0.1, 3600.0, restarts=False)

@@ -51,6 +51,7 @@ class Learner(Node):
         self.session.owner = f'node {self.get_fully_qualified_name()}'
         self.map_input = self.start_pose = self.goal_pose = None
         self.last_plan, self.converged_said, self.exit_code = None, False, 0
+        self.last_plan_at, self.plan_pending = None, False
         self.plan_pub = self.create_publisher(Path, 'plan', LATCHED)
         self.episodes = EpisodeFlow(self)
         self.state = LearnerState(self)
@@ -157,7 +158,8 @@ class Learner(Node):
         self.state.log_progress(self.node_config.progress_period_s)
         if not chunk.finished:
             self.views.publish(self.session, self.node_config.visual_period_s)
-        if chunk.finished or (chunk.path_changed and path is not None):
+        self.plan_pending |= chunk.path_changed and path is not None
+        if chunk.finished or (self.plan_pending and self.plan_due()):
             self.publish_plan(path)  # an empty plan only when the run ends without a path
         if chunk.results and chunk.results[-1].converged and not self.converged_said:
             self.converged_said = True
@@ -170,16 +172,25 @@ class Learner(Node):
         return conversions.path_to_msg(path or [], self.session.geometry, self.session.frame_id,
                                        self.get_clock().now().to_msg())
 
+    def plan_due(self) -> bool:
+        # A long path costs a message of thousands of poses: at most every plan_period_s,
+        # except in a paced run, which is there to be watched.
+        if self.node_config.episode_period_s > 0 or self.last_plan_at is None:
+            return True
+        waited = (self.get_clock().now() - self.last_plan_at).nanoseconds
+        return waited >= self.node_config.plan_period_s * 1e9
+
     def publish_plan(self, path) -> None:
-        self.last_plan = self.plan_msg(path)
+        self.last_plan, self.plan_pending = self.plan_msg(path), False
+        self.last_plan_at = self.get_clock().now()
         publish_while_up(self, self.plan_pub, self.last_plan)
 
     def finish(self) -> None:
         summary = self.session.summary()
         self.get_logger().info(summary)
         self.state.say('finished: ' + summary.split('\n')[0])
-        self.views.publish(self.session, 0.0, force=True)
         self.plans.answer(self.last_plan)
+        self.views.publish(self.session, 0.0, force=True)  # after the answer: large maps take time
         self.end_if_scripted(0)
 
     def end_if_scripted(self, code: int) -> None:
