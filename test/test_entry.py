@@ -109,18 +109,22 @@ def test_mistyped_parameters_are_named(start_node, tmp_path):
         from_file = subprocess.Popen([sys.executable, '-m', 'aeq_ros.nodes.monitor',
                                       '--ros-args', '--params-file', str(params)],
                                      stdout=log, stderr=subprocess.STDOUT)
-    learner = start_node('learner', {'episode': 5})
-    monitor = start_node('monitor', {'log_evry': 3})
-    for node, name in ((learner, 'episode'), (monitor, 'log_evry')):
-        wait_for_words(node.output, node.alive,
-                       f'ignoring parameters this node does not have: {name} (mistyped?')
-        assert node.stop() == 0
-    try:
+    try:  # the monitor started here is stopped whatever happens, so it cannot outlive the test
+        learner = start_node('learner', {'episode': 5})
+        monitor = start_node('monitor', {'log_evry': 3})
+        for node, name in ((learner, 'episode'), (monitor, 'log_evry')):
+            wait_for_words(node.output, node.alive,
+                           f'ignoring parameters this node does not have: {name} (mistyped?')
+            assert node.stop() == 0
         wait_for_words(log_path.read_text, lambda: from_file.poll() is None,
                        'ignoring parameters this node does not have: widow (mistyped?')
     finally:
         from_file.send_signal(signal.SIGINT)
-        assert from_file.wait(20) == 0
+        try:
+            assert from_file.wait(20) == 0
+        finally:
+            if from_file.poll() is None:
+                from_file.kill()
 
 
 def wait_for_words(output, alive, words, timeout=30.0):
