@@ -12,8 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-nav2 map_server map files (a YAML file and an image), read without ROS (map_saver.py writes them).
-nav2 map_server map files (a YAML file and an image), read and written without ROS.
+"""
+nav2 map_server map files (a YAML file and an image), read without ROS (map_saver writes them).
 
 ``load_map_yaml`` gives the cell values nav2's map_server (``nav2_map_server/src/map_io.cpp``,
 ``loadMapYaml`` and ``loadMapFromFile``) puts in the OccupancyGrid it publishes:
