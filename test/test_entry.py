@@ -151,3 +151,13 @@ def test_use_sim_time_without_a_clock_is_said(start_node, client):
         clock.publish(Clock(clock=Time(sec=next(ticks))))
         return 'finished' in latest_state(feeder.client)
     feeder.client.wait_for(time_goes_on, what='training on the simulated clock')
+
+
+def test_an_end_that_hangs_is_cut_short_with_its_exit_code():
+    script = ('import time\n'
+              'from aeq_ros.nodes.entry import end_within\n'
+              'end_within(0.5, 3)\n'
+              'time.sleep(30)  # a teardown that hangs\n')
+    began = time.monotonic()
+    done = subprocess.run([sys.executable, '-c', script], timeout=25)
+    assert done.returncode == 3 and time.monotonic() - began < 20

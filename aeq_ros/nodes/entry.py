@@ -31,7 +31,9 @@ and with ``use_sim_time`` but no time on ``/clock`` a WARN on ``diagnostics`` (e
 the steady clock) says that the node's timers wait for it.
 """
 
+import os
 import signal
+import threading
 from typing import Callable, Optional
 
 from aeq_ros import conversions
@@ -46,6 +48,10 @@ from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.signals import install_signal_handlers, SignalHandlerOptions
 
+# A node whose end hangs past this (seen now and then on a loaded machine, in DDS's teardown
+# or a spin that a signal did not wake) is ended by os._exit: its own last work (checkpoint,
+# summary, CSV) comes first and takes far less.
+END_WATCHDOG_S = 12.0
 STOPPED_BY_SHUTDOWN = (KeyboardInterrupt, ExternalShutdownException)
 FAILED_BY_SHUTDOWN = (rclpy_implementation.RCLError, InvalidHandle)
 
@@ -64,6 +70,8 @@ class _Signals:
             self.starting = False
             raise KeyboardInterrupt
         # Otherwise: noted. During the spin, rclpy's handler (installed over this) ends it.
+        if first:
+            end_within(END_WATCHDOG_S, 0)
 
     def install(self) -> None:
         for signum in (signal.SIGINT, signal.SIGTERM):
@@ -105,10 +113,20 @@ def run_node(node_class: Callable[[], Node], args=None,
             raise
     finally:
         signals.starting = False  # a second signal must not cut the last work short
+        end_within(END_WATCHDOG_S, getattr(node, 'exit_code', 0))
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
     return getattr(node, 'exit_code', 0)
+
+
+def end_within(seconds: float, code: int) -> None:
+    """End the process with ``code`` if it is still running ``seconds`` from now."""
+    def end() -> None:
+        os._exit(code)
+    watchdog = threading.Timer(seconds, end)
+    watchdog.daemon = True  # a process that ends in time does not wait for it
+    watchdog.start()
 
 
 def say_start_up_mistakes(node: Node) -> None:
