@@ -155,8 +155,9 @@ def test_bad_maps_are_refused_and_the_next_good_one_is_used(start_node, client):
     first_plan = feeder.plan()
     for words, msg in bad_maps(feeder.client):
         feeder.map_pub.publish(msg)
-        state = feeder.wait_state('map refused', f'the refusal of a map with bad {words}')
-        assert words in state
+        # The state repeats every second, so the last refusal may come again: wait for this one.
+        state = feeder.wait_state(words, f'the refusal of a map with bad {words}')
+        assert state.startswith('map refused')
         assert states(feeder.client)[-1].level == DiagnosticStatus.ERROR
         assert learner.alive()
         feeder.client.received['diagnostics'].clear()
