@@ -30,7 +30,7 @@ from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.mapfile import load_map_yaml, MapData
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
-from aeq_ros.core.search import _bfs_parents, far_apart_cells
+from aeq_ros.core.search import _breadth_first, far_apart_cells
 import numpy as np
 import yaml
 
@@ -83,12 +83,13 @@ def preset_config(path: str, **changes: Any) -> LearnerConfig:
 def bfs_seconds(grid: Grid, repeats: int) -> Tuple[float, bool]:
     """Median time of the compiled breadth-first search from start to goal, and if it reached."""
     parent = np.empty(grid.rows * grid.cols, dtype=np.int64)
-    reached = _bfs_parents(grid.blocked, grid.start[0], grid.start[1], grid.goal[0],
-                           grid.goal[1], parent)
+    distance = np.empty(grid.rows * grid.cols, dtype=np.int64)
+    start = grid.start[0] * grid.cols + grid.start[1]
+    goal = grid.goal[0] * grid.cols + grid.goal[1]
+    reached = _breadth_first(grid.blocked, start, goal, parent, distance) == goal
     times = []
     for _ in range(repeats):
         began = time.perf_counter()
-        _bfs_parents(grid.blocked, grid.start[0], grid.start[1], grid.goal[0], grid.goal[1],
-                     parent)
+        _breadth_first(grid.blocked, start, goal, parent, distance)
         times.append(time.perf_counter() - began)
     return statistics.median(times), bool(reached)

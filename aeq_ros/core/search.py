@@ -28,21 +28,27 @@ import numpy as np
 
 
 @njit(cache=True)
-def _bfs_parents(blocked: np.ndarray, start_row: int, start_col: int, goal_row: int,
-                 goal_col: int, parent: np.ndarray) -> bool:
-    """Breadth-first search in the order left, right, up, down; fill ``parent`` (-1: unseen)."""
+def _breadth_first(blocked: np.ndarray, start: int, goal: int, parent: np.ndarray,
+                   distance: np.ndarray) -> int:
+    """
+    Breadth-first search from ``start`` in the order left, right, up, down.
+
+    Fills ``parent`` and ``distance`` (moves from the start; -1: not reached) and stops at
+    ``goal`` (-1: never, sweep every reachable cell). Returns the last cell taken: the goal when
+    it was reached, else the farthest reachable cell.
+    """
     rows, cols = blocked.shape
-    parent[:] = -1
+    distance[:] = -1
     queue = np.empty(rows * cols, dtype=np.int64)
-    start, goal = start_row * cols + start_col, goal_row * cols + goal_col
     parent[start] = start
+    distance[start] = 0
     queue[0] = start
-    head, tail = 0, 1
+    head, tail, cell = 0, 1, start
     while head < tail:
         cell = queue[head]
         head += 1
         if cell == goal:
-            return True
+            return cell
         row, col = cell // cols, cell % cols
         for action in range(4):
             next_row = row + ACTION_ROW_OFFSETS[action]
@@ -50,11 +56,21 @@ def _bfs_parents(blocked: np.ndarray, start_row: int, start_col: int, goal_row: 
             if 0 <= next_row < rows and 0 <= next_col < cols and \
                     not blocked[next_row, next_col]:
                 neighbour = next_row * cols + next_col
-                if parent[neighbour] < 0:
+                if distance[neighbour] < 0:
+                    distance[neighbour] = distance[cell] + 1
                     parent[neighbour] = cell
                     queue[tail] = neighbour
                     tail += 1
-    return False
+    return cell
+
+
+def _bfs_parents(blocked: np.ndarray, start_row: int, start_col: int, goal_row: int,
+                 goal_col: int, parent: np.ndarray) -> bool:
+    """Fill ``parent`` by breadth-first search from the start; whether the goal was reached."""
+    cols = blocked.shape[1]
+    goal = goal_row * cols + goal_col
+    distance = np.empty(blocked.size, dtype=np.int64)
+    return _breadth_first(blocked, start_row * cols + start_col, goal, parent, distance) == goal
 
 
 def shortest_path(grid: Grid) -> Optional[List[Cell]]:
@@ -112,33 +128,6 @@ def fewest_obstacles_path(blocked: np.ndarray, start: Cell, goal: Cell) -> List[
     return path[::-1]
 
 
-@njit(cache=True)
-def _bfs_distances(blocked: np.ndarray, start: int, distance: np.ndarray) -> int:
-    """Fill ``distance`` (moves from ``start``, -1 unreachable); return the farthest cell."""
-    rows, cols = blocked.shape
-    distance[:] = -1
-    queue = np.empty(rows * cols, dtype=np.int64)
-    distance[start] = 0
-    queue[0] = start
-    head, tail, farthest = 0, 1, start
-    while head < tail:
-        cell = queue[head]
-        head += 1
-        farthest = cell
-        row, col = cell // cols, cell % cols
-        for action in range(4):
-            next_row = row + ACTION_ROW_OFFSETS[action]
-            next_col = col + ACTION_COL_OFFSETS[action]
-            if 0 <= next_row < rows and 0 <= next_col < cols and \
-                    not blocked[next_row, next_col]:
-                neighbour = next_row * cols + next_col
-                if distance[neighbour] < 0:
-                    distance[neighbour] = distance[cell] + 1
-                    queue[tail] = neighbour
-                    tail += 1
-    return farthest
-
-
 def far_apart_cells(blocked: np.ndarray, near: Cell) -> Optional[Tuple[Cell, Cell]]:
     """
     Return two free cells far apart (by moves) in the free region nearest to ``near``.
@@ -152,7 +141,8 @@ def far_apart_cells(blocked: np.ndarray, near: Cell) -> Optional[Tuple[Cell, Cel
         return None
     seed = free[np.argmin(np.abs(free - np.asarray(near)).sum(axis=1))]
     cols = blocked.shape[1]
+    parent = np.empty(blocked.size, dtype=np.int64)
     distance = np.empty(blocked.size, dtype=np.int64)
-    first = _bfs_distances(blocked, int(seed[0]) * cols + int(seed[1]), distance)
-    second = _bfs_distances(blocked, first, distance)
+    first = _breadth_first(blocked, int(seed[0]) * cols + int(seed[1]), -1, parent, distance)
+    second = _breadth_first(blocked, first, -1, parent, distance)
     return divmod(int(first), cols), divmod(int(second), cols)
