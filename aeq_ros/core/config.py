@@ -20,33 +20,15 @@ the experiment command and the tests build the same dataclass directly.
 """
 
 from dataclasses import dataclass, field, fields, MISSING, replace
-from enum import IntEnum
 import math
 from typing import Any, Dict, List, Optional, Tuple
 
+from aeq_ros.core.algorithms import Algorithm, ALGORITHMS, REGISTRY  # noqa: F401 (re-exported)
 from aeq_ros.core.schedules import SCHEDULES
 
 
-class Algorithm(IntEnum):
-    """The learning algorithms; the parameter is the lower-case name, the kernel uses int()."""
-
-    AEQ = 0
-    QLEARNING = 1
-    SARSA = 2
-    DYNA_AEQ = 3
-    PRIORITIZED_SWEEPING = 4
-
-    @property
-    def label(self) -> str:
-        """Return the name a parameter or a command line uses."""
-        return self.name.lower()
-
-
-ALGORITHMS = tuple(algorithm.label for algorithm in Algorithm)
-# Each algorithm's own exploration schedule (READING 7: the baselines use the linear one);
-# prioritized_sweeping explores through its optimistic values alone.
-DEFAULT_SCHEDULE = {'aeq': 'aeq', 'qlearning': 'linear', 'sarsa': 'linear', 'dyna_aeq': 'aeq',
-                    'prioritized_sweeping': 'greedy'}
+# Each algorithm's own exploration schedule (READING 7: the baselines use the linear one).
+DEFAULT_SCHEDULE = {name: spec.schedule for name, spec in REGISTRY.items()}
 
 
 def _setting(default: Any, description: str, low: Optional[float] = None,
@@ -69,7 +51,7 @@ class LearnerConfig:
     algorithm: str = _setting('aeq', 'learning algorithm', choices=ALGORITHMS)
     schedule: str = _setting('', "exploration schedule; '' uses the algorithm's own "
                              '(aeq and dyna_aeq: three stages, qlearning and sarsa: linear, '
-                             'prioritized_sweeping: greedy)',
+                             'prioritized_sweeping and go_explore: greedy)',
                              choices=('',) + SCHEDULES)
     episodes: int = _setting(300, "training episodes in a run (the paper's Tmax)", 1, 10_000_000)
     seed: int = _setting(0, 'seed of the random generator: same seed, same Q-table and path',
@@ -117,6 +99,9 @@ class LearnerConfig:
                                      'the values given')
     max_training_s: float = _setting(0.0, 'end training after this many seconds of it, with the '
                                      'best greedy path found so far; 0: no limit', 0.0, 1e6)
+    collision_ends_episode: bool = _setting(True, 'a collision ends the episode (READING 3, the '
+                                            "paper's learners); false: the agent stays where "
+                                            'it was, learns the wall and goes on')
 
     @property
     def schedule_name(self) -> str:

@@ -62,6 +62,31 @@ def step_cell(blocked: np.ndarray, row: int, col: int, action: int, goal_row: in
     return next_row, next_col, REWARD_OTHERWISE, OUTCOME_MOVED
 
 
+@njit(cache=True)
+def step_cost(blocked: np.ndarray, travel: np.ndarray, row: int, col: int, action: int,
+              goal_row: int, goal_col: int) -> Tuple[int, int, float, int]:
+    """
+    Move as :func:`step_cell` does, for the real-maps learners; return the move's cost.
+
+    A move's cost is its length in cells times 1 + ``travel`` of the cell it enters (0 where
+    nothing is near; the costmap's share; a 1 x 1 ``travel`` means no costs), and its reward is
+    minus that cost. A move
+    into a blocked cell or off the map leaves the agent where it was at a cost of one move;
+    a collision does not end anything here: the learner that uses this never restarts from it.
+    """
+    next_row = row + ACTION_ROW_OFFSETS[action]
+    next_col = col + ACTION_COL_OFFSETS[action]
+    if next_row < 0 or next_col < 0 or next_row >= blocked.shape[0] or \
+            next_col >= blocked.shape[1]:
+        return row, col, 1.0, OUTCOME_BORDER
+    if blocked[next_row, next_col]:
+        return row, col, 1.0, OUTCOME_COLLISION
+    cost = 1.0 + travel[next_row, next_col] if travel.shape[0] > 1 else 1.0
+    if next_row == goal_row and next_col == goal_col:
+        return next_row, next_col, cost, OUTCOME_GOAL
+    return next_row, next_col, cost, OUTCOME_MOVED
+
+
 class GridEnv:
     """
     A Gymnasium-shaped view of the same dynamics, for people and tests (not the hot loop).

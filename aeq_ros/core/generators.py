@@ -39,6 +39,22 @@ from 0; the spec is also the name of the Grid returned):
     in place, READING 4), so when W (or H) is even the last column (row) is solid wall. The
     start is the top-left room (0, 0), the goal the bottom-right room
     (2 * (ceil(H / 2) - 1), 2 * (ceil(W / 2) - 1)). Example: ``maze:25x25:3`` has 13 x 13 rooms.
+
+``office:WxH:SEED``
+    An office floor drawn for 0.05 m cells: outer walls 4 cells thick, bands of rooms (80 cells
+    deep, 60 to 120 wide) on both sides of corridors 36 cells wide, walls 3 cells thick, one
+    door of 18 cells (0.9 m) from each room to its corridor and, for a third of the rooms,
+    one to the next room; corridors at both ends join every corridor; desks (20 x 12) in about
+    half the rooms. Widths and doors come from ``numpy.random.default_rng(SEED)``. Start and
+    goal are the free cells nearest the top-left and bottom-right corners. Example:
+    ``office:420x300:1`` (21 x 15 m).
+
+``aisles:WxH:SEED``
+    A warehouse drawn for 0.03 m cells: outer walls 4 cells thick, racks 34 cells deep (1 m)
+    in columns with aisles of 80 cells (2.4 m) between them, each column cut into racks of
+    250 to 450 cells with cross-aisles of 80 cells, and open dock areas of 150 cells at the top
+    and bottom. Lengths come from ``numpy.random.default_rng(SEED)``; start and goal as for
+    an office. Example: ``aisles:1006x1674:1`` (30 x 50 m, 1.3 million free cells).
 """
 
 import math
@@ -51,6 +67,8 @@ import numpy as np
 
 RANDOM_PREFIX = 'random:'
 MAZE_PREFIX = 'maze:'
+OFFICE_PREFIX = 'office:'
+AISLES_PREFIX = 'aisles:'
 MAX_DRAWS = 100
 MAX_CELLS = 4_000_000
 # The four moves between rooms, in the actions' order (the maze depends on it).
@@ -58,13 +76,18 @@ ROOM_STEPS = tuple(zip(ACTION_ROW_OFFSETS.tolist(), ACTION_COL_OFFSETS.tolist())
 _SIZE = r'(\d+)x(\d+)'
 _RANDOM = re.compile(r'random:' + _SIZE + r':([0-9]*\.?[0-9]+(?:[eE][-+]?\d+)?):(\d+)')
 _MAZE = re.compile(r'maze:' + _SIZE + r':(\d+)')
+_DRAWN = re.compile(r'(office|aisles):' + _SIZE + r':(\d+)')
 RANDOM_SYNTAX = 'random:WxH:DENSITY:SEED (e.g. random:50x50:0.2:7)'
 MAZE_SYNTAX = 'maze:WxH:SEED (e.g. maze:25x25:3)'
+DRAWN_SYNTAX = 'office:WxH:SEED or aisles:WxH:SEED (e.g. office:420x300:1)'
+# Office and warehouse measures, in cells (see the module docstring).
+OUTER_WALL, WALL, DOOR, CORRIDOR, ROOM_DEPTH = 4, 3, 18, 36, 80
+RACK_DEPTH, AISLE, DOCK, RACK_LENGTHS = 34, 80, 150, (250, 450)
 
 
 def is_generated(spec: str) -> bool:
-    """Whether a scene name is a generator spec (``random:...`` or ``maze:...``)."""
-    return spec.startswith(RANDOM_PREFIX) or spec.startswith(MAZE_PREFIX)
+    """Whether a scene name is a generator spec (``random:``, ``maze:``, ``office:``, ...)."""
+    return spec.startswith((RANDOM_PREFIX, MAZE_PREFIX, OFFICE_PREFIX, AISLES_PREFIX))
 
 
 def generate(spec: str) -> Grid:
@@ -81,7 +104,15 @@ def generate(spec: str) -> Grid:
             raise SceneError(f'a maze is written {MAZE_SYNTAX}', spec)
         width, height = _size(spec, match.group(1), match.group(2))
         return maze(width, height, int(match.group(3)), spec)
-    raise SceneError(f'not a generated map: write {RANDOM_SYNTAX} or {MAZE_SYNTAX}', spec)
+    if spec.startswith((OFFICE_PREFIX, AISLES_PREFIX)):
+        match = _DRAWN.fullmatch(spec)
+        if not match:
+            raise SceneError(f'a drawn map is written {DRAWN_SYNTAX}', spec)
+        width, height = _size(spec, match.group(2), match.group(3))
+        draw = office if match.group(1) == 'office' else aisles
+        return draw(width, height, int(match.group(4)), spec)
+    raise SceneError(f'not a generated map: write {RANDOM_SYNTAX}, {MAZE_SYNTAX} or '
+                     f'{DRAWN_SYNTAX}', spec)
 
 
 def _size(spec: str, width_text: str, height_text: str) -> Tuple[int, int]:
@@ -167,3 +198,79 @@ def maze(width: int, height: int, seed: int, name: Optional[str] = None) -> Grid
         blocked[2 * n_row, 2 * n_col] = False
         stack.append((n_row, n_col))
     return Grid(blocked, (0, 0), (2 * (room_rows - 1), 2 * (room_cols - 1)), name)
+
+
+def office(width: int, height: int, seed: int, name: Optional[str] = None) -> Grid:
+    """Draw an office floor of rooms, doors and corridors (see the module docstring)."""
+    name = name or f'office:{width}x{height}:{seed}'
+    rng = np.random.default_rng(seed)
+    blocked = _walled(height, width)
+    left, right = OUTER_WALL + CORRIDOR, width - OUTER_WALL - CORRIDOR
+    top = OUTER_WALL + WALL  # the first band's rooms begin below a wall
+    while top + 2 * ROOM_DEPTH + CORRIDOR + 3 * WALL <= height - OUTER_WALL:
+        # Rooms above the corridor (doors in their bottom wall), then rooms below it.
+        corridor = top + ROOM_DEPTH + WALL
+        _rooms(blocked, rng, top, top + ROOM_DEPTH, left, right, top + ROOM_DEPTH)
+        below = corridor + CORRIDOR + WALL
+        _rooms(blocked, rng, below, below + ROOM_DEPTH, left, right, corridor + CORRIDOR)
+        top = below + ROOM_DEPTH + WALL
+    return _endpoints(blocked, name)
+
+
+def _rooms(blocked: np.ndarray, rng: np.random.Generator, top: int, bottom: int, left: int,
+           right: int, door_row: int) -> None:
+    """Wall in rooms over rows top..bottom, each with a door in the wall at ``door_row``."""
+    blocked[top - WALL:top, left:right] = True
+    blocked[bottom:bottom + WALL, left:right] = True
+    room_left = left
+    while room_left < right:
+        room_right = room_left + int(rng.integers(60, 121))
+        if room_right > right - 60:  # too little left for another room: this one takes it
+            room_right = right
+        blocked[top:bottom, room_left:room_left + WALL] = True  # its left wall
+        door = int(rng.integers(room_left + WALL + 2, room_right - DOOR - 2))
+        blocked[door_row:door_row + WALL, door:door + DOOR] = False
+        if rng.random() < 1 / 3 and room_left > left:  # a door to the room on the left
+            through = int(rng.integers(top + 2, bottom - DOOR - 2))
+            blocked[through:through + DOOR, room_left:room_left + WALL] = False
+        if rng.random() < 0.5:  # a desk, in the half away from the door
+            desk_row = top + 15 if door_row >= bottom else bottom - 27
+            desk_col = int(rng.integers(room_left + WALL + 5, room_right - 25))
+            blocked[desk_row:desk_row + 12, desk_col:desk_col + 20] = True
+        room_left = room_right
+    blocked[top:bottom, right - WALL:right] = True  # the band's last wall
+
+
+def aisles(width: int, height: int, seed: int, name: Optional[str] = None) -> Grid:
+    """Draw a warehouse of rack columns, aisles and cross-aisles (see the module docstring)."""
+    name = name or f'aisles:{width}x{height}:{seed}'
+    rng = np.random.default_rng(seed)
+    blocked = _walled(height, width)
+    col = OUTER_WALL + AISLE
+    while col + RACK_DEPTH <= width - OUTER_WALL - AISLE:
+        row = OUTER_WALL + DOCK
+        while row < height - OUTER_WALL - DOCK:
+            length = int(rng.integers(RACK_LENGTHS[0], RACK_LENGTHS[1] + 1))
+            end = min(row + length, height - OUTER_WALL - DOCK)
+            blocked[row:end, col:col + RACK_DEPTH] = True
+            row = end + AISLE
+        col += RACK_DEPTH + AISLE
+    return _endpoints(blocked, name)
+
+
+def _walled(height: int, width: int) -> np.ndarray:
+    blocked = np.zeros((height, width), dtype=np.bool_)
+    blocked[:OUTER_WALL, :] = blocked[-OUTER_WALL:, :] = True
+    blocked[:, :OUTER_WALL] = blocked[:, -OUTER_WALL:] = True
+    return blocked
+
+
+def _endpoints(blocked: np.ndarray, name: str) -> Grid:
+    """Return the grid with start and goal the free cells nearest its top-left and bottom-right."""
+    free = np.argwhere(~blocked)
+    if free.size == 0:
+        raise SceneError('too small for a room or an aisle', name)
+    rows, cols = blocked.shape
+    start = free[np.argmin(free.sum(axis=1))]
+    goal = free[np.argmin((rows - 1 - free[:, 0]) + (cols - 1 - free[:, 1]))]
+    return Grid(blocked, (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1])), name)

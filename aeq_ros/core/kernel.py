@@ -22,7 +22,7 @@ prioritized_sweeping backs each real step up through its model of them (``sweepi
 because every random number comes from the NumPy Generator passed in.
 """
 
-from aeq_ros.core.config import Algorithm
+from aeq_ros.core.algorithms import Algorithm
 from aeq_ros.core.environment import OUTCOME_COLLISION, OUTCOME_GOAL, step_cell
 from aeq_ros.core.paths import first_best_action, greedy_path_into
 from aeq_ros.core.schedules import learning_rate, schedule_epsilon
@@ -41,12 +41,13 @@ P_GAMMA, P_ALPHA_START, P_ALPHA_END, P_STEP1, P_STEP2, P_STEP3, P_RATE, P_EPSILO
 N_FLOAT_SETTINGS = 8
 # ... and of the integer settings.
 (I_ALGORITHM, I_SCHEDULE, I_EPISODES, I_T1, I_T2, I_T3, I_SUCCESS_WINDOW, I_MAX_STEPS,
- I_CONVERGENCE_WINDOW, I_PLANNING_STEPS) = range(10)
-N_INT_SETTINGS = 10
+ I_CONVERGENCE_WINDOW, I_PLANNING_STEPS, I_COLLISION_ENDS) = range(11)
+N_INT_SETTINGS = 11
 # Counters carried from one chunk to the next.
 (C_SEEN_PAIRS, C_PATH_MOVES, C_STABLE_EPISODES, C_CONVERGENCE_EPISODE, C_ENV_STEPS,
- C_PLANNING_UPDATES, C_BEST_MOVES, C_HEAP_SIZE, C_CERTIFIED_EPISODE, C_STOPPED) = range(10)
-N_COUNTERS = 10
+ C_PLANNING_UPDATES, C_BEST_MOVES, C_HEAP_SIZE, C_CERTIFIED_EPISODE, C_STOPPED,
+ C_EPISODE_STEPS) = range(11)
+N_COUNTERS = 11
 
 
 @njit(cache=True)
@@ -145,6 +146,7 @@ def train_chunk(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: i
     max_steps = int_settings[I_MAX_STEPS]
     planning_steps = int_settings[I_PLANNING_STEPS] if algorithm == DYNA_AEQ else 0
     sweeping = algorithm == PRIORITIZED_SWEEPING
+    collision_ends = int_settings[I_COLLISION_ENDS] != 0
     for k in range(n_episodes):
         episode = first_episode + k
         # sRate: share of the last `window` episodes that reached the goal (READING 2).
@@ -177,7 +179,9 @@ def train_chunk(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: i
             total_reward += reward
             next_state = next_row * cols + next_col
             # READING 3: goal and collision terminate (no bootstrap); the step cap truncates.
-            terminal = outcome == OUTCOME_GOAL or outcome == OUTCOME_COLLISION
+            # Without collision_ends_episode the agent stays, learns the wall and goes on.
+            terminal = outcome == OUTCOME_GOAL or (outcome == OUTCOME_COLLISION and
+                                                   collision_ends)
             next_action = 0
             if sweeping:
                 # A deterministic model: remember the move, then back it up fully (alpha 1).

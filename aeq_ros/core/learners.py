@@ -24,15 +24,24 @@ import json
 import time
 from typing import Dict, List, Optional
 
-from aeq_ros.core.config import Algorithm, LearnerConfig
+from aeq_ros.core.algorithms import ALGORITHMS, KERNEL_RETURNS, spec_of
+from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.environment import REWARD_GOAL
+from aeq_ros.core.go_explore import (
+    begin_run, explore_chunk, model_values, N_PROGRESS, P_GOAL_COST, path_to, UNREACHABLE)
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.kernel import (
-    C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENCE_EPISODE, C_ENV_STEPS, C_PATH_MOVES,
-    C_PLANNING_UPDATES, C_STOPPED, N_ACTIONS, N_COUNTERS, train_chunk)
+    C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENCE_EPISODE, C_ENV_STEPS, C_HEAP_SIZE,
+    C_PATH_MOVES, C_PLANNING_UPDATES, C_STOPPED, N_ACTIONS, N_COUNTERS, train_chunk)
 from aeq_ros.core.paths import count_turns
 from aeq_ros.core.schedules import Schedule
 from aeq_ros.core.sweeping import optimistic_q, UNKNOWN
 import numpy as np
+
+# go_explore's first chunk under a time limit, in returns; later ones follow the measured pace.
+FIRST_RETURNS = 256
+HISTORY_ROOM = 4096  # episodes of history made at the start
+ALL_RETURNS = 2**62
 
 
 @dataclass
@@ -61,16 +70,19 @@ class Trainer:
     def __init__(self, grid: Grid, config: LearnerConfig,
                  rng: Optional[np.random.Generator] = None,
                  initial_q: Optional[np.ndarray] = None):
+        began = time.perf_counter()
         config.validated()
         self.grid = grid
         self.config = config
+        self.spec = spec_of(config.algorithm)
         self.rng = rng if rng is not None else np.random.default_rng(config.seed)
         cells = grid.rows * grid.cols
-        algorithm = Algorithm[config.algorithm.upper()]
-        sweeping = algorithm == Algorithm.PRIORITIZED_SWEEPING
-        if sweeping:  # optimistic: the values of an obstacle-free grid of this size
+        spec = self.spec
+        if spec.optimistic:  # the values of an obstacle-free grid of this size
             self.q = optimistic_q(grid.rows, grid.cols, grid.goal[0], grid.goal[1],
                                   config.gamma)
+        elif spec.search:  # derived from the model when asked for (value_table)
+            self.q = np.zeros((0, N_ACTIONS), dtype=np.float64)
         else:
             self.q = np.full((cells, N_ACTIONS), config.q_init, dtype=np.float64)
         if initial_q is not None:  # a warm start: what an earlier run on this shape learned
@@ -82,41 +94,61 @@ class Trainer:
             config.gamma, config.alpha_start, config.alpha_end, config.step1, config.step2,
             config.step3, config.rate, config.epsilon], dtype=np.float64)
         self.int_settings = np.array([
-            int(algorithm), int(Schedule[config.schedule_name.upper()]),
+            int(spec.algorithm), int(Schedule[config.schedule_name.upper()]),
             config.episodes, config.T1, config.T2, config.T3, config.success_window,
-            config.max_steps or cells, config.convergence_window, config.planning_steps],
-            dtype=np.int64)
-        budget = config.episodes
-        # Per-episode history; 'success' doubles as the kernel's record for sRate.
+            config.max_steps or cells, config.convergence_window, config.planning_steps,
+            int(config.collision_ends_episode)], dtype=np.int64)
+        # Per-episode history; 'success' doubles as the kernel's record for sRate. It grows with
+        # the episodes trained (a derived budget of millions costs nothing until used).
+        room = min(config.episodes, HISTORY_ROOM)
         self.history = {
-            'success': np.zeros(budget, dtype=np.int8), 'steps': np.zeros(budget, np.int64),
-            'return': np.zeros(budget), 'epsilon': np.zeros(budget), 'alpha': np.zeros(budget),
-            'path_moves': np.full(budget, -1, np.int64),
-            'converged': np.zeros(budget, np.int8), 'elapsed_s': np.zeros(budget)}
+            'success': np.zeros(room, dtype=np.int8), 'steps': np.zeros(room, np.int64),
+            'return': np.zeros(room), 'epsilon': np.zeros(room), 'alpha': np.zeros(room),
+            'path_moves': np.zeros(room, np.int64),
+            'converged': np.zeros(room, np.int8), 'elapsed_s': np.zeros(room)}
         self.counters = np.zeros(N_COUNTERS, dtype=np.int64)
         for unset in (C_PATH_MOVES, C_CONVERGENCE_EPISODE, C_BEST_MOVES, C_CERTIFIED_EPISODE):
             self.counters[unset] = -1
-        self.path = np.zeros((cells, 2), dtype=np.int64)
-        self.best_path = np.zeros((cells, 2), dtype=np.int64)
-        self._scratch_path = np.zeros((cells, 2), dtype=np.int64)
-        self._visited = np.zeros(cells, dtype=np.bool_)
-        # The model of experienced moves exists only for the learners that use one.
-        model_cells = cells if algorithm in (Algorithm.DYNA_AEQ, Algorithm.PRIORITIZED_SWEEPING) \
-            else 1
-        self.model_next = np.zeros((model_cells, N_ACTIONS), dtype=np.int64)
-        self.model_reward = np.zeros((model_cells, N_ACTIONS), dtype=np.float64)
+        # go_explore writes every array before it reads it, except the queue positions and the
+        # tried flags: only those are filled, so its setup costs little on a large map.
+        search = spec.search
+        paths = 1 if search else cells  # go_explore's paths are sized to the path found
+        self.path = np.zeros((paths, 2), dtype=np.int64)
+        self.best_path = np.zeros((paths, 2), dtype=np.int64)
+        self._scratch_path = np.zeros((paths, 2), dtype=np.int64)
+        self._visited = np.zeros(paths, dtype=np.bool_)
+        # Each learner's own arrays exist only for it (one element for the others).
+        model_cells = cells if spec.model else 1
+        allocate = np.empty if search else np.zeros
+        self.model_next = allocate((model_cells, N_ACTIONS), dtype=np.int64)
+        self.model_reward = allocate((model_cells, N_ACTIONS), dtype=np.float64)
         self.model_terminal = np.full((model_cells, N_ACTIONS), UNKNOWN, dtype=np.int8)
-        pair_cells = cells if algorithm == Algorithm.DYNA_AEQ else 1
-        self.seen_pairs = np.zeros(pair_cells * N_ACTIONS, dtype=np.int64)
-        heap_cells = cells if sweeping else 1
-        self.heap = np.zeros(heap_cells, dtype=np.int64)
+        self.seen_pairs = np.zeros((cells if spec.pairs else 1) * N_ACTIONS, dtype=np.int64)
+        heap_cells = cells if spec.heap else 1
+        self.heap = allocate(heap_cells, dtype=np.int64)
         self.heap_position = np.full(heap_cells, -1, dtype=np.int64)
-        self.heap_priority = np.zeros(heap_cells, dtype=np.float64)
+        self.heap_priority = allocate(heap_cells, dtype=np.float64)
+        search_cells = cells if search else 1
+        self.cost_to_come = allocate(search_cells, dtype=np.float64)
+        self.parent = allocate(search_cells, dtype=np.int64)
+        self.progress = np.zeros(N_PROGRESS, dtype=np.float64)
+        # The cost of entering each cell beyond its length (issue 16's costmap); (1, 1): none.
+        self.travel = np.zeros((1, 1))
+        if search:
+            self.counters[C_HEAP_SIZE] = begin_run(
+                grid.start[0] * grid.cols + grid.start[1], grid.cols, grid.goal[0],
+                grid.goal[1], self.cost_to_come, self.heap, self.heap_position,
+                self.heap_priority, self.progress)
+        self._values_at = -1  # the episode value_table last derived the values at
+        self._path_cost = np.inf  # go_explore: the cost of the path in self.path
         self.episode = 0
         self.elapsed_s = 0.0
+        # The trainer's construction (initial values, tables), reported beside training time.
+        self.setup_s = time.perf_counter() - began
 
     LEARNED_STATE = ('q', 'counters', 'path', 'best_path', 'model_next', 'model_reward',
-                     'model_terminal', 'seen_pairs', 'heap', 'heap_position', 'heap_priority')
+                     'model_terminal', 'seen_pairs', 'heap', 'heap_position', 'heap_priority',
+                     'cost_to_come', 'parent', 'progress')
 
     def state_arrays(self) -> Dict[str, np.ndarray]:
         """
@@ -185,8 +217,8 @@ class Trainer:
 
     @property
     def out_of_time(self) -> bool:
-        """Whether ``max_training_s`` of training have passed."""
-        return 0 < self.config.max_training_s <= self.elapsed_s
+        """Whether ``max_training_s`` have passed, the trainer's construction included."""
+        return 0 < self.config.max_training_s <= self.setup_s + self.elapsed_s
 
     @property
     def certified_episode(self) -> Optional[int]:
@@ -207,10 +239,12 @@ class Trainer:
     @property
     def stop_reason(self) -> str:
         """Why training is over ('' while it is not)."""
+        if self.counters[C_STOPPED] == UNREACHABLE:
+            return 'every reachable cell explored: the goal cannot be reached'
         if self.counters[C_STOPPED]:
             return 'path certain and converged'
         if self.out_of_time:
-            return f'time budget of {self.config.max_training_s:g} s spent'
+            return f'time budget of {self.config.max_training_s:g} s spent (TIMEOUT)'
         if self.episode >= self.config.episodes:
             return 'episode budget spent'
         return ''
@@ -237,10 +271,10 @@ class Trainer:
         """
         Return which cells the agent learned in, one flag per cell (row-major, top row first).
 
-        prioritized_sweeping: cells with a tried move; the others: cells whose Q row left its
-        initial value (every update moves towards a reward that is never 0).
+        The learners with a model: cells with a tried move; the others: cells whose Q row left
+        its initial value (every update moves towards a reward that is never 0).
         """
-        if Algorithm[self.config.algorithm.upper()] == Algorithm.PRIORITIZED_SWEEPING:
+        if self.spec.model and not self.spec.pairs:
             return np.any(self.model_terminal != UNKNOWN, axis=1)
         return np.any(self.q != self.config.q_init, axis=1)
 
@@ -260,38 +294,85 @@ class Trainer:
         path = self.greedy_path()
         return None if path is None else count_turns(path)
 
-    def train(self, max_episodes: Optional[int] = None) -> range:
+    def value_table(self) -> np.ndarray:
+        """
+        Return the Q-table the views draw (rows * cols, 4).
+
+        go_explore keeps known costs, not values: its table is derived from its model of tried
+        moves when asked for (``go_explore.model_values``), and kept until the next episode.
+        """
+        if self.spec.search and self._values_at != self.episode:
+            if self.q.shape[0] != self.grid.rows * self.grid.cols:
+                self.q = np.empty((self.grid.rows * self.grid.cols, N_ACTIONS))
+            model_values(self.model_next, self.model_reward, self.model_terminal,
+                         self.grid.rows, self.grid.cols, self.grid.goal[0], self.grid.goal[1],
+                         REWARD_GOAL, self.q)
+            self._values_at = self.episode
+        return self.q
+
+    def train(self, max_episodes: Optional[int] = None,
+              max_seconds: Optional[float] = None) -> range:
         """
         Train up to ``max_episodes`` more episodes (all that are left by default).
 
-        Stops early when the run is finished (``finished``). Under a time budget the episodes
-        go in growing chunks, so that the budget is checked between them. Returns the range of
-        episodes trained; :meth:`results` describes them.
+        Stops early when the run is finished (``finished``), or once ``max_seconds`` have
+        passed. Under a time limit (this one or ``max_training_s``) the work goes in chunks
+        sized from the pace of the last one, so that the limit is checked between them: it is
+        overshot by at most one chunk of about half the time left (go_explore), or one episode
+        (the others). Returns the range of episodes trained; :meth:`results` describes them.
         """
         first = self.episode
         wanted = self.config.episodes - first if max_episodes is None else max_episodes
-        if self.config.max_training_s <= 0:
-            self._train_chunk(wanted)
+        limits = [seconds for seconds in (
+            max_seconds, self.config.max_training_s - self.setup_s - self.elapsed_s
+            if self.config.max_training_s > 0 else None) if seconds is not None]
+        if not limits:
+            self._train_chunk(wanted, None)
             return range(first, self.episode)
-        chunk = 1
+        deadline = time.perf_counter() + min(limits)
+        episodes, work = 1, FIRST_RETURNS
         while not self.finished and self.episode - first < wanted:
-            began = time.perf_counter()
-            self._train_chunk(min(chunk, wanted - (self.episode - first)))
-            took = time.perf_counter() - began
-            left = self.config.max_training_s - self.elapsed_s
-            if took < left / 4:  # grow while a chunk takes well under the time left
-                chunk *= 2
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                break
+            began, before, returns = time.perf_counter(), self.episode, self.planning_updates
+            self._train_chunk(min(episodes, wanted - (self.episode - first)), work)
+            took = max(time.perf_counter() - began, 1e-6)
+            left = deadline - time.perf_counter()
+            # The next chunk: about half the time left at the pace just measured.
+            done = max(self.episode - before, 1)
+            episodes = max(1, min(2 * episodes + 1, int(done * left / (2 * took))))
+            work = max(FIRST_RETURNS, int((self.planning_updates - returns + 1) * left /
+                                          (2 * took)))
         return range(first, self.episode)
 
-    def _train_chunk(self, max_episodes: int) -> None:
-        first = self.episode
-        count = max(0, min(max_episodes, self.config.episodes - first))
-        if count == 0 or self.finished:
-            return
-        history = self.history
-        last = first + count
+    def _train_chunk(self, max_episodes: int, max_returns: Optional[int]) -> None:
+        """Train in pieces that the history has room for (it grows as they go)."""
+        count = max(0, min(max_episodes, self.config.episodes - self.episode))
         began = time.perf_counter()
-        done = train_chunk(
+        returns_left = ALL_RETURNS if max_returns is None else max_returns
+        while count > 0 and not self.finished and returns_left > 0:
+            first = self.episode
+            room = self._history_room(first + min(count, max(HISTORY_ROOM, first)))
+            piece = min(count, room - first)
+            if self.spec.kernel == KERNEL_RETURNS:
+                before = self.planning_updates
+                done = self._explore(first, piece, returns_left)
+                returns_left -= self.planning_updates - before
+            else:
+                done = self._episodes(first, piece)
+            self.elapsed_s += time.perf_counter() - began
+            began = time.perf_counter()
+            self.history['elapsed_s'][first:first + done] = self.setup_s + self.elapsed_s
+            self.episode = first + done
+            count -= done
+            if done < piece and self.spec.kernel != KERNEL_RETURNS:
+                break  # the kernel stopped early: the run is over
+
+    def _episodes(self, first: int, count: int) -> int:
+        """Train episodes from the start (the paper's learners, prioritized_sweeping)."""
+        history, last = self.history, first + count
+        return train_chunk(
             self.q, self.grid.blocked, self.grid.start[0], self.grid.start[1],
             self.grid.goal[0], self.grid.goal[1], self.float_settings, self.int_settings,
             first, count, history['success'], self.counters, self.path, self._scratch_path,
@@ -301,9 +382,40 @@ class Trainer:
             history['return'][first:last], history['epsilon'][first:last],
             history['alpha'][first:last], history['path_moves'][first:last],
             history['converged'][first:last])
-        self.elapsed_s += time.perf_counter() - began
-        history['elapsed_s'][first:first + done] = self.elapsed_s
-        self.episode = first + done
+
+    def _explore(self, first: int, count: int, max_returns: int) -> int:
+        """Return and explore (go_explore); keep the best known path in ``path``."""
+        grid, history, last = self.grid, self.history, first + count
+        start = grid.start[0] * grid.cols + grid.start[1]
+        done = explore_chunk(
+            grid.blocked, self.travel, start, grid.goal[0], grid.goal[1], self.cost_to_come,
+            self.parent, self.model_next, self.model_reward, self.model_terminal, self.heap,
+            self.heap_position, self.heap_priority, self.progress, self.counters, first,
+            count, max_returns, history['steps'][first:last], history['return'][first:last],
+            history['success'][first:last], history['path_moves'][first:last])
+        history['epsilon'][first:first + done] = 1.0  # always greedy (READING 1)
+        history['alpha'][first:first + done] = 1.0  # every backup complete
+        if done and self.counters[C_STOPPED] == 1:  # converged in its last episode
+            history['converged'][first + done - 1] = 1
+        moves = int(self.counters[C_PATH_MOVES])
+        if moves >= 0 and self.progress[P_GOAL_COST] < self._path_cost:  # a better path
+            self._path_cost = float(self.progress[P_GOAL_COST])
+            self.path = np.empty((moves + 1, 2), dtype=np.int64)
+            path_to(grid.goal[0] * grid.cols + grid.goal[1], start, grid.cols, self.parent,
+                    self.path)
+            self.best_path = self.path.copy()
+        return done
+
+    def _history_room(self, episodes: int) -> int:
+        """Grow the history (doubling, up to the budget) so that it holds ``episodes``."""
+        room = self.history['success'].size
+        if episodes > room:
+            room = min(self.config.episodes, max(episodes, 2 * room))
+            for name, values in self.history.items():
+                grown = np.zeros(room, dtype=values.dtype)
+                grown[:values.size] = values
+                self.history[name] = grown
+        return room
 
     def results(self, episodes: Optional[range] = None) -> List[EpisodeResult]:
         """Describe trained episodes (all of them by default)."""
@@ -327,7 +439,10 @@ def _whole_number(saved, name: str) -> int:
 
 
 def warm_up() -> None:
-    """Compile (or load from numba's cache) the kernel, so that no timed run pays for it."""
+    """Compile (or load from numba's cache) the kernels, so that no timed run pays for it."""
     grid = Grid(np.zeros((2, 2), dtype=np.bool_), (0, 0), (1, 1), 'warm-up')
-    for algorithm in ('aeq', 'sarsa', 'dyna_aeq', 'prioritized_sweeping'):
-        Trainer(grid, LearnerConfig(algorithm=algorithm, episodes=2, T1=1, T2=1, T3=1)).train()
+    for algorithm in ALGORITHMS:
+        trainer = Trainer(grid, LearnerConfig(algorithm=algorithm, episodes=2, T1=1, T2=1, T3=1))
+        trainer.train()
+        trainer.train(1, max_seconds=1.0)
+        trainer.value_table()

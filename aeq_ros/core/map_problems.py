@@ -27,6 +27,7 @@ import time
 from typing import Any, Optional, Tuple
 
 from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.generators import generate
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.mapfile import load_map_yaml, MapData
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
@@ -68,6 +69,20 @@ def map_file_problem(yaml_path: str, planning_resolution: float = 0.0,
                                    planning_resolution)
     grid = far_apart_grid(planning.blocked, name or os.path.basename(yaml_path))
     return MapProblem(grid, planning.geometry, data, planning)
+
+
+def drawn_map_problem(spec: str, resolution: float, robot_radius: float = ROBOT_RADIUS,
+                      planning_resolution: float = 0.0) -> MapProblem:
+    """
+    Build the planning grid of a generated map (``office:``, ``aisles:``, ...) read as a map.
+
+    Its blocked cells become occupied map cells of ``resolution`` metres, inflated by the robot's
+    radius as a map file is, with start and goal far apart.
+    """
+    values = np.where(generate(spec).blocked[::-1], 100, 0).astype(np.int8)  # bottom row first
+    planning = build_planning_grid(values, resolution, (0.0, 0.0, 0.0), robot_radius,
+                                   planning_resolution)
+    return MapProblem(far_apart_grid(planning.blocked, spec), planning.geometry, None, planning)
 
 
 def preset_config(path: str, **changes: Any) -> LearnerConfig:

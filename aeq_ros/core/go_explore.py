@@ -1,0 +1,306 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The ``go_explore`` learner: first return to the most promising cell reached, then explore it.
+
+After Go-Explore (Ecoffet et al. 2021), with the simulator that the map provides: the agent may
+be reset to any cell it has already reached. It keeps, for every cell it reached, the cheapest
+return it knows from the start (``cost_to_come``, with the move it came by in ``parent``) and a
+model of every move it tried. Each return goes to the reached, not yet explored cell whose
+known cost plus an optimistic cost-to-go is least (an admissible heuristic from the goal's
+coordinates alone: the distance with no obstacles), and tries every move from there. Moves are
+revealed only by trying them; the map is never read to plan.
+
+A run ends when the cell chosen for the next return is the goal: every untried alternative is
+then optimistically at least as costly as the known path, so that path is a least-cost path
+(docs/real_maps.md). An episode is one band of returns: all returns whose optimistic total lies
+within ``LAYER_WIDTH`` moves, so a run has about (optimum - straight-line distance) / 2
+episodes, not one per return. The learner is deterministic: every seed gives the same run.
+"""
+
+from aeq_ros.core.environment import OUTCOME_COLLISION, OUTCOME_GOAL, step_cost
+from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS
+from aeq_ros.core.kernel import (
+    C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENCE_EPISODE, C_ENV_STEPS, C_EPISODE_STEPS,
+    C_HEAP_SIZE, C_PATH_MOVES, C_PLANNING_UPDATES, C_STABLE_EPISODES, C_STOPPED)
+from numba import njit
+import numpy as np
+
+UNKNOWN = -1  # model_terminal of a move never tried (as prioritized_sweeping's)
+NOT_QUEUED = -1  # heap_position of a cell that waits for no return
+EXPLORED = -2  # heap_position of a cell whose moves were all tried
+UNREACHABLE = 2  # counters[C_STOPPED] once every reachable cell was explored without the goal
+# Width of an episode's band of optimistic totals, in moves: on a 4-connected grid the totals of
+# detours grow two moves at a time, so each episode is one total.
+LAYER_WIDTH = 2.0
+# progress: the open episode's return so far, the end of its band, the cost of the known path.
+P_RETURN, P_LAYER_END, P_GOAL_COST = range(3)
+N_PROGRESS = 3
+
+
+@njit(cache=True)
+def heuristic(row: int, col: int, goal_row: int, goal_col: int) -> float:
+    """Return the optimistic cost-to-go: the moves to the goal on a grid with no obstacles."""
+    return float(abs(row - goal_row) + abs(col - goal_col))
+
+
+@njit(cache=True)
+def _before(a: int, b: int, key: np.ndarray, cost_to_come: np.ndarray) -> bool:
+    """Whether cell a is returned to before b: lower total, then deeper (a known cost), then index."""
+    if key[a] != key[b]:
+        return key[a] < key[b]
+    if cost_to_come[a] != cost_to_come[b]:
+        return cost_to_come[a] > cost_to_come[b]
+    return a < b
+
+
+@njit(cache=True)
+def _sift_up(heap, position, key, cost_to_come, slot: int) -> None:
+    cell = heap[slot]
+    while slot > 0:
+        parent_slot = (slot - 1) // 2
+        above = heap[parent_slot]
+        if not _before(cell, above, key, cost_to_come):
+            break
+        heap[slot] = above
+        position[above] = slot
+        slot = parent_slot
+    heap[slot] = cell
+    position[cell] = slot
+
+
+@njit(cache=True)
+def _pop(heap, position, key, cost_to_come, size: int) -> None:
+    """Remove the first cell of the heap of ``size`` cells (the caller counts one less)."""
+    size -= 1
+    if size > 0:
+        last = heap[size]
+        slot = 0
+        while True:
+            child = 2 * slot + 1
+            if child >= size:
+                break
+            if child + 1 < size and _before(heap[child + 1], heap[child], key, cost_to_come):
+                child += 1
+            if not _before(heap[child], last, key, cost_to_come):
+                break
+            heap[slot] = heap[child]
+            position[heap[slot]] = slot
+            slot = child
+        heap[slot] = last
+        position[last] = slot
+
+
+@njit(cache=True)
+def begin_run(start: int, cols: int, goal_row: int, goal_col: int, cost_to_come: np.ndarray,
+              heap: np.ndarray, position: np.ndarray, key: np.ndarray,
+              progress: np.ndarray) -> int:
+    """Put the start in the queue of returns; return the queue's size (1)."""
+    cost_to_come[start] = 0.0
+    key[start] = heuristic(start // cols, start % cols, goal_row, goal_col)
+    heap[0] = start
+    position[start] = 0
+    progress[P_RETURN] = 0.0
+    progress[P_LAYER_END] = key[start] + LAYER_WIDTH
+    progress[P_GOAL_COST] = np.inf
+    return 1
+
+
+@njit(cache=True)
+def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row: int,
+                  goal_col: int, cost_to_come: np.ndarray, parent: np.ndarray,
+                  model_next: np.ndarray, model_reward: np.ndarray, model_terminal: np.ndarray,
+                  heap: np.ndarray, position: np.ndarray, key: np.ndarray,
+                  progress: np.ndarray, counters: np.ndarray, first_episode: int,
+                  max_episodes: int,
+                  max_returns: int, out_steps: np.ndarray, out_return: np.ndarray,
+                  out_success: np.ndarray, out_path_moves: np.ndarray) -> int:
+    """
+    Return and explore until ``max_episodes`` episodes end or ``max_returns`` returns are made.
+
+    All state lives in the arrays, so a call may stop in the middle of an episode and the next
+    one goes on from there. Episode k's environment steps, return and success go to
+    ``out_*[k]``; ``counters[C_ENV_STEPS]`` counts every step. Returns the episodes ended; the
+    last of a finished run is the one in which the goal was chosen (``heap`` then holds it
+    first).
+    """
+    rows, cols = blocked.shape
+    goal = goal_row * cols + goal_col
+    ended = 0
+    returns = 0
+    episode_steps = 0
+    size = counters[C_HEAP_SIZE]
+    while ended < max_episodes and size > 0:
+        cell = heap[0]
+        if cell == goal or key[cell] >= progress[P_LAYER_END]:
+            # The band is over: the episode ends (with the goal chosen, the run ends).
+            out_steps[ended] = counters[C_EPISODE_STEPS] + episode_steps
+            out_return[ended] = progress[P_RETURN]
+            known = position[goal] != NOT_QUEUED
+            out_success[ended] = 1 if known else 0
+            if known and cost_to_come[goal] < progress[P_GOAL_COST]:
+                progress[P_GOAL_COST] = cost_to_come[goal]
+                moves = _moves_to(goal, start, parent)
+                counters[C_PATH_MOVES] = counters[C_BEST_MOVES] = moves
+                counters[C_STABLE_EPISODES] = 0
+            elif counters[C_PATH_MOVES] >= 0:
+                counters[C_STABLE_EPISODES] += 1
+            out_path_moves[ended] = counters[C_PATH_MOVES]
+            ended += 1
+            counters[C_EPISODE_STEPS] = 0
+            episode_steps = 0
+            progress[P_RETURN] = 0.0
+            if cell == goal:  # certain: nothing untried can be cheaper
+                episode = first_episode + ended - 1
+                counters[C_CERTIFIED_EPISODE] = episode
+                counters[C_CONVERGENCE_EPISODE] = episode - counters[C_STABLE_EPISODES]
+                counters[C_STOPPED] = 1
+                break
+            while progress[P_LAYER_END] <= key[cell]:
+                progress[P_LAYER_END] += LAYER_WIDTH
+            continue
+        if returns >= max_returns:
+            break
+        _pop(heap, position, key, cost_to_come, size)
+        size -= 1
+        position[cell] = EXPLORED
+        returns += 1
+        counters[C_PLANNING_UPDATES] += 1
+        row, col = cell // cols, cell % cols
+        for action in range(4):
+            if model_terminal[cell, action] != UNKNOWN:
+                continue
+            next_row, next_col, cost, outcome = step_cost(blocked, travel, row, col, action,
+                                                          goal_row, goal_col)
+            episode_steps += 1
+            reached = next_row * cols + next_col
+            model_next[cell, action] = reached
+            model_reward[cell, action] = -cost
+            model_terminal[cell, action] = 1 if outcome == OUTCOME_GOAL or \
+                outcome == OUTCOME_COLLISION else 0
+            progress[P_RETURN] -= cost
+            if reached == cell or position[reached] == EXPLORED:
+                continue
+            through = cost_to_come[cell] + cost
+            if position[reached] != NOT_QUEUED and through >= cost_to_come[reached]:
+                continue
+            cost_to_come[reached] = through
+            parent[reached] = cell
+            key[reached] = through + heuristic(next_row, next_col, goal_row, goal_col)
+            if position[reached] == NOT_QUEUED:
+                heap[size] = reached
+                position[reached] = size
+                size += 1
+            _sift_up(heap, position, key, cost_to_come, position[reached])
+    counters[C_HEAP_SIZE] = size
+    counters[C_ENV_STEPS] += episode_steps
+    counters[C_EPISODE_STEPS] += episode_steps
+    if size == 0 and ended < max_episodes and counters[C_STOPPED] == 0:
+        # Every reachable cell explored without reaching the goal: the last episode ends.
+        out_steps[ended] = counters[C_EPISODE_STEPS]
+        out_return[ended] = progress[P_RETURN]
+        out_success[ended] = 0
+        out_path_moves[ended] = -1
+        counters[C_EPISODE_STEPS] = 0
+        counters[C_STOPPED] = UNREACHABLE
+        ended += 1
+    return ended
+
+
+@njit(cache=True)
+def _moves_to(cell: int, start: int, parent: np.ndarray) -> int:
+    moves = 0
+    while cell != start:
+        cell = parent[cell]
+        moves += 1
+    return moves
+
+
+@njit(cache=True)
+def path_to(cell: int, start: int, cols: int, parent: np.ndarray, path_out: np.ndarray) -> int:
+    """Write the known path from the start to ``cell`` into ``path_out``; return its moves."""
+    moves = _moves_to(cell, start, parent)
+    walk = cell
+    for index in range(moves, -1, -1):
+        path_out[index, 0] = walk // cols
+        path_out[index, 1] = walk % cols
+        if index > 0:
+            walk = parent[walk]
+    return moves
+
+
+@njit(cache=True)
+def model_values(model_next: np.ndarray, model_reward: np.ndarray,
+                 model_terminal: np.ndarray, rows: int, cols: int, goal_row: int,
+                 goal_col: int, goal_reward: float, q_out: np.ndarray) -> None:
+    """
+    Fill ``q_out`` with each move's value on the learned model (for the views).
+
+    Values are backed up from the goal (worth ``goal_reward``) over tried moves only, cheapest
+    first (Dijkstra on the model): a cell's value is the goal's reward less the least known cost
+    from it. A cell the model does not join to the goal, and every untried move, keep their
+    optimistic value (the goal's reward less the obstacle-free cost); a move that stayed (a
+    wall, the border) is worth its reward plus the value of staying.
+    """
+    cells = rows * cols
+    goal = goal_row * cols + goal_col
+    cost = np.full(cells, np.inf)
+    heap = np.empty(cells, dtype=np.int64)
+    position = np.full(cells, NOT_QUEUED, dtype=np.int64)
+    cost[goal] = 0.0
+    heap[0] = goal
+    position[goal] = 0
+    size = 1
+    while size > 0:
+        cell = heap[0]
+        _pop(heap, position, cost, cost, size)
+        size -= 1
+        position[cell] = EXPLORED
+        row, col = cell // cols, cell % cols
+        for action in range(4):
+            # The neighbour from which ``action`` leads here.
+            from_row = row - ACTION_ROW_OFFSETS[action]
+            from_col = col - ACTION_COL_OFFSETS[action]
+            if from_row < 0 or from_col < 0 or from_row >= rows or from_col >= cols:
+                continue
+            source = from_row * cols + from_col
+            if model_terminal[source, action] == UNKNOWN or \
+                    model_next[source, action] != cell or position[source] == EXPLORED:
+                continue
+            through = cost[cell] - model_reward[source, action]
+            if through < cost[source]:
+                cost[source] = through
+                if position[source] == NOT_QUEUED:
+                    heap[size] = source
+                    position[source] = size
+                    size += 1
+                _sift_up(heap, position, cost, cost, position[source])
+    for cell in range(cells):
+        row, col = cell // cols, cell % cols
+        if cost[cell] == np.inf:
+            cost[cell] = heuristic(row, col, goal_row, goal_col)
+    for cell in range(cells):
+        row, col = cell // cols, cell % cols
+        for action in range(4):
+            if model_terminal[cell, action] != UNKNOWN:
+                q_out[cell, action] = goal_reward + model_reward[cell, action] - \
+                    cost[model_next[cell, action]]
+                continue
+            next_row = row + ACTION_ROW_OFFSETS[action]
+            next_col = col + ACTION_COL_OFFSETS[action]
+            if next_row < 0 or next_col < 0 or next_row >= rows or next_col >= cols:
+                next_row, next_col = row, col
+            q_out[cell, action] = goal_reward - 1.0 - heuristic(next_row, next_col, goal_row,
+                                                                goal_col)
