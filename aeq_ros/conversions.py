@@ -33,7 +33,7 @@ from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
 from nav_msgs.srv import LoadMap
 import numpy as np
-from std_msgs.msg import ColorRGBA
+from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 
@@ -213,16 +213,30 @@ def cell_pose(cell: Cell, info: Placement, frame_id: str, stamp,
 
 
 def path_to_msg(cells: List[Cell], info: Placement, frame_id: str, stamp) -> Path:
-    """One pose per cell centre from start to goal, each facing the direction of travel."""
+    """
+    One pose per cell centre from start to goal, each facing the direction of travel.
+
+    The last pose keeps the direction of the last move; a one-cell plan faces the frame's x.
+    Positions and headings are computed for the whole path at once (a plan on a large map
+    has thousands of poses), and the poses share one header.
+    """
     msg = Path()
     msg.header.frame_id = frame_id
     msg.header.stamp = stamp
-    yaw = None
-    for index, cell in enumerate(cells):
-        if index + 1 < len(cells):
-            here, there = cell_to_xy(cell, info), cell_to_xy(cells[index + 1], info)
-            yaw = math.atan2(there[1] - here[1], there[0] - here[0])
-        msg.poses.append(cell_pose(cell, info, frame_id, stamp, yaw))
+    if not cells:
+        return msg
+    centres = _geometry(info).centres_of(np.asarray(cells, dtype=np.float64).reshape(-1, 2))
+    moves = np.diff(centres, axis=0)
+    yaws = np.arctan2(moves[:, 1], moves[:, 0]) if len(moves) else np.zeros(0)
+    yaws = np.append(yaws, yaws[-1]) if len(yaws) else None
+    header = Header(frame_id=frame_id, stamp=stamp)
+    for index, (x, y) in enumerate(centres.tolist()):
+        pose = PoseStamped(header=header)
+        pose.pose.position.x, pose.pose.position.y = x, y
+        if yaws is not None:
+            half = float(yaws[index]) / 2.0
+            pose.pose.orientation.z, pose.pose.orientation.w = math.sin(half), math.cos(half)
+        msg.poses.append(pose)
     return msg
 
 

@@ -45,6 +45,9 @@ import yaml
 # A scene's cells are 1 m, from the origin, as gridmap publishes a scene by default.
 SCENE_RESOLUTION = 1.0
 
+# The options that take X,Y, whose X may be negative (most nav2 maps have a negative origin).
+POINT_OPTIONS = ('--start', '--goal')
+
 # Settings of the learner node that are not about training: a parameters file may hold them.
 NODE_ONLY = {name for name, _, _ in settings(LearnerNodeConfig)}
 
@@ -78,7 +81,7 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     parser.add_argument('--set', metavar='NAME=VALUE', action='append', default=[],
                         help='a training setting for every run, e.g. --set gamma=0.99 '
                         '(repeatable; after --params-file)')
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_joined_points(sys.argv[1:] if argv is None else argv))
     try:
         args.settings = training_settings(args.params_file, args.set)
         args.start_xy, args.goal_xy = (_point(args.start, '--start'),
@@ -105,6 +108,17 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     if args.seeds < 1 or args.first_seed < 0 or args.episodes < 1:
         parser.error('--seeds and --episodes must be at least 1, --first-seed at least 0')
     return args
+
+
+def _joined_points(argv: List[str]) -> List[str]:
+    """Join ``--start -1.5,2`` into ``--start=-1.5,2``: argparse takes '-1.5,2' for an option."""
+    joined: List[str] = []
+    for word in argv:
+        if joined and joined[-1] in POINT_OPTIONS and word.startswith('-'):
+            joined[-1] = f'{joined[-1]}={word}'
+        else:
+            joined.append(word)
+    return joined
 
 
 def training_settings(params_file: Optional[str], assignments: List[str]) -> Dict[str, Any]:
@@ -213,8 +227,9 @@ def format_table(document: Dict[str, Any], algorithms: List[str]) -> str:
     """Format the experiment's table: one row per algorithm."""
     optimal_length = document['optimal_length']
     header = ('| algorithm | optimal path | converged | median episodes to convergence | '
-              'median time to convergence | median run time | mean path length | mean turns |')
-    lines = [header, '|' + '---|' * 8]
+              'median time to convergence | median run time | median setup time | '
+              'mean path length | mean turns |')
+    lines = [header, '|' + '---|' * 9]
     for algorithm in algorithms:
         row = summarize([run for run in document['runs'] if run['algorithm'] == algorithm],
                         optimal_length)
@@ -223,6 +238,7 @@ def format_table(document: Dict[str, Any], algorithms: List[str]) -> str:
             f"| {_cell(row['median_convergence_episode'], '{:g}')} "
             f"| {_cell(row['median_convergence_time_s'], '{:.3f} ms', 1e3)} "
             f"| {_cell(row['median_run_time_s'], '{:.3f} ms', 1e3)} "
+            f"| {_cell(row['median_setup_s'], '{:.3f} ms', 1e3)} "
             f"| {_cell(row['mean_path_length'], '{:.2f}')} "
             f"| {_cell(row['mean_turns'], '{:.2f}')} |")
     return '\n'.join(lines)

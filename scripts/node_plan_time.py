@@ -18,20 +18,25 @@ Time a learner node from map arrival to final plan, with learner_real_maps.yaml.
 
     python -m aeq_ros.rosenv python scripts/node_plan_time.py SPEC REPEATS [--get-plan]
 
-SPEC is a generated map (random:..., maze:...), scene1 or scene2 (with AEQ, the learner's
+SPEC is a generated map (random:..., maze:...), a drawn one (office:..., aisles:..., at the
+resolution it is drawn for, robot_radius 0.15), scene1 or scene2 (with AEQ, the learner's
 defaults), or the name of a nav2 map in ../shared/maps (robot_radius 0.15 there). Each repeat
 starts a fresh learner process, waits until it listens, publishes the map, start and goal, and
 stops the clock when the learner says it finished; with --get-plan it publishes only the map
-and times a get_plan request for the same start and goal instead. The median is printed.
+and times a get_plan request for the same start and goal instead. The median is printed, with
+the learner's own training and setup time (from its 'finished' state) and what the node adds.
 """
 
 import os
+import re
 import statistics
 import subprocess
 import sys
 import time
 
 from aeq_ros import conversions
+from aeq_ros.core.map_problems import (drawn_map_problem, drawn_map_values, DRAWN_RESOLUTION,
+                                       ROBOT_RADIUS)
 from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
 from aeq_ros.core.scenes import load_scene
@@ -51,7 +56,12 @@ PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
 
 def problem(spec: str):
     """Return (values bottom-up, resolution, origin, start xy, goal xy, robot radius)."""
-    if spec.startswith(('random:', 'maze:', 'scene')):
+    if spec.startswith(tuple(f'{kind}:' for kind in DRAWN_RESOLUTION)):
+        values, resolution = drawn_map_values(spec)
+        origin, radius = (0.0, 0.0, 0.0), ROBOT_RADIUS
+        grid = drawn_map_problem(spec).grid
+        start, goal = grid.start, grid.goal
+    elif spec.startswith(('random:', 'maze:', 'scene')):
         grid = load_scene(spec)
         values = np.where(grid.blocked, 100, 0).astype(np.int8)[::-1]
         resolution, origin, radius = (1.0 if spec.startswith('scene') else 0.05), \
@@ -60,7 +70,7 @@ def problem(spec: str):
     else:
         data = load_map_yaml(os.path.join(REPO, os.pardir, 'shared', 'maps', spec + '.yaml'))
         values, resolution, origin, radius = np.asarray(data.values), data.resolution, \
-            data.origin, 0.15
+            data.origin, ROBOT_RADIUS
         planning = build_planning_grid(values, resolution, origin, radius)
         rows, cols = planning.blocked.shape
         start, goal = far_apart_cells(planning.blocked, (rows // 2, cols // 2))
@@ -78,9 +88,13 @@ def pose_at(xy, stamp) -> PoseStamped:
     return pose
 
 
+# The learner's own times, in the first line of its 'finished' state (session.summary).
+OWN_TIMES = re.compile(r'after ([0-9.]+) s of training and ([0-9.]+) s of setup')
+
+
 def once(node, executor, values, resolution, origin, start, goal, radius, service=False,
-         preset=True) -> float:
-    """Start a learner, feed it, return seconds from publishing the map to 'finished'."""
+         preset=True):
+    """Start a learner, feed it; return seconds from the map to 'finished', and its own."""
     settings = ['--params-file', PRESET, '-p', f'robot_radius:={radius}'] if preset else []
     learner = subprocess.Popen(
         [sys.executable, '-m', 'aeq_ros.nodes.learner', '--ros-args'] + settings,
@@ -107,21 +121,33 @@ def once(node, executor, values, resolution, origin, start, goal, radius, servic
             answer = planner.call_async(request)
             while not answer.done():
                 executor.spin_once(timeout_sec=0.01)
-            return time.perf_counter() - began
+            took = time.perf_counter() - began
+            while not any(state.startswith('finished') for state in states):
+                executor.spin_once(timeout_sec=0.01)
+            return took, own_time(states)
         for pub, xy in ((start_pub, start), (goal_pub, goal)):
             pub.publish(pose_at(xy, stamp))
+        message = conversions.values_to_occupancy(values, resolution, origin, 'map', stamp)
         began = time.perf_counter()
-        map_pub.publish(conversions.values_to_occupancy(values, resolution, origin, 'map',
-                                                        stamp))
+        map_pub.publish(message)
         while not any(state.startswith('finished') for state in states):
             executor.spin_once(timeout_sec=0.01)
-        return time.perf_counter() - began
+        return time.perf_counter() - began, own_time(states)
     finally:
         learner.terminate()
         learner.wait()
         for pub in (map_pub, start_pub, goal_pub):
             node.destroy_publisher(pub)
         node.destroy_client(planner)
+
+
+def own_time(states) -> float:
+    """Return the training and setup seconds the learner said it took (0 if it did not)."""
+    for state in states:
+        found = OWN_TIMES.search(state)
+        if state.startswith('finished') and found:
+            return float(found.group(1)) + float(found.group(2))
+    return 0.0
 
 
 def main() -> None:
@@ -132,8 +158,10 @@ def main() -> None:
     node = rclpy.create_node('node_plan_time')
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    times = [once(node, executor, values, resolution, origin, start, goal, radius, service,
-                  preset=not spec.startswith('scene')) for _ in range(repeats)]
+    measured = [once(node, executor, values, resolution, origin, start, goal, radius, service,
+                     preset=not spec.startswith('scene')) for _ in range(repeats)]
+    times = [total for total, _ in measured]
+    added = statistics.median(total - own for total, own in measured)
     node.destroy_node()
     rclpy.try_shutdown()
     free = int(((values < 50) & (values >= 0)).sum())
@@ -141,7 +169,9 @@ def main() -> None:
     learner = 'aeq (defaults)' if spec.startswith('scene') else 'learner_real_maps.yaml'
     print(f'node, {spec} ({values.shape[1]} x {values.shape[0]} cells, {free} free, {learner}): '
           f'{what}, median of {repeats}: {statistics.median(times):.2f} s '
-          f'(runs: {", ".join(f"{t:.2f}" for t in times)})')
+          f'(runs: {", ".join(f"{t:.2f}" for t in times)}); the learner\'s own training and '
+          f'setup {statistics.median(own for _, own in measured):.3f} s, the node adds '
+          f'{added:.2f} s')
 
 
 if __name__ == '__main__':

@@ -73,7 +73,7 @@ def test_a_map_file_experiment_plans_on_the_planning_grid(tmp_path):
                       '--set', 'robot_radius=0.15', '--set', 'planning_resolution=0.1',
                       '--seeds', '3', '--json', str(out))
     assert done.returncode == 0, done.stderr
-    assert 'prioritized_sweeping | 3/3' in done.stdout
+    assert 'go_explore | 3/3' in done.stdout
     assert 'obstacles inflated by 0.15 m' in done.stdout
     check_runs(json.loads(out.read_text()), yaml_path, start, goal, 0.15, 0.1)
 
@@ -131,7 +131,7 @@ def test_experiment_command_writes_the_run_format(tmp_path):
     assert len(document['runs']) == 6
     run = document['runs'][0]
     assert list(run) == ['algorithm', 'seed', 'converged', 'convergence_episode',
-                         'convergence_time_s', 'run_time_s', 'env_steps',
+                         'convergence_time_s', 'run_time_s', 'setup_s', 'env_steps',
                          'convergence_env_steps', 'path_length', 'turns', 'path', 'episodes',
                          'stop_reason', 'certified_episode', 'path_xy']
     assert (run['algorithm'], run['seed']) == ('aeq', 0)
@@ -140,7 +140,7 @@ def test_experiment_command_writes_the_run_format(tmp_path):
             assert run['path'][0] == [0, 0] and run['path'][-1] == [9, 11]
             assert run['path_length'] == len(run['path']) - 1
         # Times are measured, not asserted (speed belongs to the benchmark): only that they exist.
-        assert run['run_time_s'] > 0
+        assert run['run_time_s'] > 0 and run['setup_s'] > 0
         assert (run['convergence_time_s'] is None) == (not run['converged'])
 
 

@@ -389,7 +389,9 @@ def test_bringup_runs_to_the_end(processes):
     assert len(monitor_lines) == 30, log  # 300 episodes, a line every 10
     assert 'episode 299: success rate' in monitor_lines[-1]
     assert '[monitor.summary]: run ' in log and ': 300 of 300 episodes (0 lost), overall ' in log
-    assert 'finished 300 episodes: greedy path' in log and '; path [(0, 0), ' in log
+    # The plan's length and ends at INFO; its cells only at DEBUG (a long path is thousands).
+    assert 'finished 300 episodes: greedy path' in log and ' moves from (0, 0) to (9, 11) ' in log
+    assert '[(0, 0), ' not in log
     assert log.splitlines()[-1].startswith('bringup: done: the learner finished training')
 
 

@@ -34,6 +34,7 @@ def without_times(document):
     for doc in document['documents']:
         for run in doc['runs']:
             run.pop('run_time_s')
+            run.pop('setup_s', None)
             run.pop('convergence_time_s')
     return document
 

@@ -27,7 +27,7 @@ def without_times(result):
     """Drop the measured times of a block, keeping everything that must repeat."""
     kept = {key: value for key, value in result.items() if key not in ('bfs_seconds', 'cpu_s')}
     kept['runs'] = [{key: value for key, value in run.items()
-                     if key not in ('run_time_s', 'convergence_time_s')}
+                     if key not in ('run_time_s', 'setup_s', 'convergence_time_s')}
                     for run in result['runs']]
     return kept
 
@@ -54,6 +54,8 @@ def test_the_other_learners_stop_at_the_step_cap_with_their_presets():
     assert (fast.seed, fast.planning_steps, fast.q_init, fast.T1) == (4, 2, 0.75, 1)
     sweeping = real_maps.config('prioritized_sweeping', 0)
     assert sweeping.derive_from_map and sweeping.max_training_s == 0.0
+    preset = real_maps.config('go_explore', 0)
+    assert preset.algorithm == 'go_explore' and preset.max_training_s == 0.0
     assert real_maps.config('sarsa', 2).episodes == 300
 
 
@@ -62,15 +64,19 @@ def test_seeds_and_blocks_follow_the_map_size(tmp_path):
     assert real_maps.seed_count('prioritized_sweeping', 10**6) == real_maps.LARGE_SWEEPING_SEEDS
     assert real_maps.seed_count('aeq', 10**6) == 0
     assert real_maps.seed_count('aeq', 10**4) == real_maps.OTHER_SEEDS
+    assert real_maps.seed_count('go_explore', 10**6) == real_maps.SWEEPING_SEEDS
     # No nav2 maps in an empty folder: only the generated maps, the 10^6 one seed by seed.
     assert not real_maps.nav2_present(str(tmp_path))
     assert real_maps.map_names(str(tmp_path)) == list(real_maps.GENERATED_MAPS)
     tasks = [task for _, task in real_maps.build_tasks(str(tmp_path))]
     large = [task for task in tasks if task[1] == 'random:1000x1000:0.1:4']
-    seeds = range(real_maps.LARGE_SWEEPING_SEEDS)
-    assert [task[3] for task in large] == [[seed] for seed in seeds]
-    assert {task[2] for task in large} == {'prioritized_sweeping'}
-    assert len(tasks) == 2 * len(real_maps.ALGORITHMS) + real_maps.LARGE_SWEEPING_SEEDS
+    for algorithm, seeds in (('go_explore', real_maps.SWEEPING_SEEDS),
+                             ('prioritized_sweeping', real_maps.LARGE_SWEEPING_SEEDS)):
+        assert [task[3] for task in large if task[2] == algorithm] == \
+            [[seed] for seed in range(seeds)]
+    assert {task[2] for task in large} == {'go_explore', 'prioritized_sweeping'}
+    assert len(tasks) == 2 * len(real_maps.ALGORITHMS) + real_maps.SWEEPING_SEEDS + \
+        real_maps.LARGE_SWEEPING_SEEDS
 
 
 def made_result(name, variant, lengths, optimum=10, seconds=0.01):
@@ -95,9 +101,9 @@ def test_blocks_merge_in_the_fixed_order_and_the_sentences_read_the_numbers():
     assert merged[2]['bfs_seconds'] == 0.002
     table = real_maps.table_lines(merged)
     assert table[2] == ('| a | 0.05 m | 6 x 5 | 10 | prioritized sweeping '
-                        '(learner_real_maps.yaml) | 1/1 | 300 | 0.0100 | 0.001000 | 10x |')
+                        '| 1/1 | 300 | 0.0100 | 0.001000 | 10x |')
     assert table[3].endswith('| AEQ | 0/2 | 300 | 0.0100 | 0.001000 | - |')
-    sweeping = real_maps.sweeping_sentence(merged)
+    sweeping = real_maps.certain_sentence(merged, 'prioritized_sweeping')
     assert 'in every seed except on b (2/3)' in sweeping and '3 of 4 runs on 2 maps' in sweeping
     others = real_maps.others_sentence(merged)
     assert 'AEQ: a plan to the goal in 1 of 3 runs, a shortest one in 0' in others

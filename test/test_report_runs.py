@@ -22,7 +22,7 @@ from aeq_ros.report.variants import scaling_episodes, VARIANTS
 import numpy as np
 
 RUN_KEYS = {'algorithm', 'seed', 'converged', 'convergence_episode', 'convergence_time_s',
-            'run_time_s', 'env_steps', 'path_length', 'turns', 'path'}
+            'run_time_s', 'setup_s', 'env_steps', 'path_length', 'turns', 'path'}
 
 
 def test_run_is_run_once_without_a_warm_start_or_a_cap():
@@ -31,7 +31,7 @@ def test_run_is_run_once_without_a_warm_start_or_a_cap():
     (ours, trainer), theirs = runs.run(grid, config), run_once(grid, config)
     assert RUN_KEYS | {'convergence_env_steps', 'episodes', 'stop_reason',
                        'certified_episode'} == set(ours) == set(theirs)
-    for key in RUN_KEYS - {'run_time_s', 'convergence_time_s'}:
+    for key in RUN_KEYS - {'run_time_s', 'setup_s', 'convergence_time_s'}:
         assert ours[key] == theirs[key]
     assert ours['converged'] and ours['convergence_time_s'] > 0
     steps = trainer.history['steps']

@@ -242,7 +242,7 @@ def _rooms(blocked: np.ndarray, rng: np.random.Generator, top: int, bottom: int,
 
 
 def aisles(width: int, height: int, seed: int, name: Optional[str] = None) -> Grid:
-    """Draw a warehouse of rack columns, aisles and cross-aisles (see the module docstring)."""
+    """Draw a warehouse of rack columns and the ways between them, as the module docstring says."""
     name = name or f'aisles:{width}x{height}:{seed}'
     rng = np.random.default_rng(seed)
     blocked = _walled(height, width)

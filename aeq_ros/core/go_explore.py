@@ -58,7 +58,7 @@ def heuristic(row: int, col: int, goal_row: int, goal_col: int) -> float:
 
 @njit(cache=True)
 def _before(a: int, b: int, key: np.ndarray, cost_to_come: np.ndarray) -> bool:
-    """Whether cell a is returned to before b: lower total, then deeper (a known cost), then index."""
+    """Whether cell a comes before b: lower total, then deeper (more known cost), then index."""
     if key[a] != key[b]:
         return key[a] < key[b]
     if cost_to_come[a] != cost_to_come[b]:

@@ -34,7 +34,9 @@ from aeq_ros.core.kernel import (
     C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENCE_EPISODE, C_ENV_STEPS, C_HEAP_SIZE,
     C_PATH_MOVES, C_PLANNING_UPDATES, C_STOPPED, N_ACTIONS, N_COUNTERS, train_chunk)
 from aeq_ros.core.paths import count_turns
+from aeq_ros.core.planning_grid import squared_distances
 from aeq_ros.core.schedules import Schedule
+from aeq_ros.core.search import shortest_path_length
 from aeq_ros.core.sweeping import optimistic_q, UNKNOWN
 import numpy as np
 
@@ -439,8 +441,15 @@ def _whole_number(saved, name: str) -> int:
 
 
 def warm_up() -> None:
-    """Compile (or load from numba's cache) the kernels, so that no timed run pays for it."""
+    """
+    Compile (or load from numba's cache) every compiled function, so no timed run pays for it.
+
+    That is the training kernels, and what a learner runs before them on each map: the
+    inflation's distances and the breadth-first search that gives the optimum.
+    """
     grid = Grid(np.zeros((2, 2), dtype=np.bool_), (0, 0), (1, 1), 'warm-up')
+    squared_distances(grid.blocked)
+    shortest_path_length(grid)
     for algorithm in ALGORITHMS:
         trainer = Trainer(grid, LearnerConfig(algorithm=algorithm, episodes=2, T1=1, T2=1, T3=1))
         trainer.train()

@@ -40,6 +40,8 @@ ROBOT_RADIUS = 0.15
 # name, map file (in the maps folder), planning resolution (0: the map's own)
 NAV2_MAPS = (('tb3_sandbox', 'tb3_sandbox.yaml', 0.0), ('depot', 'depot.yaml', 0.0),
              ('depot at 0.1 m', 'depot.yaml', 0.1))
+# The metres per cell the drawn maps (core.generators) are drawn for.
+DRAWN_RESOLUTION = {'office': 0.05, 'aisles': 0.03}
 
 
 @dataclass(frozen=True)
@@ -71,15 +73,21 @@ def map_file_problem(yaml_path: str, planning_resolution: float = 0.0,
     return MapProblem(grid, planning.geometry, data, planning)
 
 
-def drawn_map_problem(spec: str, resolution: float, robot_radius: float = ROBOT_RADIUS,
+def drawn_map_values(spec: str) -> Tuple[np.ndarray, float]:
+    """Return a drawn map's OccupancyGrid values (bottom row first) and its resolution."""
+    values = np.where(generate(spec).blocked[::-1], 100, 0).astype(np.int8)
+    return np.ascontiguousarray(values), DRAWN_RESOLUTION[spec.split(':')[0]]
+
+
+def drawn_map_problem(spec: str, robot_radius: float = ROBOT_RADIUS,
                       planning_resolution: float = 0.0) -> MapProblem:
     """
-    Build the planning grid of a generated map (``office:``, ``aisles:``, ...) read as a map.
+    Build the planning grid of a drawn map (``office:``, ``aisles:``) read as a map file.
 
-    Its blocked cells become occupied map cells of ``resolution`` metres, inflated by the robot's
-    radius as a map file is, with start and goal far apart.
+    Its blocked cells become occupied map cells at the resolution it is drawn for, inflated by
+    the robot's radius as a map file's are, with start and goal far apart.
     """
-    values = np.where(generate(spec).blocked[::-1], 100, 0).astype(np.int8)  # bottom row first
+    values, resolution = drawn_map_values(spec)
     planning = build_planning_grid(values, resolution, (0.0, 0.0, 0.0), robot_radius,
                                    planning_resolution)
     return MapProblem(far_apart_grid(planning.blocked, spec), planning.geometry, None, planning)

@@ -37,8 +37,9 @@ import math
 from typing import Optional, Sequence, Tuple
 
 from aeq_ros.core.grid import Cell
+from numba import njit
 import numpy as np
-from scipy import ndimage, spatial
+from scipy import spatial
 
 # Distances are compared in squared map cells, with this relative slack for the rounding of
 # radius / resolution (0.15 / 0.05 is 2.9999999999999996, and an OccupancyGrid carries its
@@ -65,6 +66,14 @@ class GridGeometry:
         cos_yaw, sin_yaw = math.cos(self.origin_yaw), math.sin(self.origin_yaw)
         return (self.origin_x + local_x * cos_yaw - local_y * sin_yaw,
                 self.origin_y + local_x * sin_yaw + local_y * cos_yaw)
+
+    def centres_of(self, cells: np.ndarray) -> np.ndarray:
+        """Return the map-frame (x, y) of many cells' centres, (n, 2), as :meth:`centre_of`."""
+        local_x = (cells[:, 1] + 0.5) * self.resolution
+        local_y = (self.rows - 1 - cells[:, 0] + 0.5) * self.resolution
+        cos_yaw, sin_yaw = math.cos(self.origin_yaw), math.sin(self.origin_yaw)
+        return np.stack((self.origin_x + local_x * cos_yaw - local_y * sin_yaw,
+                         self.origin_y + local_x * sin_yaw + local_y * cos_yaw), axis=1)
 
     def cell_of(self, x: float, y: float) -> Optional[Cell]:
         """Return the cell holding a map-frame position, or None when it lies off the grid."""
@@ -112,8 +121,78 @@ def inflate(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
         return occupied.copy()
     if occupied.all():
         return occupied.copy()
-    squared = ndimage.distance_transform_edt(~occupied, return_distances=True) ** 2
+    squared = squared_distances(occupied)
     return squared <= radius_cells * radius_cells * (1.0 + RADIUS_SLACK)
+
+
+def squared_distances(occupied: np.ndarray) -> np.ndarray:
+    """
+    Return each cell's squared distance, in cells, from its centre to the nearest occupied one.
+
+    Exact (whole numbers, as ``scipy.ndimage.distance_transform_edt`` squared gives them), by
+    the two passes of Felzenszwalb and Huttenlocher (2012), compiled: a column pass, then the
+    lower envelope of parabolas along each row; several times faster than scipy's (make bench
+    does not time it; the node's map-to-plan time holds it). Infinite where nothing is
+    occupied.
+    """
+    return _squared_distances(np.ascontiguousarray(occupied, dtype=np.bool_))
+
+
+@njit(cache=True)
+def _squared_distances(occupied: np.ndarray) -> np.ndarray:
+    rows, cols = occupied.shape
+    far = np.inf
+    column = np.empty((rows, cols), dtype=np.float64)
+    last = np.full(cols, -1, dtype=np.int64)  # per column: the nearest occupied row so far
+    for row in range(rows):  # row by row, in memory order: from above, then from below
+        for col in range(cols):
+            if occupied[row, col]:
+                last[col] = row
+            gap = row - last[col]
+            column[row, col] = far if last[col] < 0 else float(gap * gap)
+    last[:] = -1
+    for row in range(rows - 1, -1, -1):
+        for col in range(cols):
+            if occupied[row, col]:
+                last[col] = row
+            if last[col] >= 0:
+                gap = last[col] - row
+                if float(gap * gap) < column[row, col]:
+                    column[row, col] = float(gap * gap)
+    result = np.empty((rows, cols), dtype=np.float64)
+    vertex = np.empty(cols, dtype=np.int64)
+    boundary = np.empty(cols + 1, dtype=np.float64)
+    for row in range(rows):  # the lower envelope of the parabolas column[q] + (x - q)^2
+        source = column[row]
+        count = -1
+        for q in range(cols):
+            if source[q] == far:
+                continue
+            while count >= 0:
+                p = vertex[count]
+                cross = ((source[q] + q * q) - (source[p] + p * p)) / (2.0 * (q - p))
+                if cross <= boundary[count]:
+                    count -= 1
+                else:
+                    break
+            count += 1
+            vertex[count] = q
+            if count == 0:
+                boundary[count] = -far
+            else:
+                p = vertex[count - 1]
+                boundary[count] = ((source[q] + q * q) - (source[p] + p * p)) / (2.0 * (q - p))
+            boundary[count + 1] = far
+        if count < 0:
+            result[row, :] = far
+            continue
+        current = 0
+        for x in range(cols):
+            while boundary[current + 1] < x:
+                current += 1
+            p = vertex[current]
+            result[row, x] = (x - p) * (x - p) + source[p]
+    return result
 
 
 def coarsen(blocked_bottom_up: np.ndarray, factor: int, outside_blocked: bool) -> np.ndarray:

@@ -68,6 +68,8 @@ def train_run(grid: Grid, config: LearnerConfig, initial_q: Optional[np.ndarray]
         'convergence_episode': convergence,
         'convergence_time_s': None if convergence_time is None else round(convergence_time, 7),
         'run_time_s': round(run_time, 7),
+        # The trainer's construction (initial values, tables), apart from training.
+        'setup_s': round(trainer.setup_s, 7),
         'env_steps': trainer.env_steps,
         'convergence_env_steps': convergence_steps,
         'path_length': None if path is None else len(path) - 1,
@@ -108,6 +110,7 @@ def summarize(runs: List[Dict[str, Any]], optimal_length: int) -> Dict[str, Any]
         'median_convergence_episode': _median([run['convergence_episode'] for run in converged]),
         'median_convergence_time_s': _median([run['convergence_time_s'] for run in converged]),
         'median_run_time_s': _median([run['run_time_s'] for run in runs]),
+        'median_setup_s': _median([run.get('setup_s', 0.0) for run in runs]),
         'mean_path_length': _mean([run['path_length'] for run in reached]),
         'mean_turns': _mean([run['turns'] for run in reached]),
     }

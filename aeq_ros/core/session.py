@@ -26,6 +26,7 @@ import time
 from typing import List, Optional
 import uuid
 
+from aeq_ros.core.algorithms import spec_of
 from aeq_ros.core.checkpoint import (CheckpointError, CheckpointLock, CheckpointPathError, resume,
                                      save_checkpoint, set_aside)
 from aeq_ros.core.config import derive_for_grid, LearnerConfig, LearnerNodeConfig
@@ -42,6 +43,7 @@ START_OCCUPIED = 'START_OCCUPIED'
 GOAL_OCCUPIED = 'GOAL_OCCUPIED'
 NO_VALID_PATH = 'NO_VALID_PATH'
 TF_ERROR = 'TF_ERROR'
+TIMEOUT = 'TIMEOUT'
 DRAWN_COLUMNS = 80
 
 
@@ -210,7 +212,8 @@ class PlanningSession:
 
     def begin(self) -> RunStart:
         """Start a new run on the current map, start and goal."""
-        if self.trainer is not None:  # what a warm start needs of it, and nothing more
+        if self.trainer is not None and self.trainer.spec.warm_startable:
+            # What a warm start needs of it, and nothing more.
             self._last_run = (self.trainer.q, self.trainer.grid.start, self.trainer.grid.goal,
                               self._run_config)
         self.trainer = None
@@ -223,15 +226,17 @@ class PlanningSession:
             run.trivial = True  # start == goal: a one-pose plan, nothing to learn
             return run
         last = self._last_run
-        # prioritized_sweeping restarts cold: its values come with a model of the old map.
-        run.warm = bool(self.node_config.warm_start and last is not None
-                        and self.config.algorithm != 'prioritized_sweeping'
+        spec = spec_of(self.config.algorithm)
+        run.warm = bool(self.node_config.warm_start and last is not None and spec.warm_startable
                         and last[0].shape == (grid.rows * grid.cols, 4)
                         and (last[1], last[2], last[3]) == (grid.start, grid.goal, self.config))
         self.trainer = Trainer(grid, self._config_for(run.warm),
                                initial_q=last[0].copy() if run.warm else None)
         path = self.node_config.checkpoint_path
-        if path and self._resume_pending:  # only the first run after start-up resumes
+        if path and self._resume_pending and not spec.resumable:
+            run.checkpoint_note = (f'{self.config.algorithm} does not resume from checkpoints '
+                                   '(a run takes about as long as loading one); starting fresh')
+        elif path and self._resume_pending:  # only the first run after start-up resumes
             self._resume(grid, run)
         self._resume_pending = False
         return run
@@ -332,7 +337,7 @@ class PlanningSession:
         Each distinct failure is returned once, not at every attempt.
         """
         path = self.node_config.checkpoint_path
-        if not path or self.trainer is None:
+        if not path or self.trainer is None or not self.trainer.spec.resumable:
             return None
         problem = self._claim(path)
         if problem:
@@ -378,17 +383,36 @@ class PlanningSession:
                 f'{"none" if best is None else f"{len(best) - 1} moves"} (optimum '
                 f'{self.optimal_length}){left}')
 
+    def failure(self) -> Optional[PlanError]:
+        """Why a finished run has no plan, as nav2 names it (TIMEOUT, NO_VALID_PATH), or None."""
+        trainer = self.trainer
+        if trainer is None or trainer.final_path() is not None:
+            return None
+        if trainer.out_of_time:
+            return PlanError(TIMEOUT, f'the time budget of {trainer.config.max_training_s:g} s '
+                             '(max_training_s) was spent before any path to the goal was '
+                             'found')
+        return PlanError(NO_VALID_PATH, f'training ended ({trainer.stop_reason}) without a '
+                         'path to the goal')
+
+    def final_path(self) -> Optional[List[Cell]]:
+        """Return the current run's plan as cells (None: none yet, or no path)."""
+        if self.trainer is None:
+            return [self.start] if self.optimal_length == 0 else None
+        return self.trainer.final_path()
+
     def summary(self) -> str:
         """Describe the run in one line: episodes, greedy path against the optimum, convergence."""
         trainer = self.trainer
         if trainer is None:
             return f'run {self.run_id}: the start is the goal, the plan is one pose'
         path = trainer.final_path()
-        length = 'no path to the goal' if path is None else f'{len(path) - 1} moves'
+        length = 'no path to the goal' if path is None else \
+            f'{len(path) - 1} moves from {path[0]} to {path[-1]}'
         text = (f'run {self.run_id} finished {trainer.episode} episodes: greedy path {length} '
                 f'(optimum {self.optimal_length}), converged at episode '
                 f'{trainer.convergence_episode}; {trainer.stop_reason} after '
-                f'{trainer.elapsed_s:.3f} s of training; path {path}')
+                f'{trainer.elapsed_s:.3f} s of training and {trainer.setup_s:.3f} s of setup')
         if trainer.grid.cols <= DRAWN_COLUMNS:  # small enough to read in a terminal
             text += '\n' + draw_path(trainer.grid, path)
         return text

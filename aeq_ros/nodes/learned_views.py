@@ -20,13 +20,19 @@ What the learner has learned, for RViz: ``aeq/value`` and ``aeq/policy``, both l
 cell's greedy value max_a Q scaled to 0..100, -1 where the agent never learned (RViz's Map
 display with the "costmap" colour scheme). ``aeq/policy`` is a MarkerArray with one LINE_LIST:
 an arrow for the greedy action of every learned cell (thinned past 10,000 cells). Both go out
-at most every ``visual_period_s`` while a run trains, and once when it ends.
+once a run ends, after its plan (and get_plan answer), and in a paced run (episode_period_s)
+at most every ``visual_period_s`` while it trains; only while someone subscribes to either,
+since on a large map they cost more than the training (a later subscriber gets the last run's
+within PENDING_CHECK_S).
 """
 
 from aeq_ros import conversions
 from aeq_ros.topics import LATCHED, publish_while_up
 from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import MarkerArray
+
+
+PENDING_CHECK_S = 1.0
 
 
 class LearnedViews:
@@ -37,12 +43,29 @@ class LearnedViews:
         self.value_pub = node.create_publisher(OccupancyGrid, 'aeq/value', LATCHED)
         self.policy_pub = node.create_publisher(MarkerArray, 'aeq/policy', LATCHED)
         self.sent_at = None
+        self.pending = None  # a session whose views wait for a subscriber
+        node.create_timer(PENDING_CHECK_S, self.send_pending)
+
+    def subscribed(self) -> bool:
+        """Whether anyone reads either view (they cost time on a large map)."""
+        return self.value_pub.get_subscription_count() + \
+            self.policy_pub.get_subscription_count() > 0
+
+    def send_pending(self) -> None:
+        """Send the views that waited for a subscriber, once one is there."""
+        if self.pending is not None and self.subscribed():
+            session, self.pending = self.pending, None
+            self.publish(session, 0.0, force=True)
 
     def publish(self, session, period_s: float, force: bool = False) -> None:
         """Send both views of the session's run when ``period_s`` has passed (or ``force``)."""
         trainer = session.trainer
         if trainer is None or session.geometry is None:
             return
+        if not self.subscribed():  # made when someone asks (send_pending), if ever
+            self.pending = session if force else self.pending
+            return
+        self.pending = None
         now = self.node.get_clock().now()
         if not force and self.sent_at is not None and \
                 (now - self.sent_at).nanoseconds < period_s * 1e9:
@@ -51,7 +74,8 @@ class LearnedViews:
         stamp = now.to_msg()
         info = conversions.info_of(session.geometry, stamp)
         learned = trainer.learned_cells()
+        values = trainer.value_table()
         if publish_while_up(self.node, self.value_pub, conversions.value_grid(
-                trainer.q, learned, info, session.frame_id, stamp)):
+                values, learned, info, session.frame_id, stamp)):
             publish_while_up(self.node, self.policy_pub, conversions.policy_markers(
-                trainer.q, learned, info, session.frame_id, stamp))
+                values, learned, info, session.frame_id, stamp))

@@ -156,7 +156,7 @@ class Learner(Node):
             self.state.refuse(chunk.checkpoint_error)
         path = self.session.trainer.final_path()
         self.state.log_progress(self.node_config.progress_period_s)
-        if not chunk.finished:
+        if not chunk.finished and self.node_config.episode_period_s > 0:  # a run to watch
             self.views.publish(self.session, self.node_config.visual_period_s)
         self.plan_pending |= chunk.path_changed and path is not None
         if chunk.finished or (self.plan_pending and self.plan_due()):
@@ -188,7 +188,12 @@ class Learner(Node):
     def finish(self) -> None:
         summary = self.session.summary()
         self.get_logger().info(summary)
-        self.state.say('finished: ' + summary.split('\n')[0])
+        self.get_logger().debug(f'run {self.session.run_id} plan: {self.session.final_path()}')
+        failure = self.session.failure()
+        if failure:  # e.g. TIMEOUT: the time budget ran out before any path
+            self.state.refuse(f'finished without a plan: {failure}')
+        else:
+            self.state.say('finished: ' + summary.split('\n')[0])
         self.plans.answer(self.last_plan)
         self.views.publish(self.session, 0.0, force=True)  # after the answer: large maps take time
         self.end_if_scripted(0)

@@ -257,7 +257,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         figures.append(draw.figure_scaling(scale_rows, args.out))
         figures.append(draw.figure_generated(scale_rows, args.out))
     real_figures = [figure_real_map(result, args.out) for result in results['real']
-                    if result['variant'] == 'prioritized_sweeping']
+                    if result['variant'] == 'go_explore']
     figures += real_figures
     real_lines = real_maps.section_lines(results['real'], real_figures,
                                          real_maps.nav2_present()) if results['real'] else []

@@ -18,8 +18,9 @@ The real-maps section's runs: which maps and algorithms, their blocks of work, t
 The maps are nav2's (from ../shared/maps when it is there; robot radius 0.15 m) and generated
 ones of 10^4 to 10^6 cells, with start and goal far apart (:mod:`aeq_ros.core.map_problems`,
 the same choices as scripts/benchmark_real_maps.py). Every run is seeded and none has a time
-budget, so everything but the times repeats exactly: prioritized sweeping runs to its own stop
-(the preset's ``max_training_s`` is set to 0), the other learners to a cap of environment steps.
+budget, so everything but the times repeats exactly: go_explore (the preset) and prioritized
+sweeping run to their own stop (the preset's ``max_training_s`` is set to 0), the other learners
+to a cap of environment steps.
 """
 
 import os
@@ -38,9 +39,9 @@ from aeq_ros.core.search import shortest_path_length
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SHARED_MAPS = os.path.join(REPO, os.pardir, 'shared', 'maps')
 GENERATED_MAPS = ('random:100x100:0.1:1', 'random:316x316:0.1:2', 'random:1000x1000:0.1:4')
-# Maps of at least this many planning cells (the 10^6 one) get only prioritized sweeping, with
-# one seed: a run there takes half a minute with the cores shared, and three pushed the report
-# past five minutes.
+# Maps of at least this many planning cells (the 10^6 one) get only the certain learners, and
+# prioritized sweeping one seed: a run of it there takes half a minute with the cores shared,
+# and three pushed the report past five minutes.
 LARGE_CELLS = 500_000
 SWEEPING_SEEDS = 10
 LARGE_SWEEPING_SEEDS = 1
@@ -52,15 +53,19 @@ ENV_STEPS_PER_CELL = 20
 BFS_REPEATS = 5
 # name: (label, preset file in msg_configs/ or None, settings)
 ALGORITHMS = {
-    'prioritized_sweeping': ('prioritized sweeping (learner_real_maps.yaml)',
-                             'learner_real_maps.yaml', {'max_training_s': 0.0}),
+    'go_explore': ('go_explore (learner_real_maps.yaml)', 'learner_real_maps.yaml',
+                   {'max_training_s': 0.0}),
+    'prioritized_sweeping': ('prioritized sweeping', None, {
+        'algorithm': 'prioritized_sweeping', 'derive_from_map': True, 'planning_steps': 0}),
     'aeq': ('AEQ', None, {'algorithm': 'aeq'}),
     'qlearning': ('Q-learning', None, {'algorithm': 'qlearning'}),
     'sarsa': ('SARSA', None, {'algorithm': 'sarsa'}),
     'dyna_fast': ('Dyna-AEQ fast (learner_dyna_fast.yaml)', 'learner_dyna_fast.yaml', {}),
     'dyna_large': ('Dyna-AEQ large (learner_dyna_large.yaml)', 'learner_dyna_large.yaml', {}),
 }
-OTHERS = tuple(name for name in ALGORITHMS if name != 'prioritized_sweeping')
+# The learners that stop once their path is certain to be shortest: no step cap for them.
+CERTAIN = ('go_explore', 'prioritized_sweeping')
+OTHERS = tuple(name for name in ALGORITHMS if name not in CERTAIN)
 
 
 def nav2_present(maps_dir: str = SHARED_MAPS) -> bool:
@@ -95,6 +100,8 @@ def config(algorithm: str, seed: int) -> LearnerConfig:
 
 def seed_count(algorithm: str, cells: int) -> int:
     """Seeds of an algorithm on a map of this many cells (0: not run there)."""
+    if algorithm == 'go_explore':
+        return SWEEPING_SEEDS
     if algorithm == 'prioritized_sweeping':
         return SWEEPING_SEEDS if cells < LARGE_CELLS else LARGE_SWEEPING_SEEDS
     return OTHER_SEEDS if cells < LARGE_CELLS else 0
@@ -129,8 +136,7 @@ def task_real_map(name: str, algorithm: str, seeds: Sequence[int],
     warm_up()
     problem = load_problem(name, maps_dir)
     grid = problem.grid
-    cap = None if algorithm == 'prioritized_sweeping' else ENV_STEPS_PER_CELL * grid.rows * \
-        grid.cols
+    cap = None if algorithm in CERTAIN else ENV_STEPS_PER_CELL * grid.rows * grid.cols
     runs = [run_once(grid, config(algorithm, seed), max_env_steps=cap, time_convergence=False)
             for seed in seeds]
     bfs, _ = bfs_seconds(grid, BFS_REPEATS)
@@ -163,7 +169,7 @@ def merge(results: List[Dict[str, Any]], names: Sequence[str]) -> List[Dict[str,
 def row_numbers(result: Dict[str, Any]) -> Dict[str, Any]:
     """Return what a table row and the conclusions read: counts, medians, the ratio to BFS."""
     runs, optimum = result['runs'], result['optimal_length']
-    seconds = statistics.median(run['run_time_s'] for run in runs)
+    seconds = statistics.median(run['run_time_s'] + run.get('setup_s', 0.0) for run in runs)
     return {'n': len(runs), 'optimal': sum(1 for run in runs if run['path_length'] == optimum),
             'reached': sum(1 for run in runs if run['path_length'] is not None),
             'episodes': statistics.median(run['episodes'] for run in runs),
@@ -194,22 +200,24 @@ def table_lines(results: List[Dict[str, Any]]) -> List[str]:
     return lines
 
 
-def sweeping_sentence(results: List[Dict[str, Any]]) -> str:
-    """Say, from the numbers, where prioritized sweeping ends on a shortest path, and its cost."""
-    mine = [result for result in results if result['variant'] == 'prioritized_sweeping']
+def certain_sentence(results: List[Dict[str, Any]], algorithm: str) -> str:
+    """Say, from the numbers, where a certain learner ends on a shortest path, and its cost."""
+    label = ALGORITHMS[algorithm][0]
+    mine = [result for result in results if result['variant'] == algorithm]
     if not mine:
-        return 'Prioritized sweeping was not run.'
+        return f'{label} was not run.'
     numbers = [row_numbers(result) for result in mine]
     missed = [f'{result["scene"]} ({n["optimal"]}/{n["n"]})'
               for result, n in zip(mine, numbers) if n['optimal'] < n['n']]
     where = ('in every seed on every map' if not missed else
              'in every seed except on ' + ', '.join(missed))
     ratios = [n['ratio'] for n in numbers]
-    return (f'**Prioritized sweeping** (the preset) ends on a shortest path of the planning grid '
+    return (f'**{label}** ends on a shortest path of the planning grid '
             f'{where} ({sum(n["optimal"] for n in numbers)} of {sum(n["n"] for n in numbers)} '
             f'runs on {len(mine)} maps). Its median time is {min(ratios):.0f} to '
-            f'{max(ratios):.0f} times that of the breadth-first search on the same grid '
-            '(measured times: they vary with the load of the machine, the counts do not).')
+            f'{max(ratios):.0f} times that of the breadth-first search on the same grid, its '
+            'setup included (measured times: they vary with the load of the machine, the counts '
+            'do not).')
 
 
 def others_sentence(results: List[Dict[str, Any]]) -> str:
@@ -240,11 +248,12 @@ def others_sentence(results: List[Dict[str, Any]]) -> str:
 def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool) -> List[str]:
     """Compose the real-maps section of table.md."""
     lines = ['## Real robot maps', '',
-             'The new learner, prioritized sweeping with the preset `msg_configs/'
-             'learner_real_maps.yaml` (docs/real_maps.md; gamma and the episode budget derived '
-             'from the size of the planning grid; its time budget set to 0, so that runs repeat '
-             "exactly), against the paper's three (their defaults, 300 episodes) and the Dyna "
-             'presets (`learner_dyna_fast.yaml`, `learner_dyna_large.yaml`). Maps: '
+             'The preset learner, go_explore with `msg_configs/learner_real_maps.yaml` '
+             '(docs/real_maps.md; its time budget set to 0, so that runs repeat exactly), and '
+             'prioritized sweeping (the preset before it, gamma and the episode budget derived '
+             "from the size of the planning grid), against the paper's three (their defaults, "
+             '300 episodes) and the Dyna presets (`learner_dyna_fast.yaml`, '
+             '`learner_dyna_large.yaml`). Maps: '
              + ("nav2's `tb3_sandbox` and `depot` from ../shared/maps at their own 0.05 m and "
                 'depot coarsened to 0.1 m (robot radius 0.15 m: obstacles inflated, then '
                 'coarsened, as the learner node does), and ' if nav2 else
@@ -252,7 +261,8 @@ def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool)
              + f'generated maps of 10^4 to 10^6 cells ({", ".join(GENERATED_MAPS)}; 1 m '
              'cells). Start and goal far apart: two breadth-first sweeps from the centre on '
              'the nav2 maps, opposite corners on the generated ones (as scripts/'
-             'benchmark_real_maps.py). Seeds: prioritized sweeping '
+             f'benchmark_real_maps.py). Seeds: go_explore {SWEEPING_SEEDS} a map (it is '
+             'deterministic: they repeat the run for its time); prioritized sweeping '
              f'{SWEEPING_SEEDS} a map, {LARGE_SWEEPING_SEEDS} on the maps of {LARGE_CELLS:,} '
              'cells or more (the 10^6 one: a run there takes about half a minute with the '
              'cores shared, and more seeds would keep the report from finishing within five '
@@ -262,10 +272,12 @@ def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool)
              'the best earlier one when that misses the goal, as the learner node publishes) is '
              'a shortest path of the planning grid. *Median episodes*: episodes trained. '
              f'*BFS*: the compiled breadth-first search on the same grid, median of '
-             f'{BFS_REPEATS}, timed in the same process; the ratio is median seconds over it, '
-             'given only where a seed ended on a shortest path.',
+             f'{BFS_REPEATS}, timed in the same process; the ratio is median seconds (training '
+             'and setup) over it, given only where a seed ended on a shortest path.',
              '']
     lines += table_lines(results)
-    lines += ['', sweeping_sentence(results), '', others_sentence(results), '']
+    lines += ['', certain_sentence(results, 'go_explore'), '',
+              certain_sentence(results, 'prioritized_sweeping'), '', others_sentence(results),
+              '']
     lines += [f'![{name}]({name})' for name in figures]
     return lines + ['']
