@@ -78,6 +78,16 @@ def test_a_map_file_experiment_plans_on_the_planning_grid(tmp_path):
     check_runs(json.loads(out.read_text()), yaml_path, start, goal, 0.15, 0.1)
 
 
+def test_a_start_with_a_negative_x_is_read_as_the_docs_write_it(tmp_path):
+    values = np.zeros((30, 40), dtype=np.int8)
+    yaml_path = str(tmp_path / 'negative.yaml')
+    save_map(values, 0.05, [-1.0, -0.5, 0.0], yaml_path)  # most nav2 maps start below zero
+    done = experiment('--map-yaml', yaml_path, '--start', '-0.93,-0.43', '--goal', '-0.13,0.37',
+                      '--algorithms', 'go_explore', '--seeds', '1')
+    assert done.returncode == 0, done.stderr
+    assert 'shortest path 32 moves' in done.stdout and '| go_explore | 1/1 |' in done.stdout
+
+
 @pytest.mark.parametrize('start, goal, words', [
     ('--start=9,9', '--goal=1.2,0.3', 'START_OUTSIDE_MAP'),
     ('--start=1.2,0.3', '--goal=1.03,0.3', 'GOAL_OCCUPIED'),  # within the radius of the wall

@@ -81,8 +81,29 @@ def test_maze_is_perfect_and_seeded(width, height, seed):
         assert not np.array_equal(grid.blocked, maze(width, height, seed + 1).blocked)
 
 
+@pytest.mark.parametrize('spec', ['office:420x300:1', 'office:300x500:7', 'aisles:400x700:2'])
+def test_offices_and_warehouses_are_seeded_and_connected(spec):
+    grid = load_scene(spec)
+    assert grid.name == spec and np.array_equal(grid.blocked, load_scene(spec).blocked)
+    assert not grid.blocked[grid.start] and not grid.blocked[grid.goal]
+    assert grid.blocked[:4].all() and grid.blocked[:, -4:].all()  # the outer walls
+    seen = np.zeros_like(grid.blocked)
+    seen[grid.start] = True
+    frontier = deque([grid.start])
+    while frontier:  # every free cell is reachable from the start: doors join every room
+        row, col = frontier.popleft()
+        for d_row, d_col in ((0, 1), (1, 0), (0, -1), (-1, 0)):
+            cell = (row + d_row, col + d_col)
+            if not grid.blocked[cell] and not seen[cell]:
+                seen[cell] = True
+                frontier.append(cell)
+    assert seen[grid.goal]
+    other = spec.rsplit(':', 1)[0] + ':' + str(int(spec.rsplit(':', 1)[1]) + 1)
+    assert not np.array_equal(grid.blocked, load_scene(other).blocked)
+
+
 @pytest.mark.parametrize('spec, words', [
-    ('random:50x50:0.2', 'random:WxH:DENSITY:SEED'), ('random:5x5:1.5:1', '[0, 1)'),
+    ('random:50x50:0.2', 'random:WxH:DENSITY:SEED'), ('office:50x50', 'office:WxH:SEED'), ('random:5x5:1.5:1', '[0, 1)'),
     ('random:10x10:0.95:1', 'no room'), ('maze:1x5:3', 'at least 2'),
     ('maze:axb:1', 'maze:WxH:SEED'), ('maze:5x5:-1', 'maze:WxH:SEED'),
     ('random:3000x3000:0.1:1', 'at most')])

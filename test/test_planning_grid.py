@@ -21,7 +21,7 @@ from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.planning_grid import (
     build_planning_grid, clearance, coarsen, coarsening_factor, GridGeometry, inflate,
-    occupied_cells)
+    occupied_cells, squared_distances)
 from aeq_ros.core.search import shortest_path
 from aeq_ros.core.session import MapInput, PlanError, PlanningSession, PoseInput
 import numpy as np
@@ -43,6 +43,22 @@ def test_inflation_blocks_exactly_the_disk_of_centres_within_the_radius():
     expected = (rows - 5) ** 2 + (cols - 5) ** 2 <= 9
     assert np.array_equal(blocked, expected)
     assert blocked[5, 8] and blocked[7, 7] and not blocked[6, 8]  # 3, sqrt(8) in; sqrt(10) out
+
+
+@pytest.mark.parametrize('shape, density', [((7, 9), 0.2), ((1, 12), 0.3), ((12, 1), 0.3),
+                                            ((40, 40), 0.001), ((60, 80), 0.4), ((3, 3), 1.0)])
+def test_squared_distances_are_exact(shape, density):
+    rng = np.random.default_rng(sum(shape))
+    for _ in range(10):
+        occupied = rng.random(shape) < density
+        found = squared_distances(occupied)
+        if not occupied.any():
+            assert np.isinf(found).all()
+            continue
+        cells = np.argwhere(occupied)
+        for row, col in np.ndindex(*shape):  # brute force: the nearest occupied centre
+            nearest = ((cells - (row, col)) ** 2).sum(axis=1).min()
+            assert found[row, col] == nearest
 
 
 def test_no_radius_blocks_only_occupied_and_unknown():

@@ -130,6 +130,21 @@ def test_it_is_blind_to_cells_it_never_tried():
         assert np.array_equal(getattr(first, name), getattr(second, name)), name
 
 
+def test_with_collisions_that_do_not_end_episodes_it_still_ends_on_a_shortest_path():
+    for spec in ('random:40x40:0.2:3', 'maze:21x21:4'):
+        grid = load_scene(spec)
+        ending, going_on = sweeping(grid, 3), sweeping(grid, 3, collision_ends_episode=False)
+        for trainer in (ending, going_on):
+            trainer.train()
+            assert len(trainer.final_path()) - 1 == shortest_path_length(grid), spec
+            assert trainer.stop_reason == 'path certain and converged'
+        # The agent stays where it bumped and goes on: far fewer episodes from the start.
+        assert going_on.episode < ending.episode
+        states, actions = np.nonzero(going_on.model_terminal == 0)
+        stayed = going_on.model_next[states, actions] == states
+        assert stayed.any()  # bumps remembered as moves that stay, not as ends
+
+
 def test_the_time_budget_ends_training_with_the_best_path_so_far():
     grid = load_scene('maze:61x61:1')
     trainer = sweeping(grid, 0, max_training_s=0.02)

@@ -41,6 +41,9 @@ import numpy as np
 UNKNOWN = -1  # model_terminal of a move never tried (as prioritized_sweeping's)
 NOT_QUEUED = -1  # heap_position of a cell that waits for no return
 EXPLORED = -2  # heap_position of a cell whose moves were all tried
+# As prioritized_sweeping's: the relative amount by which an unknown cost counts more than the
+# optimistic one, in the values drawn for the views.
+UNTRIED_MARGIN = 1e-9
 UNREACHABLE = 2  # counters[C_STOPPED] once every reachable cell was explored without the goal
 # Width of an episode's band of optimistic totals, in moves: on a 4-connected grid the totals of
 # detours grow two moves at a time, so each episode is one total.
@@ -185,6 +188,7 @@ def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row:
             next_row, next_col, cost, outcome = step_cost(blocked, travel, row, col, action,
                                                           goal_row, goal_col)
             episode_steps += 1
+            counters[C_ENV_STEPS] += 1
             reached = next_row * cols + next_col
             model_next[cell, action] = reached
             model_reward[cell, action] = -cost
@@ -205,7 +209,6 @@ def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row:
                 size += 1
             _sift_up(heap, position, key, cost_to_come, position[reached])
     counters[C_HEAP_SIZE] = size
-    counters[C_ENV_STEPS] += episode_steps
     counters[C_EPISODE_STEPS] += episode_steps
     if size == 0 and ended < max_episodes and counters[C_STOPPED] == 0:
         # Every reachable cell explored without reaching the goal: the last episode ends.
@@ -242,6 +245,11 @@ def path_to(cell: int, start: int, cols: int, parent: np.ndarray, path_out: np.n
 
 
 @njit(cache=True)
+def _unknown_cost(optimistic: float) -> float:
+    return optimistic * (1.0 + UNTRIED_MARGIN) + UNTRIED_MARGIN
+
+
+@njit(cache=True)
 def model_values(model_next: np.ndarray, model_reward: np.ndarray,
                  model_terminal: np.ndarray, rows: int, cols: int, goal_row: int,
                  goal_col: int, goal_reward: float, q_out: np.ndarray) -> None:
@@ -251,8 +259,9 @@ def model_values(model_next: np.ndarray, model_reward: np.ndarray,
     Values are backed up from the goal (worth ``goal_reward``) over tried moves only, cheapest
     first (Dijkstra on the model): a cell's value is the goal's reward less the least known cost
     from it. A cell the model does not join to the goal, and every untried move, keep their
-    optimistic value (the goal's reward less the obstacle-free cost); a move that stayed (a
-    wall, the border) is worth its reward plus the value of staying.
+    optimistic value (the goal's reward less the obstacle-free cost), made ``UNTRIED_MARGIN``
+    worse so that a known path wins a tie with an unknown one and the greedy path is the known
+    one; a move that stayed (a wall, the border) is worth its reward plus the value of staying.
     """
     cells = rows * cols
     goal = goal_row * cols + goal_col
@@ -290,7 +299,7 @@ def model_values(model_next: np.ndarray, model_reward: np.ndarray,
     for cell in range(cells):
         row, col = cell // cols, cell % cols
         if cost[cell] == np.inf:
-            cost[cell] = heuristic(row, col, goal_row, goal_col)
+            cost[cell] = _unknown_cost(heuristic(row, col, goal_row, goal_col))
     for cell in range(cells):
         row, col = cell // cols, cell % cols
         for action in range(4):
@@ -302,5 +311,5 @@ def model_values(model_next: np.ndarray, model_reward: np.ndarray,
             next_col = col + ACTION_COL_OFFSETS[action]
             if next_row < 0 or next_col < 0 or next_row >= rows or next_col >= cols:
                 next_row, next_col = row, col
-            q_out[cell, action] = goal_reward - 1.0 - heuristic(next_row, next_col, goal_row,
-                                                                goal_col)
+            q_out[cell, action] = goal_reward - _unknown_cost(
+                1.0 + heuristic(next_row, next_col, goal_row, goal_col))
