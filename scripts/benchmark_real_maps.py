@@ -12,20 +12,24 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-
 """
-Benchmark prioritized_sweeping (learner_real_maps.yaml) on real and generated maps.
+Benchmark the real-maps learners against breadth-first search, on real and drawn maps.
 
     python scripts/benchmark_real_maps.py [--seeds 10] [--repeats 5] [--no-node] [--quick]
+                                          [--sweeping-large]
 
-For each map it builds the planning grid (robot_radius 0.15 on the nav2 maps), picks a start
-and a goal far apart (two breadth-first sweeps; the learner never sees them), and trains one
-run per seed with the preset's settings. It prints, per map: the grid, the optimum, how many
-seeds ended on a shortest path, the median episodes and seconds, the median time of the
-project's breadth-first search on the same planning grid (--repeats runs) and the ratio of the
-two, measured in this same invocation. Then the memory of a 1000 x 1000 run's arrays and this
-process's peak, and (unless --no-node) map arrival to final plan in a real learner node.
-The nav2 maps come from ../shared/maps and are skipped when it is absent.
+For each map it builds the planning grid (robot_radius 0.15 on nav2's maps and the drawn office
+and warehouse maps, at the resolution they are drawn for), picks a start and a goal far apart
+(two breadth-first sweeps; the learner never sees them), and for both directions trains
+go_explore (learner_real_maps.yaml) once per seed, and prioritized sweeping (the preset before
+it; three seeds, and not on maps of 500,000 cells or more unless --sweeping-large). It prints,
+per map, direction and learner: the grid, free cells, the optimum, how many seeds ended on a
+shortest path, the median seconds with the trainer's setup and the setup alone, the median time
+of the compiled breadth-first search on the same grid (--repeats runs, its arrays made
+beforehand) and the ratio of the two, all measured in this one invocation. Then how far a time
+cap overshoots, the memory of a go_explore run on the largest map, and (unless --no-node) map
+arrival to final plan in a real learner node (scripts/node_plan_time.py). nav2's maps come from
+../shared/maps and are skipped when it is absent.
 """
 
 import argparse
@@ -39,7 +43,8 @@ import time
 from aeq_ros.core.config import derive_for_grid
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer, warm_up
-from aeq_ros.core.map_problems import bfs_seconds, map_file_problem, NAV2_MAPS, preset_config
+from aeq_ros.core.map_problems import (bfs_seconds, drawn_map_problem, map_file_problem,
+                                       NAV2_MAPS, preset_config)
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import shortest_path_length
 import numpy as np
@@ -47,68 +52,145 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHARED_MAPS = os.path.join(REPO, os.pardir, 'shared', 'maps')
 PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
-GENERATED = ('random:100x100:0.1:1', 'random:316x316:0.1:2', 'maze:101x101:3',
-             'random:1000x1000:0.1:4')
-QUICK = ('random:100x100:0.1:1', 'maze:51x51:3')
+# Drawn maps (office rooms and doors at 0.05 m, warehouse aisles at 0.03 m) and generated ones.
+DRAWN = ('office:420x300:1', 'office:1400x1000:2', 'aisles:1006x1674:1')
+GENERATED = ('random:316x316:0.1:2', 'maze:101x101:3', 'random:1000x1000:0.1:4')
+QUICK = ('office:420x300:1', 'maze:51x51:3')
+SWEEPING_SEEDS = 3
+LARGE_CELLS = 500_000
+LEARNERS = {
+    'go_explore': {},
+    'prioritized_sweeping': {'algorithm': 'prioritized_sweeping', 'planning_steps': 0},
+}
 
 
-def measure(name: str, grid: Grid, resolution: float, seeds: int, repeats: int) -> dict:
-    """Train one run per seed; return the row of the table."""
-    optimum = shortest_path_length(grid)
-    episodes, seconds, optimal = [], [], 0
+def problems(quick: bool):
+    """Yield (name, resolution, grid) for every map of the benchmark."""
+    if os.path.isdir(SHARED_MAPS) and not quick:
+        for name, source, planning_resolution in NAV2_MAPS:
+            problem = map_file_problem(os.path.join(SHARED_MAPS, source), planning_resolution,
+                                       name=source)
+            yield name, problem.geometry.resolution, problem.grid
+    else:
+        print(f'{SHARED_MAPS} is absent (or --quick): the nav2 maps are skipped')
+    for spec in QUICK if quick else DRAWN + GENERATED:
+        if spec.startswith(('office:', 'aisles:')):
+            problem = drawn_map_problem(spec)
+            yield spec, problem.geometry.resolution, problem.grid
+        else:
+            yield spec, 1.0, load_scene(spec)
+
+
+def config_for(learner: str, grid: Grid, seed: int, **changes):
+    """Return one run's settings: the preset, changed for the learner, derived for the grid."""
+    config = preset_config(PRESET, **dict({'seed': seed, 'max_training_s': 0.0},
+                                          **LEARNERS[learner], **changes))
+    return derive_for_grid(config, grid.rows, grid.cols)[0]
+
+
+def measure(learner: str, grid: Grid, seeds: int, optimum: int) -> dict:
+    """Train one run per seed; return the counts and median times (setup included)."""
+    seconds, setups, optimal = [], [], 0
     for seed in range(seeds):
-        config = derive_for_grid(preset_config(PRESET, seed=seed, max_training_s=0.0), grid.rows,
-                                 grid.cols)[0]
-        trainer = Trainer(grid, config)
         began = time.perf_counter()
+        trainer = Trainer(grid, config_for(learner, grid, seed))
         trainer.train()
         seconds.append(time.perf_counter() - began)
-        episodes.append(trainer.episode)
+        setups.append(trainer.setup_s)
         path = trainer.final_path()
         optimal += path is not None and len(path) - 1 == optimum
-    bfs = bfs_seconds(grid, repeats)[0]
-    return {'map': name, 'resolution': resolution, 'cols': grid.cols, 'rows': grid.rows,
-            'free': int((~grid.blocked).sum()), 'optimum': optimum, 'optimal': optimal,
-            'seeds': seeds, 'episodes': statistics.median(episodes),
-            'seconds': statistics.median(seconds), 'bfs_seconds': bfs,
-            'ratio': statistics.median(seconds) / bfs}
+    return {'learner': learner, 'optimal': optimal, 'seeds': seeds,
+            'seconds': statistics.median(seconds), 'setup': statistics.median(setups)}
+
+
+def rows_of(name: str, resolution: float, grid: Grid, seeds: int, repeats: int,
+            sweeping_large: bool):
+    """Measure both directions of one map with every learner."""
+    for direction, oriented in (('forward', grid),
+                                ('reverse', Grid(grid.blocked, grid.goal, grid.start, name))):
+        optimum = shortest_path_length(oriented)
+        bfs = bfs_seconds(oriented, repeats)[0]
+        for learner in LEARNERS:
+            large = grid.rows * grid.cols >= LARGE_CELLS
+            if learner != 'go_explore' and large and not sweeping_large:
+                continue
+            row = measure(learner, oriented, seeds if learner == 'go_explore' else
+                          min(seeds, SWEEPING_SEEDS), optimum)
+            yield dict(row, map=name, resolution=resolution, cols=grid.cols, rows=grid.rows,
+                       free=int((~grid.blocked).sum()), optimum=optimum, direction=direction,
+                       bfs=bfs, ratio=row['seconds'] / bfs)
 
 
 def print_table(rows) -> None:
     """Print the rows as a Markdown table."""
-    print('| map | resolution | grid (cols x rows) | free cells | optimum (moves) | optimal '
-          'seeds | median episodes | median learner time | median BFS time | ratio |')
-    print('|' + '---|' * 10)
+    print('| map | resolution | grid (cols x rows) | free cells | direction | optimum (moves) | '
+          'learner | optimal seeds | median s (setup incl.) | median setup s | median BFS s '
+          '| ratio |')
+    print('|' + '---|' * 12)
     for row in rows:
         print(f"| {row['map']} | {row['resolution']:g} m | {row['cols']} x {row['rows']} | "
-              f"{row['free']} | {row['optimum']} | {row['optimal']}/{row['seeds']} | "
-              f"{row['episodes']:g} | {row['seconds'] * 1e3:.1f} ms | "
-              f"{row['bfs_seconds'] * 1e3:.3f} ms | {row['ratio']:.0f}x |")
+              f"{row['free']} | {row['direction']} | {row['optimum']} | {row['learner']} | "
+              f"{row['optimal']}/{row['seeds']} | {row['seconds']:.4f} | {row['setup']:.4f} | "
+              f"{row['bfs']:.5f} | {row['ratio']:.1f}x |", flush=True)
 
 
-def memory_report() -> None:
-    """Print what the arrays of a run on a 10^6-cell grid take, and this process's peak."""
-    grid = load_scene('random:1000x1000:0.1:4')
-    trainer = Trainer(grid, derive_for_grid(preset_config(PRESET), grid.rows, grid.cols)[0])
+def direction_cost(rows) -> None:
+    """Print, per map, how much more the costlier direction took (go_explore)."""
+    times = {}
+    for row in rows:
+        if row['learner'] == 'go_explore':
+            times.setdefault(row['map'], []).append(row['seconds'])
+    worst = max((max(pair) / min(pair), name) for name, pair in times.items() if len(pair) == 2)
+    print(f'direction: the costlier direction of a map took at most {worst[0]:.2f}x the other '
+          f'({worst[1]})')
+
+
+def cap_overshoot(grid: Grid, caps=(0.005, 0.02, 0.1)) -> None:
+    """Print how long go_explore trains under time caps shorter than its run."""
+    whole = Trainer(grid, config_for('go_explore', grid, 0))
+    whole.train()
+    parts = []
+    for cap in caps:
+        took = []
+        for seed in range(5):
+            trainer = Trainer(grid, config_for('go_explore', grid, seed, max_training_s=cap))
+            while not trainer.finished:
+                trainer.train(max_seconds=0.02)  # as the node trains: chunks of chunk_seconds
+            took.append(trainer.setup_s + trainer.elapsed_s)
+        median = statistics.median(took)
+        held = 'held' if max(took) <= 1.1 * cap + 0.05 else 'NOT held'
+        parts.append(f'cap {cap:g} s: median {median:.4f} s, worst {max(took):.4f} s '
+                     f'({held}: within 10 % + 50 ms)')
+    print(f'time cap on {grid.name} ({grid.cols} x {grid.rows}; a whole run takes '
+          f'{whole.setup_s + whole.elapsed_s:.3f} s): ' + '; '.join(parts))
+
+
+def memory_report(grid: Grid) -> None:
+    """Print what the arrays of a go_explore run on the largest map take, and the peak."""
+    trainer = Trainer(grid, config_for('go_explore', grid, 0))
+    trainer.train()
+    trainer.value_table()
     arrays = [value for value in vars(trainer).values() if isinstance(value, np.ndarray)]
     arrays += list(trainer.history.values())
     total = sum(array.nbytes for array in arrays) + grid.blocked.nbytes
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f'memory: a 1000 x 1000 run holds {total / 2**20:.0f} MiB of arrays (Q-table, model, '
-          f'heap, paths, the per-episode history of its {trainer.config.episodes}-episode '
-          f'budget); this process peaked at {peak:.0f} MiB')
+    print(f'memory: a go_explore run on {grid.name} ({grid.rows * grid.cols} cells) holds '
+          f'{total / 2**20:.0f} MiB of arrays, its views included; this process peaked at '
+          f'{peak:.0f} MiB')
 
 
 def node_timing(cases, repeats: int) -> None:
     """Time a learner node: map to plan, or a get_plan request (scripts/node_plan_time.py)."""
     script = os.path.join(REPO, 'scripts', 'node_plan_time.py')
     for spec, *options in cases:
-        if not spec.startswith(('random:', 'maze:', 'scene')) and not os.path.isdir(SHARED_MAPS):
+        if not spec.startswith(('random:', 'maze:', 'scene', 'office:', 'aisles:')) and \
+                not os.path.isdir(SHARED_MAPS):
             continue
         result = subprocess.run([sys.executable, '-m', 'aeq_ros.rosenv', sys.executable, script,
                                  spec, str(repeats)] + options, capture_output=True, text=True,
                                 cwd=REPO)
-        print(result.stdout.strip() or f'{spec}: failed: {result.stderr.strip()[-300:]}')
+        print(result.stdout.strip() or f'{spec}: failed: {result.stderr.strip()[-300:]}',
+              flush=True)
 
 
 def main() -> None:
@@ -118,28 +200,27 @@ def main() -> None:
     parser.add_argument('--repeats', type=int, default=5)
     parser.add_argument('--no-node', action='store_true', help='skip the node timing')
     parser.add_argument('--quick', action='store_true', help='two small maps, 3 seeds')
+    parser.add_argument('--sweeping-large', action='store_true',
+                        help='run prioritized sweeping on the largest maps too (minutes)')
     args = parser.parse_args()
     warm_up()
     seeds = 3 if args.quick else args.seeds
-    rows = []
-    if os.path.isdir(SHARED_MAPS) and not args.quick:
-        for name, source, planning_resolution in NAV2_MAPS:
-            problem = map_file_problem(os.path.join(SHARED_MAPS, source), planning_resolution,
-                                       name=source)
-            rows.append(measure(name, problem.grid, problem.geometry.resolution, seeds,
-                                args.repeats))
-    else:
-        print(f'{SHARED_MAPS} is absent (or --quick): the nav2 maps are skipped')
-    for spec in QUICK if args.quick else GENERATED:
-        rows.append(measure(spec, load_scene(spec), 1.0, seeds, args.repeats))
+    rows, largest = [], None
+    for name, resolution, grid in problems(args.quick):
+        rows += list(rows_of(name, resolution, grid, seeds, args.repeats, args.sweeping_large))
+        if largest is None or grid.rows * grid.cols > largest.rows * largest.cols:
+            largest = grid
     print_table(rows)
+    direction_cost(rows)
+    cap_overshoot(load_scene('maze:301x301:5' if args.quick else 'maze:1001x1001:5'))
     if not args.quick:
-        memory_report()
+        memory_report(largest)
     if not args.no_node:
         node_timing((('scene1', '--get-plan'),) if args.quick else
-                    (('tb3_sandbox',), ('random:316x316:0.1:2',), ('random:1000x1000:0.1:4',),
-                     ('scene1', '--get-plan'), ('tb3_sandbox', '--get-plan'),
-                     ('depot', '--get-plan')), 3 if args.quick else args.repeats)
+                    (('tb3_sandbox',), ('office:420x300:1',), ('office:1400x1000:2',),
+                     ('aisles:1006x1674:1',), ('office:420x300:1', '--get-plan'),
+                     ('aisles:1006x1674:1', '--get-plan'), ('depot', '--get-plan')),
+                    3 if args.quick else args.repeats)
 
 
 if __name__ == '__main__':

@@ -320,8 +320,8 @@ class Trainer:
         Stops early when the run is finished (``finished``), or once ``max_seconds`` have
         passed. Under a time limit (this one or ``max_training_s``) the work goes in chunks
         sized from the pace of the last one, so that the limit is checked between them: it is
-        overshot by at most one chunk of about half the time left (go_explore), or one episode
-        (the others). Returns the range of episodes trained; :meth:`results` describes them.
+        overshot by at most one chunk of about a quarter of the time left (go_explore), or one
+        episode (the others). Returns the range of episodes trained; :meth:`results` describes them.
         """
         first = self.episode
         wanted = self.config.episodes - first if max_episodes is None else max_episodes
@@ -341,11 +341,12 @@ class Trainer:
             self._train_chunk(min(episodes, wanted - (self.episode - first)), work)
             took = max(time.perf_counter() - began, 1e-6)
             left = deadline - time.perf_counter()
-            # The next chunk: about half the time left at the pace just measured.
+            # The next chunk: a quarter of the time left at the pace just measured, and at
+            # most twice this one (the pace varies as the search reaches new memory).
             done = max(self.episode - before, 1)
-            episodes = max(1, min(2 * episodes + 1, int(done * left / (2 * took))))
-            work = max(FIRST_RETURNS, int((self.planning_updates - returns + 1) * left /
-                                          (2 * took)))
+            episodes = max(1, min(2 * done + 1, int(done * left / (4 * took))))
+            returned = self.planning_updates - returns + 1
+            work = max(FIRST_RETURNS, min(2 * returned, int(returned * left / (4 * took))))
         return range(first, self.episode)
 
     def _train_chunk(self, max_episodes: int, max_returns: Optional[int]) -> None:
