@@ -44,6 +44,9 @@ def test_value_and_policy_show_what_the_learner_learned(start_node, client):
                      what='the end of training and both views')
     scene = load_scene('scene1')
     value = values[-1]
+    # The views go out after the final plan, never before it (they cost more on a large map).
+    assert (value.header.stamp.sec, value.header.stamp.nanosec) >= \
+        (plans[-1].header.stamp.sec, plans[-1].header.stamp.nanosec)
     assert value.header.frame_id == 'map'
     assert (value.info.width, value.info.height) == (scene.cols, scene.rows)
     assert value.info.origin.position.x == 2.0 and value.info.origin.position.y == -1.0
@@ -67,3 +70,17 @@ def test_value_and_policy_show_what_the_learner_learned(start_node, client):
     expected = np.array([second_x - start_x, second_y - start_y])
     cross = direction[0] * expected[1] - direction[1] * expected[0]
     assert np.dot(direction, expected) > 0 and abs(cross) < 1e-9
+
+
+def test_views_wait_for_a_subscriber_and_reach_one_that_comes_late(start_node, client):
+    watcher = client()
+    watcher.subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
+    start_node('learner', {'seed': 2})
+    start_node('gridmap', {'scene': 'scene2'})
+    watcher.wait_for(lambda: finished(watcher), what='the end of training')
+    # Nobody read the views while the run trained and ended: they are made now, for this one.
+    values = watcher.subscribe(OccupancyGrid, 'aeq/value', LATCHED)
+    policies = watcher.subscribe(MarkerArray, 'aeq/policy', LATCHED)
+    watcher.wait_for(lambda: values and policies, what='both views for a late subscriber')
+    scene = load_scene('scene2')
+    assert (values[-1].info.width, values[-1].info.height) == (scene.cols, scene.rows)
