@@ -62,6 +62,7 @@ class AlgorithmSpec:
     warm_startable: bool = True  # a new map of the same shape may start from the old values
     resumable: bool = True  # a run resumes from a checkpoint
     stops_when_certain: bool = False  # ends once its path is certain to be shortest
+    costs: bool = False  # plans 8-connected and on inflation costs when asked (issue 16)
 
     @property
     def name(self) -> str:
@@ -81,7 +82,7 @@ REGISTRY: Dict[str, AlgorithmSpec] = {spec.name: spec for spec in (
     # A run takes about as long as a classical search: it starts over rather than resume.
     AlgorithmSpec(Algorithm.GO_EXPLORE, 'greedy', kernel=KERNEL_RETURNS, model=True, heap=True,
                   search=True, warm_startable=False, resumable=False,
-                  stops_when_certain=True),
+                  stops_when_certain=True, costs=True),
 )}
 ALGORITHMS: Tuple[str, ...] = tuple(REGISTRY)
 

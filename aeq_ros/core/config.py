@@ -99,6 +99,18 @@ class LearnerConfig:
                                      'the values given')
     max_training_s: float = _setting(0.0, 'end training after this many seconds of it, with the '
                                      'best greedy path found so far; 0: no limit', 0.0, 1e6)
+    connectivity: int = _setting(4, "moves from a cell: 4 (the paper's left, right, up, down) "
+                                 'or 8 (diagonals too, never past a blocked corner; '
+                                 'go_explore)', 4, 8)
+    inflation_radius: float = _setting(0.0, "metres, nav2's: cells within it of an obstacle "
+                                       'cost more to enter (at least robot_radius; 0: no '
+                                       'costs; go_explore)', 0.0, 100.0)
+    cost_scaling_factor: float = _setting(3.0, "nav2's: how fast the cost falls with the "
+                                          'distance past robot_radius (per metre)', 0.0,
+                                          100.0, open_low=True)
+    cost_travel_multiplier: float = _setting(2.0, "Smac 2D's: a move costs its length times 1 "
+                                             '+ this x cost / 252 of the cell it enters', 0.0,
+                                             1000.0)
     collision_ends_episode: bool = _setting(True, 'a collision ends the episode (READING 3, the '
                                             "paper's learners); false: the agent stays where "
                                             'it was, learns the wall and goes on')
@@ -111,6 +123,16 @@ class LearnerConfig:
     def problems(self) -> List[str]:
         """Every reason this configuration cannot run, one sentence each; empty when it can."""
         found = problems_of(self)
+        if self.connectivity not in (4, 8):
+            found.append(f'connectivity must be 4 or 8, got {self.connectivity}')
+        costs = REGISTRY[self.algorithm].costs if self.algorithm in REGISTRY else True
+        if not costs and (self.connectivity != 4 or self.inflation_radius > 0):
+            found.append(f'connectivity 8 and inflation costs are for go_explore; '
+                         f'{self.algorithm} keeps eq. 6 on 4 moves (connectivity 4, '
+                         'inflation_radius 0)')
+        if 0 < self.inflation_radius < self.robot_radius:
+            found.append(f'inflation_radius ({self.inflation_radius:g} m) must be at least '
+                         f'robot_radius ({self.robot_radius:g} m), or 0 for no costs')
         if not found and not math.isclose(self.step1 + self.step2 + self.step3, 1.0,
                                           abs_tol=1e-9):
             found.append(f"step1 + step2 + step3 must be 1 (the paper's rule), got "

@@ -12,11 +12,15 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The grid environment: one 4-connected move and its reward (eq. 6, READING 3 to 5)."""
+"""
+The grid environment: one 4-connected move and its reward (eq. 6, READING 3 to 5), and the
+real-maps learners' moves with their costs (4 or 8 of them, docs/real_maps.md).
+"""
 
 from typing import Optional, Tuple
 
-from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
+from aeq_ros.core.grid import (ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid,
+                              MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS)
 from numba import njit
 import numpy as np
 
@@ -31,6 +35,7 @@ OUTCOME_MOVED = 0
 OUTCOME_GOAL = 1
 OUTCOME_COLLISION = 2
 OUTCOME_BORDER = 3
+DIAGONAL = 2.0 ** 0.5  # the length of a diagonal move, in cells
 
 
 @njit(cache=True)
@@ -63,25 +68,29 @@ def step_cell(blocked: np.ndarray, row: int, col: int, action: int, goal_row: in
 
 
 @njit(cache=True)
-def step_cost(blocked: np.ndarray, travel: np.ndarray, row: int, col: int, action: int,
+def step_cost(blocked: np.ndarray, travel: np.ndarray, row: int, col: int, move: int,
               goal_row: int, goal_col: int) -> Tuple[int, int, float, int]:
     """
-    Move as :func:`step_cell` does, for the real-maps learners; return the move's cost.
+    Make one of eight moves (``MOVE_*_OFFSETS``) for the real-maps learners; return its cost.
 
-    A move's cost is its length in cells times 1 + ``travel`` of the cell it enters (0 where
-    nothing is near; the costmap's share; a 1 x 1 ``travel`` means no costs), and its reward is
-    minus that cost. A move
-    into a blocked cell or off the map leaves the agent where it was at a cost of one move;
-    a collision does not end anything here: the learner that uses this never restarts from it.
+    Moves 0 to 3 are the actions of :func:`step_cell`, 4 to 7 the diagonals, which succeed only
+    when both cells beside them are free too (no corner cutting, as nav2's grid planners). A
+    move's cost is its length in cells (1, or sqrt 2 diagonally) times 1 + ``travel`` of the
+    cell it enters (the costmap's share, docs/real_maps.md; a 1 x 1 ``travel`` means no costs),
+    and its reward is minus that cost. A move into a blocked cell, past a blocked corner or off
+    the map leaves the agent where it was at the cost of its length; it ends nothing: the
+    learner that uses this never restarts from a bump.
     """
-    next_row = row + ACTION_ROW_OFFSETS[action]
-    next_col = col + ACTION_COL_OFFSETS[action]
-    if next_row < 0 or next_col < 0 or next_row >= blocked.shape[0] or \
-            next_col >= blocked.shape[1]:
-        return row, col, 1.0, OUTCOME_BORDER
-    if blocked[next_row, next_col]:
-        return row, col, 1.0, OUTCOME_COLLISION
-    cost = 1.0 + travel[next_row, next_col] if travel.shape[0] > 1 else 1.0
+    d_row, d_col = MOVE_ROW_OFFSETS[move], MOVE_COL_OFFSETS[move]
+    next_row, next_col = row + d_row, col + d_col
+    length = DIAGONAL if move >= 4 else 1.0
+    rows, cols = blocked.shape
+    if next_row < 0 or next_col < 0 or next_row >= rows or next_col >= cols:
+        return row, col, length, OUTCOME_BORDER
+    if blocked[next_row, next_col] or (move >= 4 and (blocked[next_row, col] or
+                                                      blocked[row, next_col])):
+        return row, col, length, OUTCOME_COLLISION
+    cost = length * (1.0 + travel[next_row, next_col]) if travel.shape[0] > 1 else length
     if next_row == goal_row and next_col == goal_col:
         return next_row, next_col, cost, OUTCOME_GOAL
     return next_row, next_col, cost, OUTCOME_MOVED

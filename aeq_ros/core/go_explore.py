@@ -20,7 +20,9 @@ be reset to any cell it has already reached. It keeps, for every cell it reached
 return it knows from the start (``cost_to_come``, with the move it came by in ``parent``) and a
 model of every move it tried. Each return goes to the reached, not yet explored cell whose
 known cost plus an optimistic cost-to-go is least (an admissible heuristic from the goal's
-coordinates alone: the distance with no obstacles), and tries every move from there. Moves are
+coordinates alone: the distance with no obstacles), and tries every move from there: the four
+actions, or eight with ``connectivity`` 8, each costing its length and, on a costmap, more near
+obstacles (issue 16). Moves are
 revealed only by trying them; the map is never read to plan.
 
 A run ends when the cell chosen for the next return is the goal: every untried alternative is
@@ -30,11 +32,12 @@ within ``LAYER_WIDTH`` moves, so a run has about (optimum - straight-line distan
 episodes, not one per return. The learner is deterministic: every seed gives the same run.
 """
 
-from aeq_ros.core.environment import OUTCOME_COLLISION, OUTCOME_GOAL, step_cost
-from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS
+from aeq_ros.core.environment import DIAGONAL, OUTCOME_COLLISION, OUTCOME_GOAL, step_cost
+from aeq_ros.core.grid import MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
 from aeq_ros.core.kernel import (
     C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENCE_EPISODE, C_ENV_STEPS, C_EPISODE_STEPS,
     C_HEAP_SIZE, C_PATH_MOVES, C_PLANNING_UPDATES, C_STABLE_EPISODES, C_STOPPED)
+from aeq_ros.core.min_heap import pop_first, sift_up
 from numba import njit
 import numpy as np
 
@@ -54,65 +57,26 @@ N_PROGRESS = 3
 
 
 @njit(cache=True)
-def heuristic(row: int, col: int, goal_row: int, goal_col: int) -> float:
-    """Return the optimistic cost-to-go: the moves to the goal on a grid with no obstacles."""
-    return float(abs(row - goal_row) + abs(col - goal_col))
+def heuristic(row: int, col: int, goal_row: int, goal_col: int, moves: int) -> float:
+    """
+    Return the optimistic cost-to-go: the length to the goal on a grid with no obstacles.
+
+    With 4 moves the Manhattan distance; with 8 the octile distance (diagonals first). No move
+    costs less than its length, so it never exceeds the true cost (docs/real_maps.md).
+    """
+    d_row, d_col = abs(row - goal_row), abs(col - goal_col)
+    if moves == 4:
+        return float(d_row + d_col)
+    return float(max(d_row, d_col)) + (DIAGONAL - 1.0) * float(min(d_row, d_col))
 
 
 @njit(cache=True)
-def _before(a: int, b: int, key: np.ndarray, cost_to_come: np.ndarray) -> bool:
-    """Whether cell a comes before b: lower total, then deeper (more known cost), then index."""
-    if key[a] != key[b]:
-        return key[a] < key[b]
-    if cost_to_come[a] != cost_to_come[b]:
-        return cost_to_come[a] > cost_to_come[b]
-    return a < b
-
-
-@njit(cache=True)
-def _sift_up(heap, position, key, cost_to_come, slot: int) -> None:
-    cell = heap[slot]
-    while slot > 0:
-        parent_slot = (slot - 1) // 2
-        above = heap[parent_slot]
-        if not _before(cell, above, key, cost_to_come):
-            break
-        heap[slot] = above
-        position[above] = slot
-        slot = parent_slot
-    heap[slot] = cell
-    position[cell] = slot
-
-
-@njit(cache=True)
-def _pop(heap, position, key, cost_to_come, size: int) -> None:
-    """Remove the first cell of the heap of ``size`` cells (the caller counts one less)."""
-    size -= 1
-    if size > 0:
-        last = heap[size]
-        slot = 0
-        while True:
-            child = 2 * slot + 1
-            if child >= size:
-                break
-            if child + 1 < size and _before(heap[child + 1], heap[child], key, cost_to_come):
-                child += 1
-            if not _before(heap[child], last, key, cost_to_come):
-                break
-            heap[slot] = heap[child]
-            position[heap[slot]] = slot
-            slot = child
-        heap[slot] = last
-        position[last] = slot
-
-
-@njit(cache=True)
-def begin_run(start: int, cols: int, goal_row: int, goal_col: int, cost_to_come: np.ndarray,
-              heap: np.ndarray, position: np.ndarray, key: np.ndarray,
-              progress: np.ndarray) -> int:
+def begin_run(start: int, cols: int, goal_row: int, goal_col: int, moves: int,
+              cost_to_come: np.ndarray, heap: np.ndarray, position: np.ndarray,
+              key: np.ndarray, progress: np.ndarray) -> int:
     """Put the start in the queue of returns; return the queue's size (1)."""
     cost_to_come[start] = 0.0
-    key[start] = heuristic(start // cols, start % cols, goal_row, goal_col)
+    key[start] = heuristic(start // cols, start % cols, goal_row, goal_col, moves)
     heap[0] = start
     position[start] = 0
     progress[P_RETURN] = 0.0
@@ -140,6 +104,7 @@ def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row:
     first).
     """
     rows, cols = blocked.shape
+    moves = model_terminal.shape[1]  # 4 or 8
     goal = goal_row * cols + goal_col
     ended = 0
     returns = 0
@@ -155,8 +120,7 @@ def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row:
             out_success[ended] = 1 if known else 0
             if known and cost_to_come[goal] < progress[P_GOAL_COST]:
                 progress[P_GOAL_COST] = cost_to_come[goal]
-                moves = _moves_to(goal, start, parent)
-                counters[C_PATH_MOVES] = counters[C_BEST_MOVES] = moves
+                counters[C_PATH_MOVES] = counters[C_BEST_MOVES] = _moves_to(goal, start, parent)
                 counters[C_STABLE_EPISODES] = 0
             elif counters[C_PATH_MOVES] >= 0:
                 counters[C_STABLE_EPISODES] += 1
@@ -176,13 +140,13 @@ def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row:
             continue
         if returns >= max_returns:
             break
-        _pop(heap, position, key, cost_to_come, size)
+        pop_first(heap, position, key, cost_to_come, size)
         size -= 1
         position[cell] = EXPLORED
         returns += 1
         counters[C_PLANNING_UPDATES] += 1
         row, col = cell // cols, cell % cols
-        for action in range(4):
+        for action in range(moves):
             if model_terminal[cell, action] != UNKNOWN:
                 continue
             next_row, next_col, cost, outcome = step_cost(blocked, travel, row, col, action,
@@ -202,12 +166,12 @@ def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row:
                 continue
             cost_to_come[reached] = through
             parent[reached] = cell
-            key[reached] = through + heuristic(next_row, next_col, goal_row, goal_col)
+            key[reached] = through + heuristic(next_row, next_col, goal_row, goal_col, moves)
             if position[reached] == NOT_QUEUED:
                 heap[size] = reached
                 position[reached] = size
                 size += 1
-            _sift_up(heap, position, key, cost_to_come, position[reached])
+            sift_up(heap, position, key, cost_to_come, position[reached])
     counters[C_HEAP_SIZE] = size
     counters[C_EPISODE_STEPS] += episode_steps
     if size == 0 and ended < max_episodes and counters[C_STOPPED] == 0:
@@ -264,6 +228,7 @@ def model_values(model_next: np.ndarray, model_reward: np.ndarray,
     one; a move that stayed (a wall, the border) is worth its reward plus the value of staying.
     """
     cells = rows * cols
+    moves = model_terminal.shape[1]
     goal = goal_row * cols + goal_col
     cost = np.full(cells, np.inf)
     heap = np.empty(cells, dtype=np.int64)
@@ -274,14 +239,14 @@ def model_values(model_next: np.ndarray, model_reward: np.ndarray,
     size = 1
     while size > 0:
         cell = heap[0]
-        _pop(heap, position, cost, cost, size)
+        pop_first(heap, position, cost, cost, size)
         size -= 1
         position[cell] = EXPLORED
         row, col = cell // cols, cell % cols
-        for action in range(4):
+        for action in range(moves):
             # The neighbour from which ``action`` leads here.
-            from_row = row - ACTION_ROW_OFFSETS[action]
-            from_col = col - ACTION_COL_OFFSETS[action]
+            from_row = row - MOVE_ROW_OFFSETS[action]
+            from_col = col - MOVE_COL_OFFSETS[action]
             if from_row < 0 or from_col < 0 or from_row >= rows or from_col >= cols:
                 continue
             source = from_row * cols + from_col
@@ -295,21 +260,22 @@ def model_values(model_next: np.ndarray, model_reward: np.ndarray,
                     heap[size] = source
                     position[source] = size
                     size += 1
-                _sift_up(heap, position, cost, cost, position[source])
+                sift_up(heap, position, cost, cost, position[source])
     for cell in range(cells):
         row, col = cell // cols, cell % cols
         if cost[cell] == np.inf:
-            cost[cell] = _unknown_cost(heuristic(row, col, goal_row, goal_col))
+            cost[cell] = _unknown_cost(heuristic(row, col, goal_row, goal_col, moves))
     for cell in range(cells):
         row, col = cell // cols, cell % cols
-        for action in range(4):
+        for action in range(moves):
             if model_terminal[cell, action] != UNKNOWN:
                 q_out[cell, action] = goal_reward + model_reward[cell, action] - \
                     cost[model_next[cell, action]]
                 continue
-            next_row = row + ACTION_ROW_OFFSETS[action]
-            next_col = col + ACTION_COL_OFFSETS[action]
+            next_row = row + MOVE_ROW_OFFSETS[action]
+            next_col = col + MOVE_COL_OFFSETS[action]
             if next_row < 0 or next_col < 0 or next_row >= rows or next_col >= cols:
                 next_row, next_col = row, col
+            length = DIAGONAL if action >= 4 else 1.0
             q_out[cell, action] = goal_reward - _unknown_cost(
-                1.0 + heuristic(next_row, next_col, goal_row, goal_col))
+                length + heuristic(next_row, next_col, goal_row, goal_col, moves))

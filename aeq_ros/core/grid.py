@@ -31,6 +31,13 @@ Cell = Tuple[int, int]
 ACTIONS = ('left', 'right', 'up', 'down')
 ACTION_ROW_OFFSETS = np.array([0, 0, -1, 1], dtype=np.int64)
 ACTION_COL_OFFSETS = np.array([-1, 1, 0, 0], dtype=np.int64)
+# The moves of an 8-connected learner (connectivity 8, go_explore): the four actions, then the
+# diagonals up-left, up-right, down-left, down-right.
+MOVE_ROW_OFFSETS = np.array([0, 0, -1, 1, -1, -1, 1, 1], dtype=np.int64)
+MOVE_COL_OFFSETS = np.array([-1, 1, 0, 0, -1, 1, -1, 1], dtype=np.int64)
+# nav2's costmap values: a cell nearer than the robot's radius is lethal (blocked here); this is
+# the highest cost of a cell the robot may enter (INSCRIBED_INFLATED_OBSTACLE - 1).
+MAX_COST = 252
 
 
 class SceneError(ValueError):
@@ -52,6 +59,8 @@ class Grid:
     start: Cell
     goal: Cell
     name: str = field(default='', compare=False)
+    # Each cell's inflation cost, 0..MAX_COST as nav2's costmap has it (None: no costs).
+    costs: Optional[np.ndarray] = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         blocked = np.ascontiguousarray(self.blocked, dtype=np.bool_)

@@ -29,7 +29,7 @@ from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import REWARD_GOAL
 from aeq_ros.core.go_explore import (
     begin_run, explore_chunk, model_values, N_PROGRESS, P_GOAL_COST, path_to, UNREACHABLE)
-from aeq_ros.core.grid import Cell, Grid
+from aeq_ros.core.grid import Cell, Grid, MAX_COST
 from aeq_ros.core.kernel import (
     C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENCE_EPISODE, C_ENV_STEPS, C_HEAP_SIZE,
     C_PATH_MOVES, C_PLANNING_UPDATES, C_STOPPED, N_ACTIONS, N_COUNTERS, train_chunk)
@@ -114,6 +114,7 @@ class Trainer:
         # go_explore writes every array before it reads it, except the queue positions and the
         # tried flags: only those are filled, so its setup costs little on a large map.
         search = spec.search
+        moves = config.connectivity if spec.costs else N_ACTIONS
         paths = 1 if search else cells  # go_explore's paths are sized to the path found
         self.path = np.zeros((paths, 2), dtype=np.int64)
         self.best_path = np.zeros((paths, 2), dtype=np.int64)
@@ -122,9 +123,9 @@ class Trainer:
         # Each learner's own arrays exist only for it (one element for the others).
         model_cells = cells if spec.model else 1
         allocate = np.empty if search else np.zeros
-        self.model_next = allocate((model_cells, N_ACTIONS), dtype=np.int64)
-        self.model_reward = allocate((model_cells, N_ACTIONS), dtype=np.float64)
-        self.model_terminal = np.full((model_cells, N_ACTIONS), UNKNOWN, dtype=np.int8)
+        self.model_next = allocate((model_cells, moves), dtype=np.int64)
+        self.model_reward = allocate((model_cells, moves), dtype=np.float64)
+        self.model_terminal = np.full((model_cells, moves), UNKNOWN, dtype=np.int8)
         self.seen_pairs = np.zeros((cells if spec.pairs else 1) * N_ACTIONS, dtype=np.int64)
         heap_cells = cells if spec.heap else 1
         self.heap = allocate(heap_cells, dtype=np.int64)
@@ -134,12 +135,12 @@ class Trainer:
         self.cost_to_come = allocate(search_cells, dtype=np.float64)
         self.parent = allocate(search_cells, dtype=np.int64)
         self.progress = np.zeros(N_PROGRESS, dtype=np.float64)
-        # The cost of entering each cell beyond its length (issue 16's costmap); (1, 1): none.
-        self.travel = np.zeros((1, 1))
+        # The cost of entering each cell beyond its length, from the costmap; (1, 1): none.
+        self.travel = travel_costs(grid, config) if spec.costs else np.zeros((1, 1))
         if search:
             self.counters[C_HEAP_SIZE] = begin_run(
                 grid.start[0] * grid.cols + grid.start[1], grid.cols, grid.goal[0],
-                grid.goal[1], self.cost_to_come, self.heap, self.heap_position,
+                grid.goal[1], moves, self.cost_to_come, self.heap, self.heap_position,
                 self.heap_priority, self.progress)
         self._values_at = -1  # the episode value_table last derived the values at
         self._path_cost = np.inf  # go_explore: the cost of the path in self.path
@@ -305,7 +306,8 @@ class Trainer:
         """
         if self.spec.search and self._values_at != self.episode:
             if self.q.shape[0] != self.grid.rows * self.grid.cols:
-                self.q = np.empty((self.grid.rows * self.grid.cols, N_ACTIONS))
+                self.q = np.empty((self.grid.rows * self.grid.cols,
+                                   self.model_terminal.shape[1]))
             model_values(self.model_next, self.model_reward, self.model_terminal,
                          self.grid.rows, self.grid.cols, self.grid.goal[0], self.grid.goal[1],
                          REWARD_GOAL, self.q)
@@ -433,6 +435,17 @@ class Trainer:
                          if history['path_moves'][episode] >= 0 else None),
             converged=bool(history['converged'][episode]),
             elapsed_s=float(history['elapsed_s'][episode])) for episode in chosen]
+
+
+def travel_costs(grid: Grid, config: LearnerConfig) -> np.ndarray:
+    """
+    Return what entering each cell costs beyond its length: multiplier x cost / MAX_COST.
+
+    A 1 x 1 array when the grid has no costs, or the multiplier is 0 (the kernel then skips it).
+    """
+    if grid.costs is None or config.cost_travel_multiplier == 0 or not grid.costs.any():
+        return np.zeros((1, 1))
+    return config.cost_travel_multiplier * grid.costs.astype(np.float64) / MAX_COST
 
 
 def _whole_number(saved, name: str) -> int:

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import math
 from typing import Optional, Sequence, Tuple
 
-from aeq_ros.core.grid import Cell
+from aeq_ros.core.grid import Cell, MAX_COST
 from numba import njit
 import numpy as np
 from scipy import spatial
@@ -97,6 +97,7 @@ class PlanningGrid:
     geometry: GridGeometry
     factor: int
     radius_cells: float
+    costs: Optional[np.ndarray] = None  # uint8 0..MAX_COST per cell, top row first (or none)
 
     def describe(self) -> str:
         """Say in one line what the grid is."""
@@ -115,13 +116,16 @@ def occupied_cells(values: np.ndarray, unknown_is_free: bool, occupied_from: int
     return occupied
 
 
-def inflate(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
-    """Block every cell whose centre lies within ``radius_cells`` of an occupied cell's centre."""
-    if radius_cells <= 0 or not occupied.any():
+def inflate(occupied: np.ndarray, radius_cells: float,
+            squared: Optional[np.ndarray] = None) -> np.ndarray:
+    """
+    Block every cell whose centre lies within ``radius_cells`` of an occupied cell's centre.
+
+    ``squared``: the :func:`squared_distances` of ``occupied``, when already computed.
+    """
+    if radius_cells <= 0 or not occupied.any() or occupied.all():
         return occupied.copy()
-    if occupied.all():
-        return occupied.copy()
-    squared = squared_distances(occupied)
+    squared = squared_distances(occupied) if squared is None else squared
     return squared <= radius_cells * radius_cells * (1.0 + RADIUS_SLACK)
 
 
@@ -217,22 +221,60 @@ def coarsening_factor(map_resolution: float, planning_resolution: float) -> int:
 def build_planning_grid(values_bottom_up: np.ndarray, resolution: float,
                         origin: Sequence[float], robot_radius: float = 0.0,
                         planning_resolution: float = 0.0, unknown_is_free: bool = False,
-                        occupied_from: int = 50) -> PlanningGrid:
+                        occupied_from: int = 50, inflation_radius: float = 0.0,
+                        cost_scaling_factor: float = 3.0) -> PlanningGrid:
     """
     Build the planning grid of a map given as OccupancyGrid values (row 0 at the origin).
 
     ``origin`` is the map's [x, y, yaw]; the planning grid keeps it, so its cells share the
-    map's bottom-left corner.
+    map's bottom-left corner. With ``inflation_radius`` above 0 it also holds each cell's
+    inflation cost (:func:`inflation_costs`; a planning cell takes its map cells' highest).
     """
     occupied = occupied_cells(np.asarray(values_bottom_up), unknown_is_free, occupied_from)
     radius_cells = robot_radius / resolution
-    blocked = inflate(occupied, radius_cells)
+    squared = squared_distances(occupied) if occupied.any() and not occupied.all() and (
+        radius_cells > 0 or inflation_radius > 0) else None
+    blocked = inflate(occupied, radius_cells, squared)
     factor = coarsening_factor(resolution, planning_resolution)
     coarse = coarsen(blocked, factor, outside_blocked=not unknown_is_free)
+    costs = None
+    if inflation_radius > 0:
+        fine = np.zeros(occupied.shape, dtype=np.uint8) if squared is None else \
+            inflation_costs(squared, resolution, robot_radius, inflation_radius,
+                            cost_scaling_factor)
+        costs = np.ascontiguousarray(coarsen_costs(fine, factor)[::-1])
     geometry = GridGeometry(resolution * factor, float(origin[0]), float(origin[1]),
                             float(origin[2]) if len(origin) > 2 else 0.0,
                             int(coarse.shape[0]), int(coarse.shape[1]))
-    return PlanningGrid(np.ascontiguousarray(coarse[::-1]), geometry, factor, radius_cells)
+    return PlanningGrid(np.ascontiguousarray(coarse[::-1]), geometry, factor, radius_cells,
+                        costs)
+
+
+def inflation_costs(squared: np.ndarray, resolution: float, robot_radius: float,
+                    inflation_radius: float, cost_scaling_factor: float) -> np.ndarray:
+    """
+    Return nav2's inflation cost of every cell, 0..MAX_COST (uint8).
+
+    d is the distance from the cell's centre to the nearest obstacle's centre (``squared``: in
+    cells, squared). Within ``robot_radius`` the cell is blocked (MAX_COST here); up to
+    ``inflation_radius`` it costs MAX_COST x exp(-cost_scaling_factor x (d - robot_radius)),
+    truncated to a whole number as nav2's inflation layer stores it; beyond, 0.
+    """
+    distance = np.sqrt(squared) * resolution
+    cost = MAX_COST * np.exp(-cost_scaling_factor * np.maximum(distance - robot_radius, 0.0))
+    cost = np.where(distance <= inflation_radius * (1.0 + RADIUS_SLACK), cost, 0.0)
+    return np.minimum(np.floor(cost), MAX_COST).astype(np.uint8)
+
+
+def coarsen_costs(costs_bottom_up: np.ndarray, factor: int) -> np.ndarray:
+    """Group cells as :func:`coarsen` does; a planning cell costs its dearest map cell."""
+    if factor == 1:
+        return costs_bottom_up.copy()
+    rows, cols = costs_bottom_up.shape
+    coarse_rows, coarse_cols = -(-rows // factor), -(-cols // factor)
+    padded = np.zeros((coarse_rows * factor, coarse_cols * factor), dtype=np.uint8)
+    padded[:rows, :cols] = costs_bottom_up
+    return padded.reshape(coarse_rows, factor, coarse_cols, factor).max(axis=(1, 3))
 
 
 def clearance(grid: PlanningGrid, cells: Sequence[Cell], occupied_xy: np.ndarray) -> float:

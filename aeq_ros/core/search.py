@@ -15,14 +15,17 @@
 """
 Searches over a grid's free cells: the breadth-first yardstick and the generators' repairs.
 
-These are the only searches in the project. The learners never call them to act (READING 9):
+These, and ``least_cost_path`` (Dijkstra over the cost-aware learner's moves and costs), are
+the only searches in the project. The learners never call them to act (READING 9):
 they give the optimum for tests, benchmarks and the monitor, and check that maps connect.
 """
 
 from collections import deque
 from typing import List, Optional, Tuple
 
+from aeq_ros.core.environment import step_cost
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
+from aeq_ros.core.min_heap import pop_first, sift_up
 from numba import njit
 import numpy as np
 
@@ -146,3 +149,65 @@ def far_apart_cells(blocked: np.ndarray, near: Cell) -> Optional[Tuple[Cell, Cel
     first = _breadth_first(blocked, int(seed[0]) * cols + int(seed[1]), -1, parent, distance)
     second = _breadth_first(blocked, first, -1, parent, distance)
     return divmod(int(first), cols), divmod(int(second), cols)
+
+
+@njit(cache=True)
+def _least_cost(blocked: np.ndarray, travel: np.ndarray, start: int, goal: int, moves: int,
+                parent: np.ndarray, cost: np.ndarray) -> float:
+    """Dijkstra from ``start`` over 4 or 8 moves at their costs (``step_cost``'s); the goal's."""
+    rows, cols = blocked.shape
+    goal_row, goal_col = goal // cols, goal % cols
+    heap = np.empty(rows * cols, dtype=np.int64)
+    position = np.full(rows * cols, -1, dtype=np.int64)
+    cost[:] = np.inf
+    cost[start] = 0.0
+    heap[0] = start
+    position[start] = 0
+    size = 1
+    while size > 0:
+        cell = heap[0]
+        if cell == goal:
+            return cost[goal]
+        pop_first(heap, position, cost, cost, size)
+        size -= 1
+        position[cell] = -2
+        row, col = cell // cols, cell % cols
+        for move in range(moves):
+            next_row, next_col, step, _ = step_cost(blocked, travel, row, col, move, goal_row,
+                                                    goal_col)
+            reached = next_row * cols + next_col
+            if reached == cell or position[reached] == -2 or cost[cell] + step >= cost[reached]:
+                continue
+            cost[reached] = cost[cell] + step
+            parent[reached] = cell
+            if position[reached] == -1:
+                heap[size] = reached
+                position[reached] = size
+                size += 1
+            sift_up(heap, position, cost, cost, position[reached])
+    return np.inf
+
+
+def least_cost_path(grid: Grid, moves: int = 4,
+                    travel: Optional[np.ndarray] = None) -> Optional[Tuple[float, List[Cell]]]:
+    """
+    Return the least cost from start to goal and a path of it, or None when there is none.
+
+    The yardstick of the cost-aware learner: the same moves (4 or 8, no corner cutting) and
+    costs (``travel``, as ``Trainer.travel``; None: every move costs its length) as it learns.
+    """
+    if not (grid.is_free(grid.start) and grid.is_free(grid.goal)):
+        return None
+    cells = grid.rows * grid.cols
+    parent = np.empty(cells, dtype=np.int64)
+    cost = np.empty(cells, dtype=np.float64)
+    start = grid.start[0] * grid.cols + grid.start[1]
+    goal = grid.goal[0] * grid.cols + grid.goal[1]
+    total = _least_cost(grid.blocked, np.zeros((1, 1)) if travel is None else travel, start,
+                        goal, moves, parent, cost)
+    if not np.isfinite(total):
+        return None
+    path = [goal]
+    while path[-1] != start:
+        path.append(int(parent[path[-1]]))
+    return float(total), [divmod(cell, grid.cols) for cell in reversed(path)]

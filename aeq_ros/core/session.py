@@ -31,10 +31,10 @@ from aeq_ros.core.checkpoint import (CheckpointError, CheckpointLock, Checkpoint
                                      save_checkpoint, set_aside)
 from aeq_ros.core.config import derive_for_grid, LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.grid import Cell, Grid
-from aeq_ros.core.learners import EpisodeResult, Trainer
+from aeq_ros.core.learners import EpisodeResult, Trainer, travel_costs
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
 from aeq_ros.core.scenes import draw_path
-from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.search import least_cost_path, shortest_path_length
 import numpy as np
 
 START_OUTSIDE_MAP = 'START_OUTSIDE_MAP'
@@ -95,6 +95,19 @@ class RunStart:
     trivial: bool = False
 
 
+def optimal_moves(grid: Grid, config: LearnerConfig) -> Optional[int]:
+    """
+    Return the moves of the plan a certain learner ends on (None: the goal cannot be reached).
+
+    A shortest 4-connected path's, or with costs or diagonals (go_explore) a least-cost path's,
+    by Dijkstra on the same moves and costs: the optimum the logs and the monitor compare with.
+    """
+    if config.connectivity == 4 and (grid.costs is None or config.cost_travel_multiplier == 0):
+        return shortest_path_length(grid)
+    found = least_cost_path(grid, config.connectivity, travel_costs(grid, config))
+    return None if found is None else len(found[1]) - 1
+
+
 class PlanningSession:
     """The map, start and goal a learner has, and the training run on them."""
 
@@ -150,14 +163,16 @@ class PlanningSession:
             return
         config = self.config
         key = (id(map_input), config.robot_radius, config.planning_resolution,
-               config.unknown_is_free, self.node_config.occupied_from)
+               config.unknown_is_free, self.node_config.occupied_from, config.inflation_radius,
+               config.cost_scaling_factor)
         if key != self._planning_key:
             origin = (map_input.geometry.origin_x, map_input.geometry.origin_y,
                       map_input.geometry.origin_yaw)
             self.planning = build_planning_grid(
                 map_input.values, map_input.geometry.resolution, origin, config.robot_radius,
                 config.planning_resolution, config.unknown_is_free,
-                self.node_config.occupied_from)
+                self.node_config.occupied_from, config.inflation_radius,
+                config.cost_scaling_factor)
             self._planning_key = key
         self.blocked, self.geometry = self.planning.blocked, self.planning.geometry
         self.frame_id = map_input.frame_id
@@ -188,8 +203,9 @@ class PlanningSession:
                 raise PlanError(f'{what}_OCCUPIED', f'the {what.lower()} cell (row {cell[0]}, '
                                 f'column {cell[1]} from the top) is an obstacle, unknown, or '
                                 'closer than robot_radius to one')
-        grid = Grid(self.blocked, self.start, self.goal)
-        self.optimal_length = shortest_path_length(grid)
+        grid = Grid(self.blocked, self.start, self.goal, costs=self.planning and
+                    self.planning.costs)
+        self.optimal_length = optimal_moves(grid, self.config)
         if self.optimal_length is None:
             raise PlanError(NO_VALID_PATH, 'no free 4-connected path joins the start to the '
                             'goal, so training would be hopeless')
