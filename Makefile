@@ -19,13 +19,6 @@ endif
 
 .PHONY: run test bench report clean
 
-# numba's cache keys a compiled function by its own file only: the kernel calls functions of
-# other core modules, so any change in the core clears the whole cache.
-NUMBA_STAMP := $(VENV)/.numba-cache-cleared
-$(NUMBA_STAMP): $(wildcard aeq_ros/core/*.py) | $(STAMP)
-	find aeq_ros \( -name '*.nbi' -o -name '*.nbc' \) -delete
-	touch $@
-
 $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
@@ -33,20 +26,20 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	touch $@
 
 # The three nodes on scene1 with AEQ, started without a launch file; ends by itself.
-run: $(STAMP) $(NUMBA_STAMP)
+run: $(STAMP)
 	$(PY) -m aeq_ros.rosenv $(VENV)/bin/bringup --scene scene1 --algorithm aeq
 
-test: $(STAMP) $(NUMBA_STAMP)
+test: $(STAMP)
 	$(PY) -m aeq_ros.rosenv $(PY) -m pytest -q
 
 # The figures in the README: the training kernel, then the nodes (map to plan, `make run`).
-bench: $(STAMP) $(NUMBA_STAMP)
+bench: $(STAMP)
 	$(PY) scripts/benchmark_core.py
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_nodes.py
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_real_maps.py
 
 # Regenerate docs/results/ (tables, pictures, every run) from the paper's scenes and larger maps.
-report: $(STAMP) $(NUMBA_STAMP)
+report: $(STAMP)
 	$(VENV)/bin/report
 
 clean:

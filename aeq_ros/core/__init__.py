@@ -13,3 +13,7 @@
 # limitations under the License.
 
 """The pure learning core: grids, environment, schedules, learners, paths (no ROS)."""
+
+from aeq_ros.core.compiled_cache import use_cache_folder
+
+use_cache_folder()

@@ -1,0 +1,70 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Where numba keeps the compiled kernel: a folder named by a hash of the core's sources.
+
+numba keys a compiled function by its own file's time stamp only, and the kernel calls
+functions of other core modules: a change in one of those would leave an old compiled kernel
+in force. Named by the hash of every core source, the folder changes with any of them, however
+the code is run (make, pytest, colcon, a console script). ``aeq_ros/core/__init__.py`` sets it,
+so that it is in force before any core module is compiled.
+"""
+
+import hashlib
+import os
+import sys
+import tempfile
+
+CORE = os.path.dirname(os.path.abspath(__file__))
+
+
+def sources_digest(folder: str = CORE) -> str:
+    """Return a short hash of the names and contents of the Python files in ``folder``."""
+    digest = hashlib.sha256()
+    for name in sorted(os.listdir(folder)):
+        if name.endswith('.py'):
+            digest.update(name.encode() + b'\0')
+            with open(os.path.join(folder, name), 'rb') as source:
+                digest.update(source.read() + b'\0')
+    return digest.hexdigest()[:16]
+
+
+def cache_folder(environ=os.environ, folder: str = CORE) -> str:
+    """
+    Return the compiled cache's folder for the sources in ``folder``.
+
+    Under ``AEQ_ROS_CACHE_DIR`` if set, else the user's cache (``XDG_CACHE_HOME`` or
+    ``~/.cache``) in ``aeq_ros/numba``; where that cannot be written, the temporary folder.
+    """
+    base = environ.get('AEQ_ROS_CACHE_DIR') or os.path.join(
+        environ.get('XDG_CACHE_HOME') or os.path.join(os.path.expanduser('~'), '.cache'),
+        'aeq_ros')
+    path = os.path.join(base, 'numba', sources_digest(folder))
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError:
+        path = os.path.join(tempfile.gettempdir(), f'aeq_ros-{os.getuid()}', 'numba',
+                            sources_digest(folder))
+    return path
+
+
+def use_cache_folder() -> str:
+    """Point numba (this process's and its children's) at :func:`cache_folder`; return it."""
+    path = cache_folder()
+    os.environ['NUMBA_CACHE_DIR'] = path
+    numba = sys.modules.get('numba')
+    if numba is not None:  # imported already: its configuration was read at that import
+        numba.config.CACHE_DIR = path
+    return path
