@@ -18,7 +18,8 @@ from aeq_ros.core.checkpoint import save_checkpoint
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.session import PlanningSession
+from aeq_ros.core.planning_grid import GridGeometry
+from aeq_ros.core.session import MapInput, PlanningSession
 import numpy as np
 
 SCENE1 = load_scene('scene1')
@@ -94,3 +95,21 @@ def test_unchanged_inputs_are_recognised():
     assert made.unchanged()
     made.config = LearnerConfig(seed=4)
     assert not made.unchanged()
+
+
+def test_a_new_map_at_a_freed_maps_address_is_planned_on_afresh():
+    made = session()
+    geometry = GridGeometry(1.0, 0.0, 0.0, 0.0, 1, 3)
+    first = MapInput(np.zeros((1, 3), dtype=np.int8), geometry, 'map')
+    made.set_inputs(first, None, None)
+    assert not made.blocked.any()
+    address = id(first)
+    del first
+    # CPython gives a freed object's address to the next one of its size: a session keyed on
+    # id() would take such a map for the one before.
+    for _ in range(100):
+        second = MapInput(np.array([[0, 100, 0]], dtype=np.int8), geometry, 'map')
+        if id(second) == address:
+            break
+    made.set_inputs(second, None, None)
+    assert made.blocked.tolist() == [[False, True, False]]

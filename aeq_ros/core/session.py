@@ -147,9 +147,12 @@ class PlanningSession:
             self.start = self.goal = None
             return
         config = self.config
-        key = (id(map_input), config.robot_radius, config.planning_resolution,
-               config.unknown_is_free, self.node_config.occupied_from)
-        if key != self._planning_key:
+        # The map itself is held, not its id(): a new map at a freed map's address is new.
+        settings = (config.robot_radius, config.planning_resolution, config.unknown_is_free,
+                    self.node_config.occupied_from)
+        key = (map_input, settings)
+        if self._planning_key is None or self._planning_key[0] is not map_input or \
+                self._planning_key[1] != settings:
             origin = (map_input.geometry.origin_x, map_input.geometry.origin_y,
                       map_input.geometry.origin_yaw)
             self.planning = build_planning_grid(
