@@ -21,8 +21,9 @@ The experiment command: every algorithm on one scene for many seeds, no ROS grap
 
 A map file is planned on as the learner node plans on it: its planning grid (robot_radius,
 planning_resolution, unknown_is_free from the settings), start and goal in metres in the map
-frame. The command line's options win over the same settings in --params-file or --set
-(algorithm, seed, episodes), which win over the defaults.
+frame; occupied_from, the node's setting, from --params-file or --set as the node reads it. The
+command line's options win over the same settings in --params-file or --set (algorithm, seed,
+episodes), which win over the defaults.
 """
 
 import argparse
@@ -32,7 +33,8 @@ import os
 import sys
 from typing import Any, Dict, List, Optional, Tuple
 
-from aeq_ros.core.config import ALGORITHMS, LearnerConfig, LearnerNodeConfig, settings
+from aeq_ros.core.config import ALGORITHMS, LearnerConfig, LearnerNodeConfig, problems_of, \
+    settings
 from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.mapfile import load_map_yaml, MapFileError
@@ -47,6 +49,8 @@ SCENE_RESOLUTION = 1.0
 
 # Settings of the learner node that are not about training: a parameters file may hold them.
 NODE_ONLY = {name for name, _, _ in settings(LearnerNodeConfig)}
+# Of those, the ones that shape the planning grid of a map file, as they shape the node's.
+PLANNING_NODE_SETTINGS = ('occupied_from',)
 
 
 def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
@@ -80,7 +84,7 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
                         '(repeatable; after --params-file)')
     args = parser.parse_args(argv)
     try:
-        args.settings = training_settings(args.params_file, args.set)
+        args.settings, args.node_settings = training_settings(args.params_file, args.set)
         args.start_xy, args.goal_xy = (_point(args.start, '--start'),
                                        _point(args.goal, '--goal'))
     except ValueError as error:
@@ -107,8 +111,14 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     return args
 
 
-def training_settings(params_file: Optional[str], assignments: List[str]) -> Dict[str, Any]:
-    """Read training settings from a learner parameters file and NAME=VALUE assignments."""
+def training_settings(params_file: Optional[str],
+                      assignments: List[str]) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+    """
+    Read settings from a learner parameters file and NAME=VALUE assignments.
+
+    Return the training settings (LearnerConfig's) and those of the node's settings that
+    shape the planning grid (PLANNING_NODE_SETTINGS); the node's other settings are ignored.
+    """
     known = {name: default for name, default, _ in settings(LearnerConfig)}
     found: Dict[str, Any] = {}
     if params_file:
@@ -130,10 +140,11 @@ def training_settings(params_file: Optional[str], assignments: List[str]) -> Dic
     for name, value in chosen.items():
         if isinstance(known[name], float) and isinstance(value, int):
             chosen[name] = float(value)
-    problems = LearnerConfig(**chosen).problems()
+    node = {name: found[name] for name in PLANNING_NODE_SETTINGS if name in found}
+    problems = LearnerConfig(**chosen).problems() + problems_of(LearnerNodeConfig(**node))
     if problems:
         raise ValueError('; '.join(problems))
-    return chosen
+    return chosen, node
 
 
 def _point(text: Optional[str], option: str) -> Optional[Tuple[float, float]]:
@@ -174,9 +185,12 @@ def run_experiment(grid: Grid, algorithms: List[str], seeds: range, episodes: in
 
 
 def map_file_grid(yaml_path: str, start_xy: Tuple[float, float], goal_xy: Tuple[float, float],
-                  overrides: Dict[str, Any]) -> Tuple[Grid, GridGeometry, str]:
+                  overrides: Dict[str, Any], occupied_from: int = LearnerNodeConfig.occupied_from
+                  ) -> Tuple[Grid, GridGeometry, str]:
     """
     Build the planning grid of a map file, as the learner node would, with start and goal.
+
+    ``overrides`` are training settings; ``occupied_from`` is the node's setting of that name.
 
     Raises SceneError naming the problem (with the node's error names for start and goal).
     """
@@ -187,7 +201,7 @@ def map_file_grid(yaml_path: str, start_xy: Tuple[float, float], goal_xy: Tuple[
         raise SceneError(str(error), yaml_path) from None
     planning = build_planning_grid(data.values, data.resolution, data.origin,
                                    config.robot_radius, config.planning_resolution,
-                                   config.unknown_is_free, LearnerNodeConfig.occupied_from)
+                                   config.unknown_is_free, occupied_from)
     cells = []
     for xy, what in ((start_xy, 'START'), (goal_xy, 'GOAL')):
         cell = planning.geometry.cell_of(*xy)
@@ -235,7 +249,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         if args.map_yaml:
             grid, geometry, described = map_file_grid(args.map_yaml, args.start_xy,
-                                                      args.goal_xy, args.settings)
+                                                      args.goal_xy, args.settings,
+                                                      **args.node_settings)
         else:
             grid = load_scene(args.scene)
     except SceneError as error:

@@ -174,3 +174,23 @@ def test_experiment_accepts_a_generated_scene(capsys):
     from aeq_ros.experiment import main
     assert main(['--scene', 'maze:9x9:1', '--seeds', '2', '--algorithms', 'aeq,dyna_aeq']) == 0
     assert 'maze:9x9:1: 9 x 9' in capsys.readouterr().out
+
+
+def test_occupied_from_of_the_parameters_file_shapes_the_planning_grid(tmp_path, capsys):
+    from aeq_ros.experiment import main
+    values = np.zeros((6, 6), dtype=np.int8)
+    values[:, 3] = 60  # an obstacle by the default occupied_from (50), free from 61 on
+    yaml_path = str(tmp_path / 'gray_wall.yaml')
+    save_map(values, 1.0, [0.0, 0.0, 0.0], yaml_path, mode='raw')
+    params = tmp_path / 'learner.yaml'
+    params.write_text('learner:\n  ros__parameters:\n    occupied_from: 61\n    episodes: 30\n')
+    arguments = ['--map-yaml', yaml_path, '--start=0.5,2.5', '--goal=5.5,2.5', '--seeds', '1',
+                 '--algorithms', 'aeq']
+    assert main(arguments) == 2
+    assert 'NO_VALID_PATH' in capsys.readouterr().err
+    assert main(arguments + ['--params-file', str(params)]) == 0
+    assert 'shortest path 5 moves' in capsys.readouterr().out
+    assert main(arguments + ['--set', 'occupied_from=61']) == 0
+    with pytest.raises(SystemExit):
+        main(arguments + ['--set', 'occupied_from=101'])
+    assert 'occupied_from must be at most 100' in capsys.readouterr().err
