@@ -38,10 +38,10 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'gridmap = aeq_ros.nodes.gridmap:main',
-            'learner = aeq_ros.nodes.learner:main',
-            'monitor = aeq_ros.nodes.monitor:main',
-            'recorder = aeq_ros.nodes.recorder:main',
+            'gridmap = aeq_ros.nodes.console:gridmap',
+            'learner = aeq_ros.nodes.console:learner',
+            'monitor = aeq_ros.nodes.console:monitor',
+            'recorder = aeq_ros.nodes.console:recorder',
             'bringup = aeq_ros.bringup:main',
             'experiment = aeq_ros.experiment:main',
             'report = aeq_ros.report:main',

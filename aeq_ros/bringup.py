@@ -182,7 +182,7 @@ def ros_value(value: object) -> str:
 def node_command(name: str, params_files: List[str], parameters: Dict[str, object],
                  namespace: str) -> List[str]:
     """Return the command line of one node process."""
-    command = [sys.executable, '-m', f'aeq_ros.nodes.{name}', '--ros-args']
+    command = [sys.executable, '-m', 'aeq_ros.nodes', name, '--ros-args']
     for path in params_files:
         command += ['--params-file', path]
     for key, value in parameters.items():

@@ -15,23 +15,8 @@
 """
 The ROS 2 nodes: thin wiring of parameters, topics and timers around the core.
 
-Importing this package (as ``python -m aeq_ros.nodes.NAME`` and the console scripts do, before
-the second or so of imports of numba, NumPy and rclpy) makes SIGINT and SIGTERM end the process
-with exit code 0 and no traceback until a node's entry point (``aeq_ros.nodes.entry``) takes
-over; a process that has chosen its own handlers keeps them.
+Start one with its console script (``ros2 run aeq_ros gridmap``) or ``python -m aeq_ros.nodes
+NAME``; both end quietly on a signal during start-up (``aeq_ros.nodes.console``). Importing the
+package sets no signal handler. Every node takes ``Node``'s keyword arguments (``context``,
+``parameter_overrides``, ``namespace``), so tests build them in-process.
 """
-
-import os
-import signal
-
-
-def _stop_while_importing(signum, frame):
-    # Nothing has started yet: nothing to save, nothing to say. Not an exception: raised inside
-    # an import (numba's), it can come out as another one (RuntimeError from __set_name__).
-    os._exit(0)
-
-
-for _signum, _default in ((signal.SIGINT, signal.default_int_handler),
-                          (signal.SIGTERM, signal.SIG_DFL)):
-    if signal.getsignal(_signum) is _default:
-        signal.signal(_signum, _stop_while_importing)

@@ -42,8 +42,8 @@ from rclpy.parameter import Parameter
 class GridMap(Node):
     """Publish one grid map with its start and goal; serve it and load others on request."""
 
-    def __init__(self):
-        super().__init__('gridmap')
+    def __init__(self, **kwargs):
+        super().__init__('gridmap', **kwargs)
         self.config = declare_settings(self, GridmapConfig)
         self.map_msg = OccupancyGrid()  # the last map published (none yet: empty)
         self.loaded = None  # (settings, what load gave) checked by on_set_parameters

@@ -43,8 +43,8 @@ from rclpy.node import Node
 class Learner(Node):
     """Train AEQ, Q-learning, SARSA or Dyna-AEQ on the received map; publish the greedy path."""
 
-    def __init__(self):
-        super().__init__('learner')
+    def __init__(self, **kwargs):
+        super().__init__('learner', **kwargs)
         self.config = declare_settings(self, LearnerConfig)
         self.node_config = declare_settings(self, LearnerNodeConfig)
         self.session = PlanningSession(self.config, self.node_config)

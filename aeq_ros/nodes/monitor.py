@@ -45,8 +45,8 @@ def _csv_word(value) -> str:
 class Monitor(Node):
     """Follow the learner's episodes and report how often they reach the goal."""
 
-    def __init__(self):
-        super().__init__('monitor')
+    def __init__(self, **kwargs):
+        super().__init__('monitor', **kwargs)
         self.config = declare_settings(self, MonitorConfig)
         self.tracker = SuccessTracker(self.config.window)
         self.pending_config, self.exit_code = self.config, 0

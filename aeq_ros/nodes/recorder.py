@@ -44,8 +44,8 @@ TAIL_S = 4.0  # the longest wait for the other nodes to go after a signal (bring
 class Recorder(Node):
     """Write every message of the suite's topics to one bag."""
 
-    def __init__(self):
-        super().__init__('recorder')
+    def __init__(self, **kwargs):
+        super().__init__('recorder', **kwargs)
         self.config = declare_settings(self, RecorderConfig)
         try:
             self.bag = Bag(self.config.bag_path)
