@@ -17,7 +17,7 @@ ifeq ($(strip $(ROS_DOMAIN_ID)),)
 unexport ROS_DOMAIN_ID
 endif
 
-.PHONY: run test bench report clean
+.PHONY: run test test-fast bench report clean
 
 $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -29,8 +29,13 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 run: $(STAMP)
 	$(PY) -m aeq_ros.rosenv $(VENV)/bin/bringup --scene scene1 --algorithm aeq
 
+# Every layer (test/unit, test/node, test/system, the lint tests): CI's command.
 test: $(STAMP)
 	$(PY) -m aeq_ros.rosenv $(PY) -m pytest -q
+
+# The unit layer only: no processes, no ROS graph; seconds once the kernel is compiled.
+test-fast: $(STAMP)
+	$(PY) -m pytest -q test/unit
 
 # The figures in the README: the training kernel, then the nodes (map to plan, `make run`).
 bench: $(STAMP)

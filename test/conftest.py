@@ -13,10 +13,20 @@
 # limitations under the License.
 
 """
-Shared fixtures: the network rule, real node processes, a test client on real DDS; little grids.
+Shared fixtures: the network rule, the layers, node processes, nodes in-process, little grids.
 
 Importing this file claims a free ROS domain for the whole test session and keeps discovery on
 localhost, before anything initialises ROS, so that no test can forget it.
+
+The folder of a test is its layer, and its marker (``-m unit`` and so on):
+
+- ``unit/``: no processes, no spin: the core, conversions, parameters, the session, the
+  commands through ``main(argv)``; ``make test-fast`` runs it.
+- ``node/``: nodes built in this process (``graph``: one context, one executor), for their
+  logic: refusals, error codes, parameters refused at run time.
+- ``system/``: what is about processes: signals, bringup, bags, two hosts, ``make run``,
+  colcon, compiled against plain Python.
+- the lint tests at this folder's top, where ament_python's template puts them: ``linter``.
 """
 
 import os
@@ -24,8 +34,12 @@ import signal
 import subprocess
 import sys
 import time
+from types import SimpleNamespace
 
+from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.grid import Grid
+from aeq_ros.core.learners import Trainer
+from aeq_ros.core.scenes import load_scene
 from aeq_ros.rosenv import ensure_local_ros_env
 import numpy as np
 import pytest
@@ -43,16 +57,42 @@ needs_shared_maps = pytest.mark.skipif(
            'beside a development checkout, not in the repository')
 
 
-def pytest_sessionstart(session):
+LAYERS = ('unit', 'node', 'system')
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark each test with its layer, the folder it is in; a test at the top is a lint test."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    for item in items:
+        folder = os.path.relpath(os.path.dirname(str(item.path)), here).split(os.sep)[0]
+        item.add_marker(folder if folder in LAYERS else 'linter')
+
+
+def pytest_collection_finish(session):
     """
     Compile the training kernel once, before any test starts a learner.
 
-    numba caches it beside the sources, so every learner process then loads it in seconds;
-    without this the first learners of a fresh clone compile it each, which takes tens of
-    seconds on a loaded machine, longer than a test waits for a node.
+    numba caches it (``aeq_ros.core.compiled_cache``), so every learner process then loads it
+    in seconds; without this the first learners after a change of the core compile it each,
+    which takes tens of seconds on a loaded machine, longer than a test waits for a node. The
+    unit layer alone does not wait for it: its first run of the kernel compiles it.
     """
-    from aeq_ros.core.learners import warm_up
-    warm_up()
+    if any(item.get_closest_marker('node') or item.get_closest_marker('system')
+           for item in session.items):
+        from aeq_ros.core.learners import warm_up
+        warm_up()
+
+
+SCENE1 = load_scene('scene1')
+# Dyna-AEQ with a short run, for checkpoints that hold a model.
+DYNA = {'algorithm': 'dyna_aeq', 'episodes': 60, 'T1': 20, 'T2': 20, 'T3': 20, 'seed': 5}
+
+
+def trained(done=40, **settings):
+    """Return a Trainer on scene1 after ``done`` episodes."""
+    trainer = Trainer(SCENE1, LearnerConfig(**settings))
+    trainer.train(done)
+    return trainer
 
 
 def corridor(length=3):
@@ -61,10 +101,11 @@ def corridor(length=3):
 
 
 class NodeProcess:
-    """A node started as its own process (``python -m aeq_ros.nodes.NAME``), output to a file."""
+    """A node started as its own process (``python -m aeq_ros.nodes NAME``), output to a file."""
 
     def __init__(self, name, parameters=None, namespace=None, log_dir='.', module=None):
-        arguments = [sys.executable, '-m', module or f'aeq_ros.nodes.{name}', '--ros-args']
+        arguments = [sys.executable, '-m', *([module] if module else ['aeq_ros.nodes', name]),
+                     '--ros-args']
         for key, value in (parameters or {}).items():
             arguments += ['-p', f'{key}:={value}']
         if namespace:
@@ -127,11 +168,11 @@ def ros_context():
 class Client:
     """A test client node: subscribe, publish, and spin until a condition holds."""
 
-    def __init__(self, context, name, namespace=None):
+    def __init__(self, context, name, namespace=None, executor=None):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         self.node = rclpy.create_node(name, namespace=namespace or '', context=context)
-        self.executor = SingleThreadedExecutor(context=context)
+        self.executor = executor or SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
         self.received = {}
 
@@ -168,3 +209,73 @@ def client(ros_context, request):
     yield make
     for each in made:
         each.close()
+
+
+@pytest.fixture
+def run_main(capsys):
+    """Run a command's ``main(argv)`` in this process; return its exit code and what it printed."""
+    def run(main, *arguments):
+        try:
+            code = main(list(arguments))
+        except SystemExit as ended:  # argparse's refusals: code 2
+            code = ended.code if isinstance(ended.code, int) else 1
+        printed = capsys.readouterr()
+        return SimpleNamespace(returncode=code or 0, stdout=printed.out, stderr=printed.err)
+    return run
+
+
+class Graph:
+    """
+    Nodes built in this process: one context, one executor that the test spins, a client.
+
+    The nodes are the real classes on real DDS, started as their console scripts would build
+    them (``parameter_overrides`` in place of ``-p``); what they log is read from stderr.
+    """
+
+    def __init__(self, capfd):
+        import rclpy
+        from rclpy.executors import MultiThreadedExecutor
+        self.context = rclpy.context.Context()
+        rclpy.init(context=self.context)
+        # Threads for a node that waits in a callback (the learner's get_plan), as its own.
+        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        self.nodes, self.clients, self.capfd, self.printed = [], [], capfd, ''
+
+    def add(self, node_class, parameters=None, namespace=None):
+        """Build a node with these parameters, in this graph; return it."""
+        from rclpy.parameter import Parameter
+        node = node_class(context=self.context, namespace=namespace or '',
+                          parameter_overrides=[Parameter(name, value=value)
+                                               for name, value in (parameters or {}).items()])
+        self.executor.add_node(node)
+        self.nodes.append(node)
+        return node
+
+    def client(self, namespace=None) -> Client:
+        """Return a test client node spun by the graph's executor."""
+        self.clients.append(Client(self.context, f'test_client_{len(self.clients)}', namespace,
+                                   self.executor))
+        return self.clients[-1]
+
+    def output(self) -> str:
+        """Everything the nodes (and the test) wrote to stderr so far: their log."""
+        self.printed += self.capfd.readouterr().err
+        return self.printed
+
+    def close(self):
+        """Destroy every node (a learner saves its checkpoint) and end the context."""
+        import rclpy
+        for node in self.clients + self.nodes:
+            node = getattr(node, 'node', node)
+            self.executor.remove_node(node)
+            node.destroy_node()
+        self.executor.shutdown()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture
+def graph(capfd):
+    """Build nodes in this process (see Graph); they are destroyed when the test ends."""
+    made = Graph(capfd)
+    yield made
+    made.close()

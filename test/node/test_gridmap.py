@@ -12,12 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""gridmap's map_server services over real DDS: ~/map (GetMap) and ~/load_map (LoadMap)."""
+"""gridmap's map_server services, the node built in-process: ~/map (GetMap), ~/load_map."""
 
 import time
 
 from aeq_ros.core.map_saver import save_map
 from aeq_ros.core.scenes import load_scene
+from aeq_ros.nodes.gridmap import GridMap
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap, LoadMap
@@ -58,19 +59,19 @@ def room_yaml(tmp_path, name='room.yaml'):
     return path
 
 
-def start_gridmap(start_node, watcher, **parameters):
-    """Start gridmap on scene1 (start and goal in metres) and wait for its first map."""
+def start_gridmap(graph, watcher, **parameters):
+    """Build gridmap on scene1 (start and goal in metres) and wait for its first map."""
     maps = watcher.subscribe(OccupancyGrid, 'map', EVERY)
     # By default the metres of scene1's S and G.
-    node = start_node('gridmap', dict({'scene': 'scene1', 'start': [0.5, 11.5],
-                                       'goal': [11.5, 2.5]}, **parameters))
+    node = graph.add(GridMap, dict({'scene': 'scene1', 'start': [0.5, 11.5],
+                                    'goal': [11.5, 2.5]}, **parameters))
     watcher.wait_for(lambda: maps, what='the first map')
     return node, maps
 
 
-def test_get_map_answers_the_published_map(start_node, client):
-    watcher = client()
-    _, maps = start_gridmap(start_node, watcher)
+def test_get_map_answers_the_published_map(graph):
+    watcher = graph.client()
+    _, maps = start_gridmap(graph, watcher)
     response, _ = call(watcher, GET_MAP, GetMap.Request())
     assert response.map == maps[-1]
     blocked = load_scene('scene1').blocked
@@ -79,12 +80,12 @@ def test_get_map_answers_the_published_map(start_node, client):
     assert np.array_equal(np.flipud(values) == 100, blocked)
 
 
-def test_load_map_publishes_the_file_and_keeps_the_start_and_goal(start_node, client, tmp_path):
-    watcher = client()
+def test_load_map_publishes_the_file_and_keeps_the_start_and_goal(graph, tmp_path):
+    watcher = graph.client()
     starts = watcher.subscribe(PoseStamped, 'aeq/start', EVERY)
     goals = watcher.subscribe(PoseStamped, 'aeq/goal', EVERY)
     # Metres that are free on scene1 and on the room (origin (-1, 2), 0.5 m cells).
-    gridmap, maps = start_gridmap(start_node, watcher, start=[0.5, 3.2], goal=[2.6, 5.1])
+    _, maps = start_gridmap(graph, watcher, start=[0.5, 3.2], goal=[2.6, 5.1])
     watcher.wait_for(lambda: starts and goals, what='the first start and goal')
     path = room_yaml(tmp_path)
     response, seconds = call(watcher, LOAD_MAP, LoadMap.Request(map_url=path))
@@ -107,20 +108,19 @@ def test_load_map_publishes_the_file_and_keeps_the_start_and_goal(start_node, cl
     future = parameters.set_parameters([Parameter('goal', value=[3.1, 5.1])])
     watcher.wait_for(lambda: len(maps) == 3, what='the map republished after a new goal')
     assert np.array_equal(np.asarray(maps[-1].data, dtype=np.int8), ROOM.ravel())
-    assert 'which the learner refuses' not in gridmap.output()
+    assert 'which the learner refuses' not in graph.output()
     print(f'LoadMap of a 12 x 8 map: {seconds * 1000:.1f} ms')
-    assert gridmap.alive()
 
 
-def test_load_map_says_when_the_kept_start_is_not_free(start_node, client, tmp_path):
-    watcher = client()
+def test_load_map_says_when_the_kept_start_is_not_free(graph, tmp_path):
+    watcher = graph.client()
     # The room spans x -1..5 and y 2..6: scene1's S is off it, and (0.8, 3.8) is on its pillar.
-    gridmap, maps = start_gridmap(start_node, watcher, goal=[1.8, 3.8])
+    _, maps = start_gridmap(graph, watcher, goal=[1.8, 3.8])
     response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=room_yaml(tmp_path)))
     assert response.result == LoadMap.Response.RESULT_SUCCESS
-    watcher.wait_for(lambda: 'the start (0.50, 11.50) lies off the map' in gridmap.output(),
+    watcher.wait_for(lambda: 'the start (0.50, 11.50) lies off the map' in graph.output(),
                      what='the warning about the start')
-    assert 'the goal (1.80, 3.80) lies on an occupied cell (value 100)' in gridmap.output()
+    assert 'the goal (1.80, 3.80) lies on an occupied cell (value 100)' in graph.output()
 
 
 def broken_map(tmp_path, what):
@@ -148,15 +148,15 @@ def broken_map(tmp_path, what):
     ('no image', LoadMap.Response.RESULT_INVALID_MAP_DATA),
     ('bad image', LoadMap.Response.RESULT_INVALID_MAP_DATA),
 ])
-def test_a_failed_load_keeps_the_old_map(start_node, client, tmp_path, what, result):
+def test_a_failed_load_keeps_the_old_map(graph, tmp_path, what, result):
     url = broken_map(tmp_path, what)
-    watcher = client()
-    gridmap, maps = start_gridmap(start_node, watcher)
+    watcher = graph.client()
+    _, maps = start_gridmap(graph, watcher)
     response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=url))
     assert response.result == result
     assert response.map.info.width == 0  # no map in a failed answer, as map_server
-    watcher.wait_for(lambda: 'LoadMap: keeping the old map' in gridmap.output(),
+    watcher.wait_for(lambda: 'LoadMap: keeping the old map' in graph.output(),
                      what='the reason in the log')
     assert call(watcher, GET_MAP, GetMap.Request())[0].map == maps[0]
-    assert len(maps) == 1 and gridmap.alive()
-    assert 'Traceback' not in gridmap.output()
+    assert len(maps) == 1
+    assert 'Traceback' not in graph.output()

@@ -27,9 +27,9 @@ import shutil
 import subprocess
 import sys
 
+from conftest import REPO as ROOT
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PACKAGE = 'aeq_ros'
 EXECUTABLES = ('gridmap', 'learner', 'monitor', 'recorder', 'bringup', 'experiment')
 # top-level entries of the source tree that are no part of the package's source

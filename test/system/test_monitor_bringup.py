@@ -34,6 +34,7 @@ from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig
                                  settings)
 from aeq_ros.core.success import MAX_RUNS, SuccessTracker
 from aeq_ros.rosenv import ensure_local_ros_env
+from conftest import REPO as ROOT
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Path
 import pytest
@@ -47,7 +48,6 @@ import yaml
 
 ensure_local_ros_env()  # the network rule: localhost discovery, a domain of this run's own
 ENV = dict(os.environ, PYTHONUNBUFFERED='1')
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # As the learner offers aeq/episode (the monitor asks for the same): transient_local, last 10,000.
 EVERY_EPISODE = QoSProfile(depth=10_000, history=HistoryPolicy.KEEP_LAST,
                            reliability=ReliabilityPolicy.RELIABLE,

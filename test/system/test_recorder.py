@@ -24,14 +24,13 @@ from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.recorder import bag_qos, type_name
 from aeq_ros.topics import EPISODES, LATCHED, SUITE_TOPICS
+from conftest import REPO
 from mcap.reader import make_reader
 from nav_msgs.msg import OccupancyGrid
 import pytest
 from rclpy.serialization import deserialize_message
 from rosbags.interfaces import QosDurability, QosHistory, QosReliability
 import yaml
-
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def read_bag(folder):

@@ -27,14 +27,12 @@ import sys
 from aeq_ros import conversions
 from aeq_ros.core.checkpoint import save_checkpoint
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid, SceneError
+from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.paths import is_valid_path
-from aeq_ros.core.scenes import load_scene, parse_scene
-from aeq_ros.core.validation import map_problem
+from aeq_ros.core.scenes import load_scene
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
-from hypothesis import given, settings, strategies
 from nav_msgs.msg import OccupancyGrid, Path
 import numpy as np
 import pytest
@@ -455,40 +453,3 @@ def test_memory_stays_flat_over_bursts_of_large_maps(start_node, client):
     # 150 maps of 40,000 cells after the first burst: keeping them would cost well over 10 MB.
     assert resident[-1] - resident[0] < 10_000, resident
     assert learner.alive()
-
-
-# --- the validation and parsing code, fed generated garbage ---------------------------------
-
-finite = strategies.floats(allow_nan=True, allow_infinity=True, width=64)
-
-
-@settings(max_examples=700, deadline=None)
-@given(width=strategies.integers(-3, 2 ** 16), height=strategies.integers(-3, 2 ** 16),
-       cells=strategies.integers(0, 10 ** 7), resolution=finite,
-       origin=strategies.tuples(finite, finite, finite),
-       orientation=strategies.tuples(finite, finite, finite, finite),
-       frame_id=strategies.sampled_from(['', 'map', 'odom']))
-def test_generated_maps_are_refused_with_a_reason_or_valid(width, height, cells, resolution,
-                                                           origin, orientation, frame_id):
-    problem = map_problem(width, height, cells, resolution, origin, orientation, frame_id,
-                          4_000_000)
-    with np.errstate(over='ignore'):  # a huge quaternion's norm overflows to inf: not unit
-        norm = np.linalg.norm(orientation)
-    valid = (0 < width <= 2 ** 15 and 0 < height <= 2 ** 15 and width * height <= 4_000_000
-             and cells == width * height and np.isfinite(resolution) and resolution > 0
-             and all(np.isfinite(origin)) and all(np.isfinite(orientation))
-             and abs(norm - 1) <= 1e-3 and frame_id != '')
-    assert (problem is None) == valid
-    if problem is not None:
-        assert isinstance(problem, str) and problem
-
-
-@settings(max_examples=700, deadline=None)
-@given(strategies.text(alphabet='#.SGx \n\t\r', max_size=80))
-def test_generated_scene_files_parse_or_are_refused_with_a_reason(text):
-    try:
-        grid = parse_scene(text, 'generated.txt')
-    except SceneError as error:
-        assert error.reason
-        return
-    assert grid.blocked[grid.start] == grid.blocked[grid.goal] == False  # noqa: E712

@@ -15,16 +15,15 @@
 """Documents that are generated from the code must match what the code generates today."""
 
 import os
-import subprocess
+import runpy
 import sys
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from conftest import REPO
 
 
-def test_parameter_page_is_current():
-    done = subprocess.run([sys.executable, os.path.join(REPO, 'scripts', 'parameter_tables.py'),
-                           '--check'], capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
+def test_parameter_page_is_current(monkeypatch):
+    monkeypatch.setattr(sys, 'argv', ['parameter_tables.py', '--check'])
+    runpy.run_path(os.path.join(REPO, 'scripts', 'parameter_tables.py'), run_name='__main__')
 
 
 def test_shipped_parameter_files_hold_only_declared_parameters():

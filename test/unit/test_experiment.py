@@ -17,14 +17,13 @@
 
 import json
 import os
-import subprocess
-import sys
 
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.map_saver import save_map
 from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.planning_grid import build_planning_grid, clearance
 from aeq_ros.core.search import shortest_path_length
+from aeq_ros.experiment import main
 from conftest import needs_shared_maps, REPO, SHARED_MAPS
 import numpy as np
 import pytest
@@ -32,10 +31,10 @@ import pytest
 PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
 
 
-def experiment(*arguments):
-    """Run the experiment command; return the finished process."""
-    return subprocess.run([sys.executable, '-m', 'aeq_ros.experiment', *arguments],
-                          capture_output=True, text=True, cwd=REPO)
+@pytest.fixture
+def experiment(run_main):
+    """Run the experiment command in this process; return its code and what it printed."""
+    return lambda *arguments: run_main(main, *arguments)
 
 
 def check_runs(document, yaml_path, start, goal, radius, planning_resolution=0.0):
@@ -60,7 +59,7 @@ def check_runs(document, yaml_path, start, goal, radius, planning_resolution=0.0
         assert clearance(planning, cells, obstacles) >= radius - 1e-9
 
 
-def test_a_map_file_experiment_plans_on_the_planning_grid(tmp_path):
+def test_a_map_file_experiment_plans_on_the_planning_grid(tmp_path, experiment):
     values = np.zeros((60, 90), dtype=np.int8)
     values[10:50, 45] = 100
     values[:, [0, -1]] = 100
@@ -83,7 +82,7 @@ def test_a_map_file_experiment_plans_on_the_planning_grid(tmp_path):
     ('--start=1.2,0.3', '--goal=1.03,0.3', 'GOAL_OCCUPIED'),  # within the radius of the wall
     ('--start=1.2,x', '--goal=1.2,0.3', '--start takes X,Y'),
 ])
-def test_bad_endpoints_of_a_map_file_are_named(tmp_path, start, goal, words):
+def test_bad_endpoints_of_a_map_file_are_named(tmp_path, start, goal, words, experiment):
     values = np.zeros((20, 20), dtype=np.int8)
     values[:, 0] = 100
     yaml_path = str(tmp_path / 'small.yaml')
@@ -93,7 +92,7 @@ def test_bad_endpoints_of_a_map_file_are_named(tmp_path, start, goal, words):
     assert done.returncode == 2 and words in done.stderr, done.stderr
 
 
-def test_settings_that_name_the_runs_are_honoured():
+def test_settings_that_name_the_runs_are_honoured(experiment):
     done = experiment('--scene', 'scene1', '--seeds', '2', '--set', 'episodes=50',
                       '--set', 'algorithm=sarsa', '--set', 'seed=7')
     assert done.returncode == 0, done.stderr
@@ -109,7 +108,7 @@ def test_settings_that_name_the_runs_are_honoured():
     ('tb3_sandbox', (-1.49, -0.49), (1.81, 0.51)),
     ('depot', (2.03, 2.02), (27.02, 12.98)),
 ])
-def test_map_file_experiments_on_nav2s_maps(tmp_path, name, start, goal):
+def test_map_file_experiments_on_nav2s_maps(tmp_path, name, start, goal, experiment):
     yaml_path = os.path.join(SHARED_MAPS, f'{name}.yaml')
     out = tmp_path / 'runs.json'
     done = experiment('--map-yaml', yaml_path, f'--start={start[0]},{start[1]}',
@@ -119,11 +118,10 @@ def test_map_file_experiments_on_nav2s_maps(tmp_path, name, start, goal):
     check_runs(json.loads(out.read_text()), yaml_path, start, goal, 0.15)
 
 
-def test_experiment_command_writes_the_run_format(tmp_path):
+def test_experiment_command_writes_the_run_format(tmp_path, experiment):
     out = tmp_path / 'runs.json'
-    done = subprocess.run(
-        [sys.executable, '-m', 'aeq_ros.experiment', '--scene', 'scene1', '--seeds', '3',
-         '--algorithms', 'aeq,sarsa', '--json', str(out)], capture_output=True, text=True)
+    done = experiment('--scene', 'scene1', '--seeds', '3', '--algorithms', 'aeq,sarsa',
+                      '--json', str(out))
     assert done.returncode == 0, done.stderr
     assert '| aeq |' in done.stdout and '| sarsa |' in done.stdout
     document = json.loads(out.read_text())
@@ -144,40 +142,34 @@ def test_experiment_command_writes_the_run_format(tmp_path):
         assert (run['convergence_time_s'] is None) == (not run['converged'])
 
 
-def test_experiment_command_refuses_a_malformed_scene(tmp_path):
+def test_experiment_command_refuses_a_malformed_scene(tmp_path, experiment):
     scene = tmp_path / 'ragged.txt'
     scene.write_text('S...\n..\n...G\n')
-    done = subprocess.run([sys.executable, '-m', 'aeq_ros.experiment', '--scene', str(scene)],
-                          capture_output=True, text=True)
+    done = experiment('--scene', str(scene))
     assert done.returncode == 2
     assert 'ragged.txt:2: ragged rows' in done.stderr
     assert 'Traceback' not in done.stderr
 
 
-def test_experiment_takes_a_learner_parameters_file_and_settings(tmp_path):
-    preset = os.path.join(os.path.dirname(__file__), '..', 'msg_configs',
+def test_experiment_takes_a_learner_parameters_file_and_settings(tmp_path, experiment):
+    preset = os.path.join(REPO, 'msg_configs',
                           'learner_dyna_fast.yaml')
     out = tmp_path / 'runs.json'
-    done = subprocess.run(
-        [sys.executable, '-m', 'aeq_ros.experiment', '--scene', 'scene2', '--seeds', '5',
-         '--algorithms', 'dyna_aeq', '--params-file', preset, '--set', 'planning_steps=3',
-         '--json', str(out)], capture_output=True, text=True)
+    done = experiment('--scene', 'scene2', '--seeds', '5', '--algorithms', 'dyna_aeq',
+                      '--params-file', preset, '--set', 'planning_steps=3', '--json', str(out))
     assert done.returncode == 0, done.stderr
     runs = json.loads(out.read_text())['runs']
     assert all(run['path_length'] == 23 and run['convergence_episode'] < 60 for run in runs)
-    refused = subprocess.run([sys.executable, '-m', 'aeq_ros.experiment', '--set', 'gamma=2'],
-                             capture_output=True, text=True)
+    refused = experiment('--set', 'gamma=2')
     assert refused.returncode == 2 and 'gamma must be at most 1.0' in refused.stderr
 
 
-def test_experiment_accepts_a_generated_scene(capsys):
-    from aeq_ros.experiment import main
-    assert main(['--scene', 'maze:9x9:1', '--seeds', '2', '--algorithms', 'aeq,dyna_aeq']) == 0
-    assert 'maze:9x9:1: 9 x 9' in capsys.readouterr().out
+def test_experiment_accepts_a_generated_scene(experiment):
+    done = experiment('--scene', 'maze:9x9:1', '--seeds', '2', '--algorithms', 'aeq,dyna_aeq')
+    assert done.returncode == 0 and 'maze:9x9:1: 9 x 9' in done.stdout
 
 
-def test_occupied_from_of_the_parameters_file_shapes_the_planning_grid(tmp_path, capsys):
-    from aeq_ros.experiment import main
+def test_occupied_from_of_the_parameters_file_shapes_the_planning_grid(tmp_path, experiment):
     values = np.zeros((6, 6), dtype=np.int8)
     values[:, 3] = 60  # an obstacle by the default occupied_from (50), free from 61 on
     yaml_path = str(tmp_path / 'gray_wall.yaml')
@@ -186,11 +178,10 @@ def test_occupied_from_of_the_parameters_file_shapes_the_planning_grid(tmp_path,
     params.write_text('learner:\n  ros__parameters:\n    occupied_from: 61\n    episodes: 30\n')
     arguments = ['--map-yaml', yaml_path, '--start=0.5,2.5', '--goal=5.5,2.5', '--seeds', '1',
                  '--algorithms', 'aeq']
-    assert main(arguments) == 2
-    assert 'NO_VALID_PATH' in capsys.readouterr().err
-    assert main(arguments + ['--params-file', str(params)]) == 0
-    assert 'shortest path 5 moves' in capsys.readouterr().out
-    assert main(arguments + ['--set', 'occupied_from=61']) == 0
-    with pytest.raises(SystemExit):
-        main(arguments + ['--set', 'occupied_from=101'])
-    assert 'occupied_from must be at most 100' in capsys.readouterr().err
+    done = experiment(*arguments)
+    assert done.returncode == 2 and 'NO_VALID_PATH' in done.stderr
+    done = experiment(*arguments, '--params-file', str(params))
+    assert done.returncode == 0 and 'shortest path 5 moves' in done.stdout
+    assert experiment(*arguments, '--set', 'occupied_from=61').returncode == 0
+    done = experiment(*arguments, '--set', 'occupied_from=101')
+    assert done.returncode == 2 and 'occupied_from must be at most 100' in done.stderr

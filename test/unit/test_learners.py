@@ -18,10 +18,6 @@ Whole training runs: seeded, chunked, converged as defined (READING 8).
 And Dyna-AEQ's model, which holds only the transitions the agent experienced.
 """
 
-import os
-import subprocess
-import sys
-
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.generators import random_map
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
@@ -90,31 +86,6 @@ def test_aeq_learns_the_shortest_path_on_both_scenes():
             assert path is None or is_valid_path(path, grid)
             lengths.append(None if path is None else len(path) - 1)
         assert lengths.count(optimum) >= 8, (scene, lengths)
-
-
-def test_jitted_and_plain_python_runs_are_bit_identical(tmp_path):
-    script = (
-        'import sys, numpy as np\n'
-        'from aeq_ros.core.config import LearnerConfig\n'
-        'from aeq_ros.core.scenes import load_scene\n'
-        'from aeq_ros.core.learners import Trainer\n'
-        'tables = {}\n'
-        'for algorithm in ("aeq", "qlearning", "sarsa", "dyna_aeq"):\n'
-        '    t = Trainer(load_scene("scene1"), LearnerConfig(algorithm=algorithm, seed=11,\n'
-        '                episodes=120, T1=40, T2=40, T3=40, planning_steps=3))\n'
-        '    t.train()\n'
-        '    tables[algorithm] = t.q\n'
-        '    tables[algorithm + "_steps"] = t.history["steps"]\n'
-        'np.savez(sys.argv[1], **tables)\n')
-    outputs = {}
-    for mode in ('0', '1'):
-        out = str(tmp_path / f'jit{mode}.npz')
-        env = dict(os.environ, NUMBA_DISABLE_JIT=mode)
-        subprocess.run([sys.executable, '-c', script, out], check=True, env=env)
-        outputs[mode] = dict(np.load(out))
-    assert outputs['0'].keys() == outputs['1'].keys()
-    for key in outputs['0']:
-        assert np.array_equal(outputs['0'][key], outputs['1'][key]), key
 
 
 def _read_cells(trainer):

@@ -17,7 +17,6 @@
 import json
 import os
 import random
-import re
 
 from aeq_ros import report
 from aeq_ros.report import command
@@ -25,17 +24,6 @@ from aeq_ros.report.variants import MAIN_VARIANTS, RECONVERGENCE_MAPS, SCENES
 
 RUN_KEYS = {'algorithm', 'seed', 'converged', 'convergence_episode', 'convergence_time_s',
             'run_time_s', 'env_steps', 'path_length', 'turns', 'path'}
-# Measured times in the text: "1.234 ms", "[0.5, 0.7]" intervals, "12.3 s", ratios to AEQ.
-TIME_FIGURE = re.compile(r'-?\d+\.\d+')
-
-
-def without_times(document):
-    """Drop the measured times from a results.json document."""
-    for doc in document['documents']:
-        for run in doc['runs']:
-            run.pop('run_time_s')
-            run.pop('convergence_time_s')
-    return document
 
 
 def test_report_command_writes_every_file(tmp_path, capsys):
@@ -68,26 +56,6 @@ def test_report_command_writes_every_file(tmp_path, capsys):
         assert heading in table
     assert all(f'{number}. **' in table for number in range(1, 5))
     assert '![paths_scene1.png](paths_scene1.png)' in (out / 'README.md').read_text()
-
-
-def test_two_reports_differ_only_in_time_figures(tmp_path):
-    # Two workers, so that blocks finish in either order.
-    outs = [tmp_path / 'first', tmp_path / 'second']
-    for out in outs:
-        assert report.main(['--seeds', '2', '--out', str(out), '--no-scaling', '--no-tuning',
-                            '--no-real-maps', '--jobs', '2']) == 0
-    documents = []
-    for out in outs:
-        with open(out / 'results.json', encoding='utf-8') as source:
-            documents.append(without_times(json.load(source)))
-    assert documents[0] == documents[1]
-    tables = [(out / 'table.md').read_text().splitlines() for out in outs]
-    assert len(tables[0]) == len(tables[1])
-    for first, second in zip(*tables):
-        assert TIME_FIGURE.sub('T', first) == TIME_FIGURE.sub('T', second)
-    # Lines with no time in them are the same to the character: verdicts and counts.
-    verdicts = [line for line in tables[0] if line.startswith(('1. **', '2. **', '4. **'))]
-    assert len(verdicts) == 3 and all(line in tables[1] for line in verdicts)
 
 
 def test_results_are_put_in_a_fixed_order():

@@ -16,6 +16,7 @@
 
 from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.scenes import check_endpoints, load_scene, parse_scene, scene_text
+from hypothesis import given, settings, strategies
 import numpy as np
 import pytest
 
@@ -58,3 +59,14 @@ def test_scene_text_round_trips():
 def test_unknown_scene_name():
     with pytest.raises(SceneError, match='built-in: scene1, scene2'):
         load_scene('scene9')
+
+
+@settings(max_examples=700, deadline=None)
+@given(strategies.text(alphabet='#.SGx \n\t\r', max_size=80))
+def test_generated_scene_files_parse_or_are_refused_with_a_reason(text):
+    try:
+        grid = parse_scene(text, 'generated.txt')
+    except SceneError as error:
+        assert error.reason
+        return
+    assert grid.blocked[grid.start] == grid.blocked[grid.goal] == False  # noqa: E712

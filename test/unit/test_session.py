@@ -17,8 +17,8 @@
 from aeq_ros.core.checkpoint import save_checkpoint
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.learners import Trainer
-from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.planning_grid import GridGeometry
+from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.session import MapInput, PlanningSession
 import numpy as np
 

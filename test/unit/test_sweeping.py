@@ -15,10 +15,6 @@
 
 """prioritized_sweeping: optimistic values, the model's backups, certainty, blindness."""
 
-import os
-import subprocess
-import sys
-
 from aeq_ros.core.checkpoint import CheckpointError, kernel_problems, resume, save_checkpoint
 from aeq_ros.core.config import derive_for_grid, LearnerConfig
 from aeq_ros.core.environment import REWARD_OTHERWISE
@@ -147,32 +143,6 @@ def test_derived_settings_follow_the_grid_size():
     assert small.gamma == 0.99 and small.episodes == 1000 and '12 x 12' in note
     assert large.gamma == pytest.approx(0.9999) and large.episodes == 2_000_000
     assert derive_for_grid(LearnerConfig(), 1000, 1000) == (LearnerConfig(), '')
-
-
-def test_compiled_and_plain_python_runs_are_bit_identical(tmp_path):
-    script = (
-        'import sys, numpy as np\n'
-        'from aeq_ros.core.config import LearnerConfig\n'
-        'from aeq_ros.core.learners import Trainer\n'
-        'from aeq_ros.core.scenes import load_scene\n'
-        'arrays = {}\n'
-        'for scene in ("scene2", "maze:15x15:2"):\n'
-        '    t = Trainer(load_scene(scene), LearnerConfig(\n'
-        '        algorithm="prioritized_sweeping", seed=5, episodes=400, planning_steps=0))\n'
-        '    t.train()\n'
-        '    arrays[scene] = t.q\n'
-        '    arrays[scene + " steps"] = t.history["steps"]\n'
-        '    arrays[scene + " counters"] = t.counters\n'
-        'np.savez(sys.argv[1], **arrays)\n')
-    outputs = {}
-    for mode in ('0', '1'):
-        out = str(tmp_path / f'jit{mode}.npz')
-        subprocess.run([sys.executable, '-c', script, out], check=True,
-                       env=dict(os.environ, NUMBA_DISABLE_JIT=mode))
-        outputs[mode] = dict(np.load(out))
-    assert outputs['0'].keys() == outputs['1'].keys()
-    for key in outputs['0']:
-        assert np.array_equal(outputs['0'][key], outputs['1'][key]), key
 
 
 def test_a_resumed_run_continues_bit_for_bit(tmp_path):

@@ -1,0 +1,73 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The compiled kernel and the same code as plain Python (NUMBA_DISABLE_JIT=1) agree bit for bit.
+
+Each mode runs in a process of its own, as numba reads NUMBA_DISABLE_JIT once, at import.
+"""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+
+def assert_both_modes_agree(script, tmp_path):
+    """Run ``script OUT.npz`` compiled and as plain Python; assert the arrays are equal."""
+    outputs = {}
+    for mode in ('0', '1'):
+        out = str(tmp_path / f'jit{mode}.npz')
+        subprocess.run([sys.executable, '-c', script, out], check=True,
+                       env=dict(os.environ, NUMBA_DISABLE_JIT=mode))
+        outputs[mode] = dict(np.load(out))
+    assert outputs['0'].keys() == outputs['1'].keys()
+    for key in outputs['0']:
+        assert np.array_equal(outputs['0'][key], outputs['1'][key]), key
+
+
+def test_jitted_and_plain_python_runs_are_bit_identical(tmp_path):
+    script = (
+        'import sys, numpy as np\n'
+        'from aeq_ros.core.config import LearnerConfig\n'
+        'from aeq_ros.core.scenes import load_scene\n'
+        'from aeq_ros.core.learners import Trainer\n'
+        'tables = {}\n'
+        'for algorithm in ("aeq", "qlearning", "sarsa", "dyna_aeq"):\n'
+        '    t = Trainer(load_scene("scene1"), LearnerConfig(algorithm=algorithm, seed=11,\n'
+        '                episodes=120, T1=40, T2=40, T3=40, planning_steps=3))\n'
+        '    t.train()\n'
+        '    tables[algorithm] = t.q\n'
+        '    tables[algorithm + "_steps"] = t.history["steps"]\n'
+        'np.savez(sys.argv[1], **tables)\n')
+    assert_both_modes_agree(script, tmp_path)
+
+
+def test_compiled_and_plain_python_runs_are_bit_identical(tmp_path):
+    script = (
+        'import sys, numpy as np\n'
+        'from aeq_ros.core.config import LearnerConfig\n'
+        'from aeq_ros.core.learners import Trainer\n'
+        'from aeq_ros.core.scenes import load_scene\n'
+        'arrays = {}\n'
+        'for scene in ("scene2", "maze:15x15:2"):\n'
+        '    t = Trainer(load_scene(scene), LearnerConfig(\n'
+        '        algorithm="prioritized_sweeping", seed=5, episodes=400, planning_steps=0))\n'
+        '    t.train()\n'
+        '    arrays[scene] = t.q\n'
+        '    arrays[scene + " steps"] = t.history["steps"]\n'
+        '    arrays[scene + " counters"] = t.counters\n'
+        'np.savez(sys.argv[1], **arrays)\n')
+    assert_both_modes_agree(script, tmp_path)
