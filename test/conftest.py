@@ -241,15 +241,21 @@ class Graph:
         self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
         self.nodes, self.clients, self.capfd, self.printed = [], [], capfd, ''
 
-    def add(self, node_class, parameters=None, namespace=None):
-        """Build a node with these parameters, in this graph; return it."""
+    def add(self, node_class, parameters=None, namespace=None, **node_options):
+        """Build a node with these parameters (and Node's options), in this graph; return it."""
         from rclpy.parameter import Parameter
         node = node_class(context=self.context, namespace=namespace or '',
                           parameter_overrides=[Parameter(name, value=value)
-                                               for name, value in (parameters or {}).items()])
+                                               for name, value in (parameters or {}).items()],
+                          **node_options)
         self.executor.add_node(node)
         self.nodes.append(node)
         return node
+
+    def start(self, node_class, parameters=None, namespace=None):
+        """Build a node; return a handle that answers as NodeProcess does (output, alive)."""
+        node = self.add(node_class, parameters, namespace)
+        return SimpleNamespace(node=node, output=self.output, alive=self.context.ok)
 
     def client(self, namespace=None) -> Client:
         """Return a test client node spun by the graph's executor."""

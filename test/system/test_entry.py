@@ -29,10 +29,9 @@ from aeq_ros import conversions
 from aeq_ros.core.learners import EpisodeResult
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
+from feeder import EVERY, Feeder, latest_state, SCENE1, states
 import pytest
 from rosgraph_msgs.msg import Clock
-from test_nodes import EVERY
-from test_robustness import Feeder, latest_state, SCENE1, states
 
 DELAYS_S = (0.1, 0.3, 0.6, 0.9, 1.2, 1.6, 2.0)
 

@@ -18,9 +18,9 @@
 from aeq_ros import conversions
 from aeq_ros.core.scenes import load_scene
 from diagnostic_msgs.msg import DiagnosticArray
+from feeder import LATCHED, RELIABLE
 from nav_msgs.msg import OccupancyGrid, Path
 import numpy as np
-from test_nodes import LATCHED, RELIABLE
 from visualization_msgs.msg import Marker, MarkerArray
 
 

@@ -27,9 +27,9 @@ from aeq_ros.core.checkpoint import load_checkpoint, save_checkpoint
 from aeq_ros.core.kernel import C_SEEN_PAIRS
 from conftest import DYNA, trained
 from diagnostic_msgs.msg import DiagnosticStatus
+from feeder import Feeder, SCENE1, states
 import numpy as np
 import pytest
-from test_robustness import Feeder, SCENE1, states
 
 
 def errors(client, words):

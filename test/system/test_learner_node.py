@@ -25,11 +25,11 @@ from aeq_ros.core.planning_grid import build_planning_grid, clearance
 from aeq_ros.core.search import shortest_path_length
 from conftest import needs_shared_maps, REPO, SHARED_MAPS
 from diagnostic_msgs.msg import DiagnosticArray
+from feeder import LATCHED, RELIABLE
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
 import numpy as np
 import pytest
-from test_nodes import LATCHED, RELIABLE
 import yaml
 
 PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')

@@ -27,20 +27,12 @@ from aeq_ros.core.paths import is_valid_path
 from aeq_ros.core.scenes import load_scene
 from conftest import needs_shared_maps, SHARED_MAPS, TEST_DATA
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from feeder import EVERY, LATCHED, RELIABLE
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
 import numpy as np
 import pytest
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32
-
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# As the learner offers aeq/episode: reliable, transient_local, the last 10,000 kept.
-EVERY = QoSProfile(depth=10_000, history=HistoryPolicy.KEEP_LAST,
-                   reliability=ReliabilityPolicy.RELIABLE,
-                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
-RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def core_greedy_path(scene, **settings):

@@ -20,11 +20,11 @@ from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from feeder import EVERY, LATCHED, RELIABLE
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from nav_msgs.srv import GetPlan
 from rclpy.parameter_client import AsyncParameterClient
-from test_nodes import EVERY, LATCHED, RELIABLE
 
 SCENE1 = load_scene('scene1')
 
