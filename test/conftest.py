@@ -141,8 +141,15 @@ class NodeProcess:
 
 
 @pytest.fixture
-def start_node(tmp_path):
-    """Start node processes; every one is stopped when the test ends."""
+def start_node(request, tmp_path):
+    """
+    Start nodes: processes, stopped when the test ends; in test/node, built in-process instead.
+
+    ``start_node(name, parameters, namespace)`` either way, with ``output()`` and ``alive()``.
+    """
+    if request.node.get_closest_marker('node'):
+        yield request.getfixturevalue('graph').start
+        return
     started = []
 
     def start(name, parameters=None, namespace=None, module=None):
@@ -197,8 +204,12 @@ class Client:
 
 
 @pytest.fixture
-def client(ros_context, request):
-    """Make fresh test client nodes in the session's context."""
+def client(request):
+    """Make fresh test client nodes in the session's context; in test/node, in the graph's."""
+    if request.node.get_closest_marker('node'):
+        yield request.getfixturevalue('graph').client
+        return
+    ros_context = request.getfixturevalue('ros_context')
     made = []
 
     def make(namespace=None):
@@ -238,7 +249,7 @@ class Graph:
         self.context = rclpy.context.Context()
         rclpy.init(context=self.context)
         # Threads for a node that waits in a callback (the learner's get_plan), as its own.
-        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        self.executor = MultiThreadedExecutor(num_threads=6, context=self.context)
         self.nodes, self.clients, self.capfd, self.printed = [], [], capfd, ''
 
     def add(self, node_class, parameters=None, namespace=None, **node_options):
@@ -252,9 +263,13 @@ class Graph:
         self.nodes.append(node)
         return node
 
-    def start(self, node_class, parameters=None, namespace=None):
-        """Build a node; return a handle that answers as NodeProcess does (output, alive)."""
-        node = self.add(node_class, parameters, namespace)
+    def start(self, name, parameters=None, namespace=None):
+        """Build the node ``name``; return a handle that answers as NodeProcess does."""
+        import importlib
+        module = importlib.import_module(f'aeq_ros.nodes.{name}')
+        node_class = {'gridmap': 'GridMap', 'learner': 'Learner', 'monitor': 'Monitor',
+                      'recorder': 'Recorder'}[name]
+        node = self.add(getattr(module, node_class), parameters, namespace)
         return SimpleNamespace(node=node, output=self.output, alive=self.context.ok)
 
     def client(self, namespace=None) -> Client:
@@ -271,11 +286,12 @@ class Graph:
     def close(self):
         """Destroy every node (a learner saves its checkpoint) and end the context."""
         import rclpy
-        for node in self.clients + self.nodes:
-            node = getattr(node, 'node', node)
+        nodes = [getattr(node, 'node', node) for node in self.clients + self.nodes]
+        for node in nodes:
             self.executor.remove_node(node)
+        self.executor.shutdown(timeout_sec=10.0)  # the callbacks under way end first
+        for node in nodes:
             node.destroy_node()
-        self.executor.shutdown()
         rclpy.try_shutdown(context=self.context)
 
 

@@ -32,18 +32,6 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 
 
-@pytest.fixture
-def start_node(graph):
-    """Build the learner in this process (the system layer's start_node starts a process)."""
-    return lambda name, parameters=None: graph.start(Learner, parameters)
-
-
-@pytest.fixture
-def client(graph):
-    """Make test clients spun by the graph's executor."""
-    return graph.client
-
-
 def bad_maps(client):
     """Yield (what, message) for each kind of bad map."""
     good = map_msg(SCENE1, client)

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 
-"""The learner's get_plan service (nav_msgs/GetPlan) over real DDS."""
+"""The learner's get_plan service (nav_msgs/GetPlan) over real DDS, the nodes in-process."""
 
 from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The node suite over real DDS: gridmap, learner and monitor in their own processes."""
+"""The node suite over real DDS: gridmap, learner and monitor, built in this test's process."""
 
 import math
 import os

@@ -25,7 +25,7 @@ from aeq_ros.core.planning_grid import build_planning_grid, clearance
 from aeq_ros.core.search import shortest_path_length
 from conftest import needs_shared_maps, REPO, SHARED_MAPS
 from diagnostic_msgs.msg import DiagnosticArray
-from feeder import LATCHED, RELIABLE
+from feeder import LATCHED, node_pose, RELIABLE
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
 import numpy as np
@@ -191,15 +191,8 @@ def test_a_start_in_another_frame_is_refused_though_it_came_before_the_map(start
     learner = start_node('learner', preset(seed=1))
     watcher.wait_for(lambda: map_pub.get_subscription_count() >= 1, what='the learner')
 
-    def pose(x, y, frame):
-        made = PoseStamped()
-        made.header.frame_id = frame
-        made.pose.position.x, made.pose.position.y = x, y
-        made.pose.orientation.w = 1.0
-        return made
-
-    start_pub.publish(pose(0.5, 0.5, 'odom'))  # before any map: nothing to compare with yet
-    goal_pub.publish(pose(9.5, 0.5, 'map'))
+    start_pub.publish(node_pose(0.5, 0.5, 'odom'))  # before any map: nothing to compare yet
+    goal_pub.publish(node_pose(9.5, 0.5, 'map'))
     watcher.wait_for(lambda: states(watcher) and states(watcher)[-1] == 'waiting for map',
                      what='the learner to hold a start and a goal')
     values = np.zeros((4, 10), dtype=np.int8)
@@ -208,11 +201,11 @@ def test_a_start_in_another_frame_is_refused_though_it_came_before_the_map(start
     watcher.wait_for(lambda: any('TF_ERROR' in state for state in states(watcher)),
                      what='TF_ERROR')
     assert not plans and "frame 'odom'" in learner.output()
-    start_pub.publish(pose(0.5, 0.5, 'map'))
+    start_pub.publish(node_pose(0.5, 0.5, 'map'))
     watcher.wait_for(lambda: plans and len(plans[-1].poses) == 10, what='the plan')
     # The same cells in another frame: a new run, and its plan in that frame.
     map_pub.publish(conversions.values_to_occupancy(
         values, 1.0, [0.0, 0.0, 0.0], 'world', watcher.node.get_clock().now().to_msg()))
     for pub, x in ((start_pub, 0.5), (goal_pub, 9.5)):
-        pub.publish(pose(x, 0.5, 'world'))
+        pub.publish(node_pose(x, 0.5, 'world'))
     watcher.wait_for(lambda: plans[-1].header.frame_id == 'world', what='a plan in world')

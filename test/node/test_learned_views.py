@@ -13,7 +13,7 @@
 # limitations under the License.
 
 
-"""aeq/value and aeq/policy from a real learner over DDS."""
+"""aeq/value and aeq/policy from a real learner over DDS, built in-process."""
 
 from aeq_ros import conversions
 from aeq_ros.core.scenes import load_scene
