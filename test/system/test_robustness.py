@@ -13,10 +13,11 @@
 # limitations under the License.
 
 """
-Robustness over real DDS: bad maps, start and goal errors, parameters, checkpoints, signals.
+Robustness of learner processes: exit codes, checkpoints across kills, signals, bursts, memory.
 
 Every learner here runs in its own process; the tests talk to it only through its topics,
-services and signals, as another node would.
+services and signals, as another node would. What it refuses, and how it says so, is the node
+layer's (test/node/test_learner_refusals.py).
 """
 
 import os
