@@ -13,14 +13,16 @@
 # limitations under the License.
 
 """
-The grid environment: one 4-connected move and its reward (eq. 6, READING 3 to 5), and the
-real-maps learners' moves with their costs (4 or 8 of them, docs/real_maps.md).
+The grid environment: the paper's moves and rewards, and the real-maps learners' moves.
+
+One 4-connected move and its reward (eq. 6, READING 3 to 5), and the real-maps learners' moves
+with their costs (4 or 8 of them, docs/real_maps.md).
 """
 
 from typing import Optional, Tuple
 
 from aeq_ros.core.grid import (ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid,
-                              MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS)
+                               MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS)
 from numba import njit
 import numpy as np
 

@@ -323,26 +323,24 @@ class Trainer:
         passed. Under a time limit (this one or ``max_training_s``) the work goes in chunks
         sized from the pace of the last one, so that the limit is checked between them: it is
         overshot by at most one chunk of about a quarter of the time left (go_explore), or one
-        episode (the others). Returns the range of episodes trained; :meth:`results` describes them.
+        episode (the others). Returns the range of episodes trained, which :meth:`results`
+        describes.
         """
         first = self.episode
         wanted = self.config.episodes - first if max_episodes is None else max_episodes
-        limits = [seconds for seconds in (
-            max_seconds, self.config.max_training_s - self.setup_s - self.elapsed_s
-            if self.config.max_training_s > 0 else None) if seconds is not None]
-        if not limits:
+        if max_seconds is None and self.config.max_training_s <= 0:
             self._train_chunk(wanted, None)
             return range(first, self.episode)
-        deadline = time.perf_counter() + min(limits)
+        deadline = None if max_seconds is None else time.perf_counter() + max_seconds
         episodes, work = 1, FIRST_RETURNS
         while not self.finished and self.episode - first < wanted:
-            left = deadline - time.perf_counter()
+            left = self._time_left(deadline)
             if left <= 0:
                 break
             began, before, returns = time.perf_counter(), self.episode, self.planning_updates
             self._train_chunk(min(episodes, wanted - (self.episode - first)), work)
             took = max(time.perf_counter() - began, 1e-6)
-            left = deadline - time.perf_counter()
+            left = self._time_left(deadline)
             # The next chunk: a quarter of the time left at the pace just measured, and at
             # most twice this one (the pace varies as the search reaches new memory).
             done = max(self.episode - before, 1)
@@ -350,6 +348,13 @@ class Trainer:
             returned = self.planning_updates - returns + 1
             work = max(FIRST_RETURNS, min(2 * returned, int(returned * left / (4 * took))))
         return range(first, self.episode)
+
+    def _time_left(self, deadline: Optional[float]) -> float:
+        """Seconds left before ``deadline`` or the time budget, whichever comes first."""
+        left = [deadline - time.perf_counter()] if deadline is not None else []
+        if self.config.max_training_s > 0:
+            left.append(self.config.max_training_s - self.setup_s - self.elapsed_s)
+        return min(left)
 
     def _train_chunk(self, max_episodes: int, max_returns: Optional[int]) -> None:
         """Train in pieces that the history has room for (it grows as they go)."""

@@ -13,18 +13,18 @@
 # limitations under the License.
 
 
-"""The learner's get_plan service (nav_msgs/GetPlan) over real DDS."""
+"""The learner's get_plan service (nav_msgs/GetPlan) over real DDS, the nodes in-process."""
 
 from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from feeder import EVERY, LATCHED, RELIABLE
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from nav_msgs.srv import GetPlan
 from rclpy.parameter_client import AsyncParameterClient
-from test_nodes import EVERY, LATCHED, RELIABLE
 
 SCENE1 = load_scene('scene1')
 

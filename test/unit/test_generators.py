@@ -103,7 +103,8 @@ def test_offices_and_warehouses_are_seeded_and_connected(spec):
 
 
 @pytest.mark.parametrize('spec, words', [
-    ('random:50x50:0.2', 'random:WxH:DENSITY:SEED'), ('office:50x50', 'office:WxH:SEED'), ('random:5x5:1.5:1', '[0, 1)'),
+    ('random:50x50:0.2', 'random:WxH:DENSITY:SEED'), ('office:50x50', 'office:WxH:SEED'),
+    ('random:5x5:1.5:1', '[0, 1)'),
     ('random:10x10:0.95:1', 'no room'), ('maze:1x5:3', 'at least 2'),
     ('maze:axb:1', 'maze:WxH:SEED'), ('maze:5x5:-1', 'maze:WxH:SEED'),
     ('random:3000x3000:0.1:1', 'at most')])

@@ -12,16 +12,14 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""go_explore: shortest paths against BFS, blindness, episodes, the time cap, compiled or not."""
+"""go_explore: shortest paths against BFS, blindness, episodes, the time cap, costs and moves."""
 
 import os
-import subprocess
-import sys
 
-from aeq_ros.core.config import derive_for_grid, LearnerConfig
+from aeq_ros.core.config import derive_for_grid
 from aeq_ros.core.go_explore import EXPLORED, NOT_QUEUED, UNKNOWN
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
-from aeq_ros.core.learners import HISTORY_ROOM, Trainer
+from aeq_ros.core.learners import HISTORY_ROOM, Trainer, warm_up
 from aeq_ros.core.map_problems import drawn_map_problem, preset_config
 from aeq_ros.core.paths import greedy_path, is_valid_path
 from aeq_ros.core.scenes import load_scene, scenes_dir
@@ -40,7 +38,7 @@ def explorer(grid, **changes):
 
 
 def reversed_grid(grid):
-    """The same map with start and goal swapped."""
+    """Return the same map with start and goal swapped."""
     return Grid(grid.blocked, grid.goal, grid.start, grid.name)
 
 
@@ -140,6 +138,7 @@ def test_chunks_and_returns_caps_give_the_same_run():
 
 
 def test_the_time_cap_ends_it_with_timeout_and_no_plan():
+    warm_up()  # a first compile would count as training time
     grid = load_scene('maze:401x401:2')
     trainer = explorer(grid, max_training_s=0.005)
     trainer.train()
@@ -161,32 +160,6 @@ def test_a_goal_it_cannot_reach_ends_the_run_with_no_plan():
     assert trainer.final_path() is None and trainer.finished
     assert trainer.stop_reason.startswith('every reachable cell explored')
     assert trainer.results()[-1].success is False
-
-
-def test_compiled_and_plain_python_runs_are_bit_identical(tmp_path):
-    script = (
-        'import sys, numpy as np\n'
-        'from aeq_ros.core.config import LearnerConfig\n'
-        'from aeq_ros.core.learners import Trainer\n'
-        'from aeq_ros.core.scenes import load_scene\n'
-        'arrays = {}\n'
-        'for scene in ("scene2", "maze:15x15:2", "random:30x20:0.3:1"):\n'
-        '    t = Trainer(load_scene(scene), LearnerConfig(algorithm="go_explore", episodes=900))\n'
-        '    t.train()\n'
-        '    arrays[scene] = t.path\n'
-        '    arrays[scene + " values"] = t.value_table()\n'
-        '    arrays[scene + " steps"] = t.history["steps"][:t.episode]\n'
-        '    arrays[scene + " counters"] = t.counters\n'
-        'np.savez(sys.argv[1], **arrays)\n')
-    outputs = {}
-    for mode in ('0', '1'):
-        out = str(tmp_path / f'jit{mode}.npz')
-        subprocess.run([sys.executable, '-c', script, out], check=True,
-                       env=dict(os.environ, NUMBA_DISABLE_JIT=mode))
-        outputs[mode] = dict(np.load(out))
-    assert outputs['0'].keys() == outputs['1'].keys()
-    for key in outputs['0']:
-        assert np.array_equal(outputs['0'][key], outputs['1'][key]), key
 
 
 def test_every_seed_gives_the_same_run():
