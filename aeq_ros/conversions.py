@@ -24,7 +24,7 @@ import math
 from typing import Dict, List, Optional, Sequence, Union
 
 from aeq_ros.core import mapfile, validation, values
-from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Cell, Grid
+from aeq_ros.core.grid import Cell, Grid, MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
 from aeq_ros.core.mapfile import FREE, OCCUPIED  # the OccupancyGrid values, defined once
 from aeq_ros.core.planning_grid import GridGeometry, occupied_cells
 from aeq_ros.core.session import PoseInput
@@ -306,7 +306,9 @@ def policy_markers(q: np.ndarray, learned: np.ndarray, info: MapMetaData, frame_
     actions = values.greedy_actions(q, shape)[rows, cols]
     yaw = quaternion_to_yaw(info.origin.orientation)
     # The action's direction in the map frame: a column is +x, a row up is +y, then the yaw.
-    local_x, local_y = ACTION_COL_OFFSETS[actions], -ACTION_ROW_OFFSETS[actions]
+    # (MOVE_* are the four actions, then go_explore's diagonals; arrows have unit length.)
+    length = np.hypot(MOVE_COL_OFFSETS[actions], MOVE_ROW_OFFSETS[actions])
+    local_x, local_y = MOVE_COL_OFFSETS[actions] / length, -MOVE_ROW_OFFSETS[actions] / length
     forward = np.stack([local_x * math.cos(yaw) - local_y * math.sin(yaw),
                         local_x * math.sin(yaw) + local_y * math.cos(yaw)], axis=1)
     side = np.stack([-forward[:, 1], forward[:, 0]], axis=1)

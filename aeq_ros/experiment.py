@@ -36,12 +36,15 @@ from typing import Any, Dict, List, Optional, Tuple
 from aeq_ros.core.config import ALGORITHMS, LearnerConfig, LearnerNodeConfig, problems_of, \
     settings
 from aeq_ros.core.grid import Grid, SceneError
-from aeq_ros.core.learners import warm_up
+from aeq_ros.core.learners import travel_costs, warm_up
 from aeq_ros.core.mapfile import load_map_yaml, MapFileError
-from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
+from aeq_ros.core.plan_measures import occupied_centres, plan_measures
+from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, occupied_cells
 from aeq_ros.core.runs import run_once, summarize
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.session import optimal_moves
+import numpy as np
 import yaml
 
 # A scene's cells are 1 m, from the origin, as gridmap publishes a scene by default.
@@ -155,7 +158,8 @@ def training_settings(params_file: Optional[str],
         if isinstance(known[name], float) and isinstance(value, int):
             chosen[name] = float(value)
     node = {name: found[name] for name in PLANNING_NODE_SETTINGS if name in found}
-    problems = LearnerConfig(**chosen).problems() + problems_of(LearnerNodeConfig(**node))
+    # Each value on its own here; whether they suit the algorithms run: setting_problems.
+    problems = problems_of(LearnerConfig(**chosen)) + problems_of(LearnerNodeConfig(**node))
     if problems:
         raise ValueError('; '.join(problems))
     return chosen, node
@@ -176,15 +180,21 @@ def _point(text: Optional[str], option: str) -> Optional[Tuple[float, float]]:
 
 def run_experiment(grid: Grid, algorithms: List[str], seeds: range, episodes: int,
                    overrides: Optional[Dict[str, Any]] = None,
-                   geometry: Optional[GridGeometry] = None) -> Dict[str, Any]:
+                   geometry: Optional[GridGeometry] = None,
+                   occupied_xy: Optional[np.ndarray] = None) -> Dict[str, Any]:
     """
     Run every algorithm for every seed; return the JSON document of the experiment.
 
     Each run's ``path_xy`` is its path's cell centres in metres (``geometry``: where the
-    cells lie; a scene's are 1 m from the origin).
+    cells lie; a scene's are 1 m from the origin), with its length and cost in metres and its
+    clearance from ``occupied_xy`` (the map's occupied cell centres; a scene's blocked cells by
+    default). The document's optimum is the first algorithm's (a least-cost path's moves when
+    it plans with costs or diagonals).
     """
     warm_up()
     geometry = geometry or GridGeometry(SCENE_RESOLUTION, 0.0, 0.0, 0.0, grid.rows, grid.cols)
+    if occupied_xy is None:
+        occupied_xy = occupied_centres(grid.blocked[::-1], geometry)
     runs = []
     for algorithm in algorithms:
         for seed in seeds:
@@ -194,17 +204,27 @@ def run_experiment(grid: Grid, algorithms: List[str], seeds: range, episodes: in
             run['path_xy'] = None if run['path'] is None else [
                 [round(value, 6) for value in geometry.centre_of(tuple(cell))]
                 for cell in run['path']]
+            run.update(plan_measures(run['path'], geometry, travel_costs(grid, config),
+                                     occupied_xy))
             runs.append(run)
-    return {'scene': grid.name, 'optimal_length': shortest_path_length(grid), 'runs': runs}
+    first = LearnerConfig(algorithm=algorithms[0], **(overrides or {}))
+    return {'scene': grid.name, 'optimal_length': optimal_moves(grid, first), 'runs': runs}
+
+
+def setting_problems(algorithms: List[str], overrides: Dict[str, Any]) -> List[str]:
+    """Return why the settings do not suit one of the algorithms (e.g. costs for AEQ)."""
+    return [f'{algorithm}: {problem}' for algorithm in algorithms
+            for problem in LearnerConfig(**dict(overrides, algorithm=algorithm)).problems()]
 
 
 def map_file_grid(yaml_path: str, start_xy: Tuple[float, float], goal_xy: Tuple[float, float],
                   overrides: Dict[str, Any], occupied_from: int = LearnerNodeConfig.occupied_from
-                  ) -> Tuple[Grid, GridGeometry, str]:
+                  ) -> Tuple[Grid, GridGeometry, str, np.ndarray]:
     """
     Build the planning grid of a map file, as the learner node would, with start and goal.
 
     ``overrides`` are training settings; ``occupied_from`` is the node's setting of that name.
+    Also returns the planning grid's description and the map's obstacle centres (metres).
 
     Raises SceneError naming the problem (with the node's error names for start and goal).
     """
@@ -215,7 +235,8 @@ def map_file_grid(yaml_path: str, start_xy: Tuple[float, float], goal_xy: Tuple[
         raise SceneError(str(error), yaml_path) from None
     planning = build_planning_grid(data.values, data.resolution, data.origin,
                                    config.robot_radius, config.planning_resolution,
-                                   config.unknown_is_free, occupied_from)
+                                   config.unknown_is_free, occupied_from,
+                                   config.inflation_radius, config.cost_scaling_factor)
     cells = []
     for xy, what in ((start_xy, 'START'), (goal_xy, 'GOAL')):
         cell = planning.geometry.cell_of(*xy)
@@ -226,11 +247,18 @@ def map_file_grid(yaml_path: str, start_xy: Tuple[float, float], goal_xy: Tuple[
             raise SceneError(f'{what}_OCCUPIED: ({xy[0]:g}, {xy[1]:g}) is an obstacle, unknown '
                              'or closer than robot_radius to one', yaml_path)
         cells.append(cell)
-    grid = Grid(planning.blocked, cells[0], cells[1], os.path.basename(yaml_path))
+    grid = Grid(planning.blocked, cells[0], cells[1], os.path.basename(yaml_path),
+                costs=planning.costs)
     if shortest_path_length(grid) is None:
         raise SceneError('NO_VALID_PATH: no free 4-connected path joins the start to the goal '
                          'on the planning grid', yaml_path)
-    return grid, planning.geometry, planning.describe()
+    values = np.asarray(data.values)
+    origin = list(data.origin) + [0.0] * (3 - len(data.origin))
+    map_geometry = GridGeometry(data.resolution, float(origin[0]), float(origin[1]),
+                                float(origin[2]), *values.shape)
+    obstacles = occupied_cells(values, config.unknown_is_free, occupied_from)
+    return grid, planning.geometry, planning.describe(), occupied_centres(obstacles,
+                                                                          map_geometry)
 
 
 def _cell(value: Optional[float], pattern: str, scale: float = 1.0) -> str:
@@ -261,12 +289,16 @@ def format_table(document: Dict[str, Any], algorithms: List[str]) -> str:
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the experiment command."""
     args = parse_args(argv)
-    geometry, described = None, ''
+    geometry, described, obstacles = None, '', None
+    problems = setting_problems(args.algorithms, args.settings)
+    if problems:
+        print(f'experiment: {"; ".join(problems)}', file=sys.stderr)
+        return 2
     try:
         if args.map_yaml:
-            grid, geometry, described = map_file_grid(args.map_yaml, args.start_xy,
-                                                      args.goal_xy, args.settings,
-                                                      **args.node_settings)
+            grid, geometry, described, obstacles = map_file_grid(
+                args.map_yaml, args.start_xy, args.goal_xy, args.settings,
+                **args.node_settings)
         else:
             grid = load_scene(args.scene)
     except SceneError as error:
@@ -274,7 +306,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 2
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     document = run_experiment(grid, args.algorithms, seeds, args.episodes, args.settings,
-                              geometry)
+                              geometry, obstacles)
     if described:
         print(f'{grid.name}: {described}')
     print(f'{grid.name}: {grid.cols} x {grid.rows} cells (columns x rows), shortest path '

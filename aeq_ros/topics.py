@@ -55,7 +55,8 @@ SUITE_TOPICS = (('map', OccupancyGrid, LATCHED), ('aeq/start', PoseStamped, LATC
                 ('aeq/success_rate', Float32, SUCCESS_RATES),
                 ('diagnostics', DiagnosticArray, RELIABLE), ('goal_pose', PoseStamped, RELIABLE),
                 ('initialpose', PoseWithCovarianceStamped, RELIABLE),
-                ('aeq/value', OccupancyGrid, LATCHED), ('aeq/policy', MarkerArray, LATCHED))
+                ('aeq/value', OccupancyGrid, LATCHED), ('aeq/policy', MarkerArray, LATCHED),
+                ('aeq/costmap', OccupancyGrid, LATCHED))
 
 
 def publish_while_up(node, publisher, msg) -> bool:

@@ -1,14 +1,21 @@
 # The learner for real robot maps (nav2 maps at 0.03 to 0.05 m, 10^4 to 10^6 cells), without
 # tuning: go_explore, which returns to the most promising cell it has reached and tries the moves
-# there, from optimistic obstacle-free costs (docs/real_maps.md). It ends on a path certain to be
-# shortest, in about the time of a breadth-first search (make bench); or after max_training_s
-# with the best path found so far (TIMEOUT on diagnostics when there is none). prioritized_sweeping,
-# the learner before it, stays for comparison (algorithm: prioritized_sweeping, planning_steps: 0).
+# there, from optimistic obstacle-free costs (docs/real_maps.md). It plans as nav2's grid planners
+# do: 8-connected (no corner cutting) on the inflation layer's costs, so plans keep off walls where
+# there is room. It ends on a path certain to be least-cost, in about the time of a breadth-first
+# search (make bench); or after max_training_s with the best path found so far (TIMEOUT on
+# diagnostics when there is none). prioritized_sweeping, the learner before it, stays for
+# comparison (algorithm: prioritized_sweeping, planning_steps: 0, connectivity: 4,
+# inflation_radius: 0.0).
 learner:
   ros__parameters:
     algorithm: go_explore
     derive_from_map: true      # the episode budget from the planning grid's size
     max_training_s: 60.0
+    connectivity: 8            # diagonals too; 4 gives the paper's moves
+    inflation_radius: 0.55     # nav2's defaults: costs within 0.55 m of an obstacle ...
+    cost_scaling_factor: 3.0   # ... falling by e^-3 a metre past robot_radius ...
+    cost_travel_multiplier: 2.0  # ... and a move costs up to 3 times its length near walls
     collision_ends_episode: false  # for prioritized_sweeping; go_explore never restarts anyway
     robot_radius: 0.0          # your robot's radius in metres (e.g. 0.15 for a TurtleBot3)
     planning_resolution: 0.0   # 0: the map's own; e.g. 0.1 plans on 2 x 2 cells of a 0.05 m map

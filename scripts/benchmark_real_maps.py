@@ -40,13 +40,15 @@ import subprocess
 import sys
 import time
 
-from aeq_ros.core.config import derive_for_grid
+from aeq_ros.core.config import derive_for_grid, LearnerNodeConfig
 from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer, warm_up
-from aeq_ros.core.map_problems import (bfs_seconds, drawn_map_problem, map_file_problem,
-                                       NAV2_MAPS, preset_config)
+from aeq_ros.core.learners import Trainer, travel_costs, warm_up
+from aeq_ros.core.map_problems import (bfs_seconds, drawn_map_problem, drawn_map_values,
+                                       map_file_problem, NAV2_MAPS, preset_config)
+from aeq_ros.core.plan_measures import occupied_centres, plan_measures
+from aeq_ros.core.planning_grid import GridGeometry
 from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.search import least_cost_path, shortest_path_length
 import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -58,39 +60,72 @@ GENERATED = ('random:316x316:0.1:2', 'maze:101x101:3', 'random:1000x1000:0.1:4')
 QUICK = ('office:420x300:1', 'maze:51x51:3')
 SWEEPING_SEEDS = 3
 LARGE_CELLS = 500_000
+# learner: (changes to the preset, yardstick): BFS for the 4-connected shortest path, Dijkstra
+# on the same moves and costs for the preset's 8-connected least-cost path.
 LEARNERS = {
-    'go_explore': {},
-    'prioritized_sweeping': {'algorithm': 'prioritized_sweeping', 'planning_steps': 0},
+    'go_explore, 4 moves': ({'connectivity': 4, 'inflation_radius': 0.0}, 'BFS'),
+    'go_explore (preset: 8 moves, costs)': ({}, 'Dijkstra'),
+    'prioritized_sweeping': ({'algorithm': 'prioritized_sweeping', 'planning_steps': 0,
+                              'connectivity': 4, 'inflation_radius': 0.0}, 'BFS'),
 }
+PRESET_LEARNER = 'go_explore (preset: 8 moves, costs)'
+LEAST_COST_TOLERANCE = 1e-3  # a plan within 0.1 % of Dijkstra's cost counts as least-cost
 
 
 def problems(quick: bool):
-    """Yield (name, resolution, grid) for every map of the benchmark."""
+    """Yield (name, resolution, grid, obstacle centres) for every map of the benchmark."""
     if os.path.isdir(SHARED_MAPS) and not quick:
         for name, source, planning_resolution in NAV2_MAPS:
             problem = map_file_problem(os.path.join(SHARED_MAPS, source), planning_resolution,
                                        name=source)
-            yield name, problem.geometry.resolution, problem.grid
+            values, resolution = np.asarray(problem.data.values), problem.data.resolution
+            walls = obstacles(values, resolution, problem.data.origin)
+            yield name, problem.geometry, problem.grid, walls
     else:
         print(f'{SHARED_MAPS} is absent (or --quick): the nav2 maps are skipped')
     for spec in QUICK if quick else DRAWN + GENERATED:
         if spec.startswith(('office:', 'aisles:')):
             problem = drawn_map_problem(spec)
-            yield spec, problem.geometry.resolution, problem.grid
+            values, resolution = drawn_map_values(spec)
+            walls = obstacles(values, resolution, (0.0, 0.0, 0.0))
+            yield spec, problem.geometry, problem.grid, walls
         else:
-            yield spec, 1.0, load_scene(spec)
+            grid = load_scene(spec)
+            geometry = GridGeometry(1.0, 0.0, 0.0, 0.0, grid.rows, grid.cols)
+            yield spec, geometry, grid, occupied_centres(grid.blocked[::-1], geometry)
+
+
+def obstacles(values: np.ndarray, resolution: float, origin) -> np.ndarray:
+    """Return the centres of a map's occupied cells, in metres."""
+    geometry = GridGeometry(resolution, origin[0], origin[1], origin[2], *values.shape)
+    return occupied_centres(values >= LearnerNodeConfig.occupied_from, geometry)
 
 
 def config_for(learner: str, grid: Grid, seed: int, **changes):
     """Return one run's settings: the preset, changed for the learner, derived for the grid."""
     config = preset_config(PRESET, **dict({'seed': seed, 'max_training_s': 0.0},
-                                          **LEARNERS[learner], **changes))
+                                          **LEARNERS[learner][0], **changes))
     return derive_for_grid(config, grid.rows, grid.cols)[0]
 
 
-def measure(learner: str, grid: Grid, seeds: int, optimum: int) -> dict:
-    """Train one run per seed; return the counts and median times (setup included)."""
-    seconds, setups, optimal = [], [], 0
+def yardstick(learner: str, grid: Grid, repeats: int):
+    """Return (the optimum, its median seconds) by the learner's yardstick on this grid."""
+    config = config_for(learner, grid, 0)
+    if LEARNERS[learner][1] == 'BFS':
+        return shortest_path_length(grid), bfs_seconds(grid, repeats)[0]
+    travel = travel_costs(grid, config)
+    times = []
+    for _ in range(repeats + 1):  # the first loads the compiled search
+        began = time.perf_counter()
+        found = least_cost_path(grid, config.connectivity, travel)
+        times.append(time.perf_counter() - began)
+    return found[0], statistics.median(times[1:])
+
+
+def measure(learner: str, grid: Grid, geometry: GridGeometry, occupied_xy: np.ndarray,
+            seeds: int, optimum: float) -> dict:
+    """Train one run per seed; return the counts, median times (setup included), measures."""
+    seconds, setups, optimal, measures = [], [], 0, {}
     for seed in range(seeds):
         began = time.perf_counter()
         trainer = Trainer(grid, config_for(learner, grid, seed))
@@ -98,47 +133,55 @@ def measure(learner: str, grid: Grid, seeds: int, optimum: int) -> dict:
         seconds.append(time.perf_counter() - began)
         setups.append(trainer.setup_s)
         path = trainer.final_path()
-        optimal += path is not None and len(path) - 1 == optimum
-    return {'learner': learner, 'optimal': optimal, 'seeds': seeds,
-            'seconds': statistics.median(seconds), 'setup': statistics.median(setups)}
+        measures = plan_measures(path, geometry, trainer.travel, occupied_xy)
+        if LEARNERS[learner][1] == 'BFS':
+            optimal += path is not None and len(path) - 1 == optimum
+        else:
+            cost = measures['path_cost'] and measures['path_cost'] / geometry.resolution
+            optimal += cost is not None and cost <= optimum * (1 + LEAST_COST_TOLERANCE)
+    return dict(measures, learner=learner, optimal=optimal, seeds=seeds,
+                seconds=statistics.median(seconds), setup=statistics.median(setups))
 
 
-def rows_of(name: str, resolution: float, grid: Grid, seeds: int, repeats: int,
-            sweeping_large: bool):
+def rows_of(name: str, geometry: GridGeometry, grid: Grid, occupied_xy: np.ndarray,
+            seeds: int, repeats: int, sweeping_large: bool):
     """Measure both directions of one map with every learner."""
-    for direction, oriented in (('forward', grid),
-                                ('reverse', Grid(grid.blocked, grid.goal, grid.start, name))):
-        optimum = shortest_path_length(oriented)
-        bfs = bfs_seconds(oriented, repeats)[0]
+    for direction, oriented in (('forward', grid), ('reverse', Grid(
+            grid.blocked, grid.goal, grid.start, name, grid.costs))):
         for learner in LEARNERS:
             large = grid.rows * grid.cols >= LARGE_CELLS
-            if learner != 'go_explore' and large and not sweeping_large:
+            if learner == 'prioritized_sweeping' and large and not sweeping_large:
                 continue
-            row = measure(learner, oriented, seeds if learner == 'go_explore' else
-                          min(seeds, SWEEPING_SEEDS), optimum)
-            yield dict(row, map=name, resolution=resolution, cols=grid.cols, rows=grid.rows,
-                       free=int((~grid.blocked).sum()), optimum=optimum, direction=direction,
-                       bfs=bfs, ratio=row['seconds'] / bfs)
+            optimum, best_seconds = yardstick(learner, oriented, repeats)
+            row = measure(learner, oriented, geometry, occupied_xy,
+                          min(seeds, SWEEPING_SEEDS) if learner == 'prioritized_sweeping'
+                          else seeds, optimum)
+            yield dict(row, map=name, resolution=geometry.resolution, cols=grid.cols,
+                       rows=grid.rows, free=int((~grid.blocked).sum()), optimum=optimum,
+                       direction=direction, yardstick=LEARNERS[learner][1],
+                       best_seconds=best_seconds, ratio=row['seconds'] / best_seconds)
 
 
 def print_table(rows) -> None:
     """Print the rows as a Markdown table."""
-    print('| map | resolution | grid (cols x rows) | free cells | direction | optimum (moves) | '
-          'learner | optimal seeds | median s (setup incl.) | median setup s | median BFS s '
-          '| ratio |')
-    print('|' + '---|' * 12)
+    print('| map | resolution | grid (cols x rows) | free cells | direction | learner | '
+          'optimum | optimal seeds | median s (setup incl.) | median setup s | yardstick | '
+          'its median s | ratio | length m | mean clearance m | min clearance m |')
+    print('|' + '---|' * 16)
     for row in rows:
         print(f"| {row['map']} | {row['resolution']:g} m | {row['cols']} x {row['rows']} | "
-              f"{row['free']} | {row['direction']} | {row['optimum']} | {row['learner']} | "
+              f"{row['free']} | {row['direction']} | {row['learner']} | {row['optimum']:g} | "
               f"{row['optimal']}/{row['seeds']} | {row['seconds']:.4f} | {row['setup']:.4f} | "
-              f"{row['bfs']:.5f} | {row['ratio']:.1f}x |", flush=True)
+              f"{row['yardstick']} | {row['best_seconds']:.5f} | {row['ratio']:.1f}x | "
+              f"{row['path_length_m']:.2f} | {row['mean_clearance_m']:.3f} | "
+              f"{row['min_clearance_m']:.3f} |", flush=True)
 
 
 def direction_cost(rows) -> None:
-    """Print, per map, how much more the costlier direction took (go_explore)."""
+    """Print, per map, how much more the costlier direction took (the preset)."""
     times = {}
     for row in rows:
-        if row['learner'] == 'go_explore':
+        if row['learner'] == PRESET_LEARNER:
             times.setdefault(row['map'], []).append(row['seconds'])
     worst = max((max(pair) / min(pair), name) for name, pair in times.items() if len(pair) == 2)
     print(f'direction: the costlier direction of a map took at most {worst[0]:.2f}x the other '
@@ -147,13 +190,13 @@ def direction_cost(rows) -> None:
 
 def cap_overshoot(grid: Grid, caps=(0.005, 0.02, 0.1)) -> None:
     """Print how long go_explore trains under time caps shorter than its run."""
-    whole = Trainer(grid, config_for('go_explore', grid, 0))
+    whole = Trainer(grid, config_for(PRESET_LEARNER, grid, 0))
     whole.train()
     parts = []
     for cap in caps:
         took = []
         for seed in range(5):
-            trainer = Trainer(grid, config_for('go_explore', grid, seed, max_training_s=cap))
+            trainer = Trainer(grid, config_for(PRESET_LEARNER, grid, seed, max_training_s=cap))
             while not trainer.finished:
                 trainer.train(max_seconds=0.02)  # as the node trains: chunks of chunk_seconds
             took.append(trainer.setup_s + trainer.elapsed_s)
@@ -167,7 +210,7 @@ def cap_overshoot(grid: Grid, caps=(0.005, 0.02, 0.1)) -> None:
 
 def memory_report(grid: Grid) -> None:
     """Print what the arrays of a go_explore run on the largest map take, and the peak."""
-    trainer = Trainer(grid, config_for('go_explore', grid, 0))
+    trainer = Trainer(grid, config_for(PRESET_LEARNER, grid, 0))
     trainer.train()
     trainer.value_table()
     arrays = [value for value in vars(trainer).values() if isinstance(value, np.ndarray)]
@@ -205,9 +248,10 @@ def main() -> None:
     args = parser.parse_args()
     warm_up()
     seeds = 3 if args.quick else args.seeds
-    rows, largest = [], None
-    for name, resolution, grid in problems(args.quick):
-        rows += list(rows_of(name, resolution, grid, seeds, args.repeats, args.sweeping_large))
+    rows, largest = [], None  # the largest grid, for the memory line
+    for name, geometry, grid, occupied_xy in problems(args.quick):
+        rows += list(rows_of(name, geometry, grid, occupied_xy, seeds, args.repeats,
+                             args.sweeping_large))
         if largest is None or grid.rows * grid.cols > largest.rows * largest.cols:
             largest = grid
     print_table(rows)

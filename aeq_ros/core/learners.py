@@ -446,9 +446,11 @@ def travel_costs(grid: Grid, config: LearnerConfig) -> np.ndarray:
     """
     Return what entering each cell costs beyond its length: multiplier x cost / MAX_COST.
 
-    A 1 x 1 array when the grid has no costs, or the multiplier is 0 (the kernel then skips it).
+    A 1 x 1 array when the grid has no costs, the settings ask for none (``inflation_radius``
+    or the multiplier 0), or none is above 0: the kernel then skips it.
     """
-    if grid.costs is None or config.cost_travel_multiplier == 0 or not grid.costs.any():
+    if grid.costs is None or config.inflation_radius <= 0 or \
+            config.cost_travel_multiplier == 0 or not grid.costs.any():
         return np.zeros((1, 1))
     return config.cost_travel_multiplier * grid.costs.astype(np.float64) / MAX_COST
 

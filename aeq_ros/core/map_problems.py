@@ -35,8 +35,10 @@ from aeq_ros.core.search import _breadth_first, far_apart_cells
 import numpy as np
 import yaml
 
-# A TurtleBot3's radius, used on every nav2 map.
+# A TurtleBot3's radius, used on every nav2 map; nav2's inflation defaults (the preset's).
 ROBOT_RADIUS = 0.15
+INFLATION_RADIUS = 0.55
+COST_SCALING_FACTOR = 3.0
 # name, map file (in the maps folder), planning resolution (0: the map's own)
 NAV2_MAPS = (('tb3_sandbox', 'tb3_sandbox.yaml', 0.0), ('depot', 'depot.yaml', 0.0),
              ('depot at 0.1 m', 'depot.yaml', 0.1))
@@ -54,22 +56,30 @@ class MapProblem:
     planning: Optional[PlanningGrid] = None
 
 
-def far_apart_grid(blocked: np.ndarray, name: str) -> Grid:
+def far_apart_grid(blocked: np.ndarray, name: str,
+                   costs: Optional[np.ndarray] = None) -> Grid:
     """Return the grid with start and goal far apart, in the free region nearest its centre."""
     rows, cols = blocked.shape
     found = far_apart_cells(blocked, (rows // 2, cols // 2))
     if found is None:
         raise ValueError(f'{name}: no free cell to start from')
-    return Grid(blocked, found[0], found[1], name)
+    return Grid(blocked, found[0], found[1], name, costs)
 
 
 def map_file_problem(yaml_path: str, planning_resolution: float = 0.0,
-                     robot_radius: float = ROBOT_RADIUS, name: str = '') -> MapProblem:
-    """Build a map file's planning grid (the learner node's defaults) with far-apart endpoints."""
+                     robot_radius: float = ROBOT_RADIUS, name: str = '',
+                     inflation_radius: float = INFLATION_RADIUS) -> MapProblem:
+    """
+    Build a map file's planning grid with far-apart endpoints, as the preset plans on it.
+
+    That is the robot's radius and nav2's inflation costs (``inflation_radius``, 0: none, with
+    the preset's cost_scaling_factor).
+    """
     data = load_map_yaml(yaml_path)
     planning = build_planning_grid(data.values, data.resolution, data.origin, robot_radius,
-                                   planning_resolution)
-    grid = far_apart_grid(planning.blocked, name or os.path.basename(yaml_path))
+                                   planning_resolution, inflation_radius=inflation_radius,
+                                   cost_scaling_factor=COST_SCALING_FACTOR)
+    grid = far_apart_grid(planning.blocked, name or os.path.basename(yaml_path), planning.costs)
     return MapProblem(grid, planning.geometry, data, planning)
 
 
@@ -80,17 +90,20 @@ def drawn_map_values(spec: str) -> Tuple[np.ndarray, float]:
 
 
 def drawn_map_problem(spec: str, robot_radius: float = ROBOT_RADIUS,
-                      planning_resolution: float = 0.0) -> MapProblem:
+                      planning_resolution: float = 0.0,
+                      inflation_radius: float = INFLATION_RADIUS) -> MapProblem:
     """
     Build the planning grid of a drawn map (``office:``, ``aisles:``) read as a map file.
 
     Its blocked cells become occupied map cells at the resolution it is drawn for, inflated by
-    the robot's radius as a map file's are, with start and goal far apart.
+    the robot's radius and costed as a map file's are, with start and goal far apart.
     """
     values, resolution = drawn_map_values(spec)
     planning = build_planning_grid(values, resolution, (0.0, 0.0, 0.0), robot_radius,
-                                   planning_resolution)
-    return MapProblem(far_apart_grid(planning.blocked, spec), planning.geometry, None, planning)
+                                   planning_resolution, inflation_radius=inflation_radius,
+                                   cost_scaling_factor=COST_SCALING_FACTOR)
+    return MapProblem(far_apart_grid(planning.blocked, spec, planning.costs), planning.geometry,
+                      None, planning)
 
 
 def preset_config(path: str, **changes: Any) -> LearnerConfig:

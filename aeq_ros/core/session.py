@@ -102,9 +102,10 @@ def optimal_moves(grid: Grid, config: LearnerConfig) -> Optional[int]:
     A shortest 4-connected path's, or with costs or diagonals (go_explore) a least-cost path's,
     by Dijkstra on the same moves and costs: the optimum the logs and the monitor compare with.
     """
-    if config.connectivity == 4 and (grid.costs is None or config.cost_travel_multiplier == 0):
+    travel = travel_costs(grid, config)
+    if config.connectivity == 4 and travel.shape[0] <= 1:
         return shortest_path_length(grid)
-    found = least_cost_path(grid, config.connectivity, travel_costs(grid, config))
+    found = least_cost_path(grid, config.connectivity, travel)
     return None if found is None else len(found[1]) - 1
 
 

@@ -23,11 +23,13 @@ an arrow for the greedy action of every learned cell (thinned past 10,000 cells)
 once a run ends, after its plan (and get_plan answer), and in a paced run (episode_period_s)
 at most every ``visual_period_s`` while it trains; only while someone subscribes to either,
 since on a large map they cost more than the training (a later subscriber gets the last run's
-within PENDING_CHECK_S).
+within PENDING_CHECK_S). ``aeq/costmap`` goes with them when the run plans on inflation costs:
+the planning grid's costs as nav2's costmap publishes them (``view_messages``).
 """
 
 from aeq_ros import conversions
 from aeq_ros.topics import LATCHED, publish_while_up
+from aeq_ros.view_messages import costmap_grid
 from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import MarkerArray
 
@@ -42,6 +44,7 @@ class LearnedViews:
         self.node = node
         self.value_pub = node.create_publisher(OccupancyGrid, 'aeq/value', LATCHED)
         self.policy_pub = node.create_publisher(MarkerArray, 'aeq/policy', LATCHED)
+        self.costmap_pub = node.create_publisher(OccupancyGrid, 'aeq/costmap', LATCHED)
         self.sent_at = None
         self.pending = None  # a session whose views wait for a subscriber
         node.create_timer(PENDING_CHECK_S, self.send_pending)
@@ -49,7 +52,8 @@ class LearnedViews:
     def subscribed(self) -> bool:
         """Whether anyone reads either view (they cost time on a large map)."""
         return self.value_pub.get_subscription_count() + \
-            self.policy_pub.get_subscription_count() > 0
+            self.policy_pub.get_subscription_count() + \
+            self.costmap_pub.get_subscription_count() > 0
 
     def send_pending(self) -> None:
         """Send the views that waited for a subscriber, once one is there."""
@@ -79,3 +83,7 @@ class LearnedViews:
                 values, learned, info, session.frame_id, stamp)):
             publish_while_up(self.node, self.policy_pub, conversions.policy_markers(
                 values, learned, info, session.frame_id, stamp))
+        costs = trainer.grid.costs
+        if costs is not None and trainer.travel.shape[0] > 1:  # planned on costs: show them
+            publish_while_up(self.node, self.costmap_pub, costmap_grid(
+                costs, trainer.grid.blocked, info, session.frame_id, stamp))

@@ -36,10 +36,15 @@ PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
 
 
 def preset(**changes):
-    """Return the learner_real_maps.yaml parameters, with changes."""
+    """
+    Return the learner_real_maps.yaml parameters, with changes.
+
+    4-connected and without costs unless the changes say otherwise: these tests check the
+    planning grid against the shortest 4-connected path (the costs: test_costs.py).
+    """
     with open(PRESET, encoding='utf-8') as params:
         values = yaml.safe_load(params)['learner']['ros__parameters']
-    values.update(changes)
+    values.update({'connectivity': 4, 'inflation_radius': 0.0}, **changes)
     return values
 
 
@@ -166,8 +171,9 @@ def test_long_training_says_how_it_goes_and_stops_at_its_time_budget(start_node,
     watcher = client()
     plans = watcher.subscribe(Path, 'plan', LATCHED)
     watcher.subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
-    learner = start_node('learner', preset(max_training_s=1.5, progress_period_s=0.2, seed=1))
-    # A 101 x 101 maze takes the learner about ten seconds: far beyond the budget.
+    learner = start_node('learner', preset(max_training_s=1.5, progress_period_s=0.2, seed=1,
+                                           algorithm='prioritized_sweeping', planning_steps=0))
+    # A 101 x 101 maze takes prioritized sweeping about ten seconds: far beyond the budget.
     start_node('gridmap', {'scene': 'maze:101x101:3', 'resolution': 0.05})
     watcher.wait_for(lambda: any(state.startswith('finished') for state in states(watcher)),
                      timeout=60, what='the end of training')

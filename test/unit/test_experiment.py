@@ -29,6 +29,8 @@ import numpy as np
 import pytest
 
 PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
+# The preset without its costs and diagonals: these tests check plans against BFS.
+FOUR_MOVES = ('--set', 'connectivity=4', '--set', 'inflation_radius=0')
 
 
 @pytest.fixture
@@ -68,7 +70,7 @@ def test_a_map_file_experiment_plans_on_the_planning_grid(tmp_path, experiment):
     out = tmp_path / 'runs.json'
     start, goal = (1.52, 0.27), (5.03, 0.31)
     done = experiment('--map-yaml', yaml_path, f'--start={start[0]},{start[1]}',
-                      f'--goal={goal[0]},{goal[1]}', '--params-file', PRESET,
+                      f'--goal={goal[0]},{goal[1]}', '--params-file', PRESET, *FOUR_MOVES,
                       '--set', 'robot_radius=0.15', '--set', 'planning_resolution=0.1',
                       '--seeds', '3', '--json', str(out))
     assert done.returncode == 0, done.stderr
@@ -122,7 +124,7 @@ def test_map_file_experiments_on_nav2s_maps(tmp_path, name, start, goal, experim
     yaml_path = os.path.join(SHARED_MAPS, f'{name}.yaml')
     out = tmp_path / 'runs.json'
     done = experiment('--map-yaml', yaml_path, f'--start={start[0]},{start[1]}',
-                      f'--goal={goal[0]},{goal[1]}', '--params-file', PRESET,
+                      f'--goal={goal[0]},{goal[1]}', '--params-file', PRESET, *FOUR_MOVES,
                       '--set', 'robot_radius=0.15', '--seeds', '3', '--json', str(out))
     assert done.returncode == 0, done.stderr
     check_runs(json.loads(out.read_text()), yaml_path, start, goal, 0.15)
@@ -141,7 +143,8 @@ def test_experiment_command_writes_the_run_format(tmp_path, experiment):
     assert list(run) == ['algorithm', 'seed', 'converged', 'convergence_episode',
                          'convergence_time_s', 'run_time_s', 'setup_s', 'env_steps',
                          'convergence_env_steps', 'path_length', 'turns', 'path', 'episodes',
-                         'stop_reason', 'certified_episode', 'path_xy']
+                         'stop_reason', 'certified_episode', 'path_xy', 'path_length_m',
+                         'path_cost', 'min_clearance_m', 'mean_clearance_m']
     assert (run['algorithm'], run['seed']) == ('aeq', 0)
     for run in document['runs']:
         if run['path'] is not None:
