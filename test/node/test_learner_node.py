@@ -172,7 +172,8 @@ def test_long_training_says_how_it_goes_and_stops_at_its_time_budget(start_node,
     plans = watcher.subscribe(Path, 'plan', LATCHED)
     watcher.subscribe(DiagnosticArray, 'diagnostics', RELIABLE)
     learner = start_node('learner', preset(max_training_s=1.5, progress_period_s=0.2, seed=1,
-                                           algorithm='prioritized_sweeping', planning_steps=0))
+                                           algorithm='prioritized_sweeping', planning_steps=0,
+                                           collision_ends_episode=True))
     # A 101 x 101 maze takes prioritized sweeping about ten seconds: far beyond the budget.
     start_node('gridmap', {'scene': 'maze:101x101:3', 'resolution': 0.05})
     watcher.wait_for(lambda: any(state.startswith('finished') for state in states(watcher)),
