@@ -184,7 +184,9 @@ def test_long_training_says_how_it_goes_and_stops_at_its_time_budget(start_node,
     assert 'of the time budget left' in progress[-1] and 'success rate' in progress[-1]
     assert 'time budget of 1.5 s spent' in log
     finished = [state for state in states(watcher) if state.startswith('finished')][-1]
-    if 'greedy path no path' not in finished:  # a path found in time is the plan
+    if finished.startswith('finished without a plan'):  # nav2's name for it, and no plan
+        assert 'TIMEOUT' in finished and not plans[-1].poses
+    else:  # a path found in time is the plan
         assert plans[-1].poses
 
 
