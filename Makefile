@@ -17,7 +17,7 @@ ifeq ($(strip $(ROS_DOMAIN_ID)),)
 unexport ROS_DOMAIN_ID
 endif
 
-.PHONY: run test bench report clean
+.PHONY: run test bench report clean interfaces
 
 # numba's cache keys a compiled function by its own file only: the kernel calls functions of
 # other core modules, so any change in the core clears the whole cache.
@@ -32,15 +32,24 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps -e .
 	touch $@
 
+# nav2_msgs (ComputePathToPose) and bond (Status) for the planner, built once into the venv by
+# CMake from the wheels (about 30 s). Without CMake or a compiler it says what is missing and
+# goes on: the planner's tests then skip, saying why, and the stamp is not written.
+IFACE_STAMP := $(VENV)/.aeq_ros-interfaces
+$(IFACE_STAMP): $(wildcard interfaces/*.cmake interfaces/*/* interfaces/*/*/*) | $(STAMP)
+	if $(PY) scripts/build_interfaces.py; then touch $@; else test $$? -eq 2; fi
+
+interfaces: $(IFACE_STAMP)
+
 # The three nodes on scene1 with AEQ, started without a launch file; ends by itself.
 run: $(STAMP) $(NUMBA_STAMP)
 	$(PY) -m aeq_ros.rosenv $(VENV)/bin/bringup --scene scene1 --algorithm aeq
 
-test: $(STAMP) $(NUMBA_STAMP)
+test: $(STAMP) $(NUMBA_STAMP) $(IFACE_STAMP)
 	$(PY) -m aeq_ros.rosenv $(PY) -m pytest -q
 
 # The figures in the README: the training kernel, then the nodes (map to plan, `make run`).
-bench: $(STAMP) $(NUMBA_STAMP)
+bench: $(STAMP) $(NUMBA_STAMP) $(IFACE_STAMP)
 	$(PY) scripts/benchmark_core.py
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_nodes.py
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_real_maps.py
