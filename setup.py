@@ -40,6 +40,7 @@ setup(
         'console_scripts': [
             'gridmap = aeq_ros.nodes.gridmap:main',
             'learner = aeq_ros.nodes.learner:main',
+            'planner = aeq_ros.nodes.planner:main',
             'monitor = aeq_ros.nodes.monitor:main',
             'recorder = aeq_ros.nodes.recorder:main',
             'bringup = aeq_ros.bringup:main',

@@ -31,7 +31,7 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PACKAGE = 'aeq_ros'
-EXECUTABLES = ('gridmap', 'learner', 'monitor', 'recorder', 'bringup', 'experiment')
+EXECUTABLES = ('gridmap', 'learner', 'planner', 'monitor', 'recorder', 'bringup', 'experiment')
 # top-level entries of the source tree that are no part of the package's source
 NOT_SOURCE = {'build', 'install', 'log', 'fresh-clone'}
 UNDERLAY_VARIABLES = {'AMENT_PREFIX_PATH', 'COLCON_PREFIX_PATH', 'CMAKE_PREFIX_PATH'}

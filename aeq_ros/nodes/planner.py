@@ -1,0 +1,191 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A drop-in for nav2's planner_server: a lifecycle node serving ComputePathToPose by learning.
+
+Named planner_server; configure subscribes ``map`` (as nav2's static layer: reliable, transient
+local) and the robot's pose, and creates the ``compute_path_to_pose`` action server; activate
+lets it take goals and starts the bond with nav2's lifecycle_manager; deactivate stops the goal
+that plans and breaks the bond; cleanup and shutdown remove it all. aeq_ros.core.planner decides
+each goal's answer (docs/nav2.md).
+"""
+
+from aeq_ros import conversions
+from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
+from aeq_ros.core.config import LearnerNodeConfig
+from aeq_ros.core.planner import (CANCELED, GoalOrder, INVALID_PLANNER, plan_goal, PlanAnswer,
+                                  planner_id_problem, PlannerConfig, PlannerTrainingConfig)
+from aeq_ros.core.session import MapInput, PlanningSession, TF_ERROR
+from aeq_ros.nodes.bond_link import BondLink
+from aeq_ros.nodes.entry import main_of
+from aeq_ros.nodes.robot_pose import RobotPose
+from aeq_ros.parameters import declare_settings, SettingsError
+from aeq_ros.topics import LATCHED
+from nav2_msgs.action import ComputePathToPose
+from nav_msgs.msg import OccupancyGrid
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
+
+Result = ComputePathToPose.Result
+
+
+class Planner(LifecycleNode):
+    """nav2's planner_server, answered by the learners of aeq_ros."""
+
+    def __init__(self):
+        super().__init__('planner_server')
+        self.training = declare_settings(self, PlannerTrainingConfig)
+        self.settings = declare_settings(self, PlannerConfig)
+        self.node_config = LearnerNodeConfig(warm_start=False)
+        self.active, self.map_input, self.bond = False, None, None
+        self.server = self.robot = self.map_subscription = None
+        self.order = GoalOrder()
+
+    def on_configure(self, state) -> TransitionCallbackReturn:
+        try:  # the values set since start-up, checked again
+            self.training = self._current(PlannerTrainingConfig)
+            self.settings = self._current(PlannerConfig)
+        except (SettingsError, TypeError, ValueError) as error:
+            self.get_logger().error(f'cannot configure: {error}')
+            return TransitionCallbackReturn.FAILURE
+        self.session = PlanningSession(self.training, self.node_config)
+        self.session.owner = f'node {self.get_fully_qualified_name()}'
+        self.map_subscription = self.create_subscription(OccupancyGrid, 'map', self.on_map,
+                                                         LATCHED)
+        self.robot = RobotPose(self, self.settings.pose_topic, self.settings.robot_base_frame)
+        self.server = ActionServer(
+            self, ComputePathToPose, 'compute_path_to_pose', self.execute,
+            goal_callback=self.on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
+            handle_accepted_callback=self.on_accepted, callback_group=ReentrantCallbackGroup())
+        self.get_logger().info(f'configured: {self.training.algorithm}, planner_id '
+                               f'{self.settings.planner_id!r}')
+        return TransitionCallbackReturn.SUCCESS
+
+    def _current(self, settings_class):
+        values = {name: self.get_parameter(name).value
+                  for name in settings_class.__dataclass_fields__}
+        config = settings_class(**values)
+        problems = getattr(config, 'problems', lambda: [])()
+        if problems:
+            raise SettingsError('; '.join(problems))
+        return config
+
+    def on_activate(self, state) -> TransitionCallbackReturn:
+        self.active = True
+        period = self.settings.bond_heartbeat_period
+        if period > 0:  # nav2's server side: its own heartbeat timeout disabled
+            self.bond = BondLink(self, self.get_name(), BondTimes(period, 0.0))
+            self.get_logger().info(f'bond {self.get_name()!r} to the lifecycle manager, '
+                                   f'heartbeat every {period:g} s (nav2 expects one within '
+                                   f'its bond_timeout, {DEFAULT_HEARTBEAT_TIMEOUT:g} s)')
+        return super().on_activate(state)
+
+    def on_deactivate(self, state) -> TransitionCallbackReturn:
+        self.active = False
+        self.order.arrive(None)  # the goal that plans stops at its next check
+        if self.bond is not None:
+            self.bond.stop()
+            self.bond = None
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state) -> TransitionCallbackReturn:
+        if self.server is not None:
+            self.server.destroy()
+            self.destroy_subscription(self.map_subscription)
+            self.destroy_subscription(self.robot.subscription)
+        self.server = self.robot = self.map_subscription = self.map_input = None
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state) -> TransitionCallbackReturn:
+        if self.active:
+            self.on_deactivate(state)
+        return self.on_cleanup(state)
+
+    def on_map(self, msg: OccupancyGrid) -> None:
+        problem = conversions.map_problem(msg, self.node_config.max_cells)
+        if problem:  # the last good map stays
+            return self.get_logger().error(f'map refused: {problem}')
+        self.map_input = MapInput(conversions.occupancy_values_bottom_up(msg),
+                                  conversions.geometry_of(msg.info), msg.header.frame_id)
+
+    def on_goal(self, request) -> GoalResponse:
+        if not self.active:
+            self.get_logger().warn('goal rejected: planner_server is not active')
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def on_accepted(self, goal_handle) -> None:
+        self.order.arrive(goal_handle)  # a newer goal preempts the one that plans
+        goal_handle.execute()
+
+    def execute(self, goal_handle):
+        goal = goal_handle.request
+        began = self.get_clock().now()
+        with self.order.planning:  # the goal before stops within a chunk of training
+            answer = self.answer(goal_handle, goal)
+        if answer.learned:
+            self.get_logger().info(f'goal answered from what was learned in '
+                                   f'{answer.seconds * 1e3:.1f} ms')
+        result = Result(error_msg=answer.message)
+        if answer.code:
+            self.get_logger().warn(f'goal aborted: {answer.message}')
+            result.error_code = getattr(Result, answer.code)  # nav2's number for the name
+        elif not answer.stopped:
+            result.path = conversions.path_to_msg(answer.cells, self.session.geometry,
+                                                  self.session.frame_id,
+                                                  self.get_clock().now().to_msg())
+        result.planning_time = (self.get_clock().now() - began).to_msg()
+        if answer.stopped == CANCELED:
+            goal_handle.canceled()
+        elif answer.code or answer.stopped:  # preempted: nav2 aborts it with no error code
+            goal_handle.abort()
+        else:
+            goal_handle.succeed()
+        return result
+
+    def answer(self, goal_handle, goal) -> PlanAnswer:
+        def stop() -> str:
+            return self.order.stop_reason(goal_handle, goal_handle.is_cancel_requested)
+        stopped = stop()
+        if stopped:
+            return PlanAnswer(stopped=stopped, message=f'{stopped} before it began')
+        problem = planner_id_problem(goal.planner_id, self.settings.planner_id)
+        if problem:
+            return PlanAnswer(code=INVALID_PLANNER, message=f'{INVALID_PLANNER}: {problem}')
+        map_input = self.map_input
+        start = conversions.pose_input(goal.start)
+        if not goal.use_start:
+            start, why = self.robot.pose(map_input.frame_id if map_input else 'map')
+            if start is None:
+                return PlanAnswer(code=TF_ERROR, message=f'{TF_ERROR}: {why}')
+        return plan_goal(self.session, map_input, start, conversions.pose_input(goal.goal), stop)
+
+    def destroy_node(self) -> None:
+        """Release the bond and the checkpoint claim, then destroy the node."""
+        if self.bond is not None:
+            self.bond.stop()
+        if getattr(self, 'session', None) is not None:
+            self.session.release()
+        super().destroy_node()
+
+
+# Threads: the default group's one (map, lifecycle services, bond), the action server's services
+# and the goals that wait for the one that plans to stop.
+main = main_of(Planner, lambda: MultiThreadedExecutor(num_threads=8))
+
+if __name__ == '__main__':
+    main()
