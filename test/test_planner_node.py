@@ -312,7 +312,8 @@ def test_a_new_goal_preempts_and_a_cancel_stops(active_planner):
 
 @pytest.fixture
 def short_planner(start_node, client):
-    node = start_node(NAME, {'max_steps': 3, 'max_training_s': 0.3, 'derive_from_map': 'false',
+    node = start_node(NAME, {'algorithm': 'qlearning', 'max_steps': 3, 'max_training_s': 0.3,
+                             'derive_from_map': 'false',
                              'episodes': 10_000_000}, module='aeq_ros.nodes.planner')
     test = client()
     publisher = test.node.create_publisher(OccupancyGrid, 'map', LATCHED)
