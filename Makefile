@@ -53,6 +53,7 @@ bench: $(STAMP) $(NUMBA_STAMP) $(IFACE_STAMP)
 	$(PY) scripts/benchmark_core.py
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_nodes.py
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_real_maps.py
+	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_planner.py
 
 # Regenerate docs/results/ (tables, pictures, every run) from the paper's scenes and larger maps.
 report: $(STAMP) $(NUMBA_STAMP)

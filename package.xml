@@ -17,6 +17,12 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
+  <!-- the planner (nav2's planner_server's stand-in): its action, its bond with nav2's
+       lifecycle_manager, and the robot's pose from TF; in a venv of the PyPI wheels, make
+       builds the first two (interfaces/) and the pose comes from a topic instead -->
+  <exec_depend>nav2_msgs</exec_depend>
+  <exec_depend>bond</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
@@ -27,6 +33,8 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
 
+  <test_depend>lifecycle_msgs</test_depend>
+  <test_depend>action_msgs</test_depend>
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

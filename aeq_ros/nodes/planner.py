@@ -25,6 +25,7 @@ each goal's answer (docs/nav2.md).
 from aeq_ros import conversions
 from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
 from aeq_ros.core.config import LearnerNodeConfig
+from aeq_ros.core.learners import warm_up
 from aeq_ros.core.planner import (CANCELED, GoalOrder, INVALID_PLANNER, plan_goal, PlanAnswer,
                                   planner_id_problem, PlannerConfig, PlannerTrainingConfig)
 from aeq_ros.core.session import MapInput, PlanningSession, TF_ERROR
@@ -63,6 +64,8 @@ class Planner(LifecycleNode):
             self.get_logger().error(f'cannot configure: {error}')
             return TransitionCallbackReturn.FAILURE
         self.session = PlanningSession(self.training, self.node_config)
+        self.last_path = None
+        warm_up()  # load the compiled kernel now, not at the first goal
         self.session.owner = f'node {self.get_fully_qualified_name()}'
         self.map_subscription = self.create_subscription(OccupancyGrid, 'map', self.on_map,
                                                          LATCHED)
@@ -145,9 +148,7 @@ class Planner(LifecycleNode):
             self.get_logger().warn(f'goal aborted: {answer.message}')
             result.error_code = getattr(Result, answer.code)  # nav2's number for the name
         elif not answer.stopped:
-            result.path = conversions.path_to_msg(answer.cells, self.session.geometry,
-                                                  self.session.frame_id,
-                                                  self.get_clock().now().to_msg())
+            result.path = self.path_of(answer.cells)
         result.planning_time = (self.get_clock().now() - began).to_msg()
         if answer.stopped == CANCELED:
             goal_handle.canceled()
@@ -156,6 +157,17 @@ class Planner(LifecycleNode):
         else:
             goal_handle.succeed()
         return result
+
+    def path_of(self, cells):
+        # A repeat's path is the last one, restamped: a path of many poses costs tens of ms
+        # to build, more than a repeat may take.
+        stamp = self.get_clock().now().to_msg()
+        key = (cells, self.session.geometry, self.session.frame_id)
+        if self.last_path is None or self.last_path[0] != key:
+            self.last_path = (key, conversions.path_to_msg(
+                cells, self.session.geometry, self.session.frame_id, stamp))
+        self.last_path[1].header.stamp = stamp
+        return self.last_path[1]
 
     def answer(self, goal_handle, goal) -> PlanAnswer:
         def stop() -> str:
