@@ -133,6 +133,20 @@ def declare_settings(node: Node, settings_class: Type[Settings]) -> Settings:
     return result
 
 
+def current_settings(node: Node, settings_class: Type[Settings]) -> Settings:
+    """
+    Return the settings of a node's parameters as they are now (declared by declare_settings).
+
+    Raises SettingsError when they break a rule across settings (``problems()``).
+    """
+    result = settings_class(**{name: node.get_parameter(name).value
+                               for name, _, _ in settings(settings_class)})
+    extra = getattr(result, 'problems', lambda: [])()
+    if extra:
+        raise SettingsError('; '.join(extra))
+    return result
+
+
 def apply_changes(current: Settings, parameters: List[Parameter]) -> Tuple[Settings, List[str]]:
     """Apply ``parameters``; return the new settings and why they are refused (or [])."""
     known = {name: (default, meta) for name, default, meta in settings(type(current))}

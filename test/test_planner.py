@@ -80,8 +80,13 @@ def test_a_goal_trains_then_its_repeat_is_answered_from_what_was_learned():
 
 def test_a_stopped_goal_leaves_its_run_to_go_on_with_later():
     planning = session()
+    checks = []
+
+    def cancel_once_begun() -> str:  # the first check comes before the run begins
+        checks.append(1)
+        return CANCELED if len(checks) > 1 else ''
     stopped = plan_goal(planning, MAP, PoseInput(1.5, 1.5, 'map'), PoseInput(7.5, 7.5, 'map'),
-                        lambda: CANCELED)
+                        cancel_once_begun)
     assert stopped.stopped == CANCELED and not stopped.cells
     assert planning.training
     later = plan_goal(planning, MAP, PoseInput(1.5, 1.5, 'map'), PoseInput(7.5, 7.5, 'map'),
@@ -130,3 +135,16 @@ def test_the_episode_budget_spent_without_a_path_is_no_valid_path():
 def test_start_equal_to_goal_is_a_one_cell_path():
     answer = plan_goal(session(), MAP, PoseInput(3.5, 3.5, ''), PoseInput(3.5, 3.5, ''), never)
     assert answer.code == '' and answer.cells == [(5, 3)]
+
+
+def test_a_goal_for_another_planner_or_without_a_robot_pose_is_refused_first():
+    planning = session()
+    answer = plan_goal(planning, MAP, PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''), never,
+                       ('Smac', 'GridBased'))
+    assert answer.code == 'INVALID_PLANNER' and 'Smac' in answer.message
+    answer = plan_goal(planning, MAP, None, PoseInput(7.5, 7.5, ''), never,
+                       no_start='no robot pose on /amcl_pose yet')
+    assert answer.code == 'TF_ERROR' and 'amcl_pose' in answer.message
+    answer = plan_goal(planning, MAP, PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''),
+                       lambda: PREEMPTED)
+    assert answer.stopped == PREEMPTED and planning.trainer is None  # nothing began

@@ -34,7 +34,7 @@ from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
-from nav_msgs.msg import OccupancyGrid
+from nav_msgs.msg import OccupancyGrid, Path
 import numpy as np
 import pytest
 from rclpy.action import ActionClient
@@ -191,11 +191,16 @@ def test_lifecycle_in_nav2_order_with_bond_and_goals_only_while_active(planner, 
     assert navigator.send(pose(2.5, 2.5), pose(6.5, 6.5)) is None  # inactive: rejected
     assert manager.transition(Transition.TRANSITION_ACTIVATE)
     assert manager.state() == State.PRIMARY_STATE_ACTIVE
-    statuses = []
+    statuses, plans = [], []
     test.node.create_subscription(Status, 'bond', statuses.append, 100)
+    test.node.create_subscription(Path, 'plan', plans.append, 1)
+    test.wait_for(lambda: navigator.action.server_is_ready(), what='the action server')
     status, result = navigator.plan(pose(2.5, 2.5), pose(6.5, 6.5))
     assert result.error_code == Result.NONE, result.error_msg
     assert first_and_last(result) == [(6.5, 6.5), (2.5, 2.5)]
+    assert result.path.header.frame_id == 'map' and len(result.path.poses) == 9
+    test.wait_for(lambda: plans, what='the path on plan, as nav2 publishes it')
+    assert len(plans[0].poses) == 9
     # The heartbeat goes on for longer than the bond timeout, and the bond holds.
     beats = BOND_TIMEOUT / 0.1 * 1.5
     test.wait_for(lambda: sum(s.id == NAME and s.active for s in statuses) > beats,

@@ -27,12 +27,12 @@ into nav2's number through the action's own constants.
 from dataclasses import dataclass, field, fields, make_dataclass
 import threading
 import time
-from typing import Callable, List, Optional
+from typing import Callable, List, Optional, Tuple
 
 from aeq_ros.core.config import _setting, LearnerConfig
 from aeq_ros.core.grid import Cell
 from aeq_ros.core.session import (MapInput, NO_VALID_PATH, PlanError, PlanningSession,
-                                  PoseInput)
+                                  PoseInput, TF_ERROR)
 
 TIMEOUT = 'TIMEOUT'
 UNKNOWN = 'UNKNOWN'
@@ -115,20 +115,31 @@ def planner_id_problem(requested: str, served: str) -> Optional[str]:
     return f'planner_id {requested!r} is not served here; this planner is {served!r}'
 
 
-def plan_goal(session: PlanningSession, map_input: Optional[MapInput], start: PoseInput,
-              goal: PoseInput, stop: Callable[[], str]) -> PlanAnswer:
+def plan_goal(session: PlanningSession, map_input: Optional[MapInput],
+              start: Optional[PoseInput], goal: PoseInput, stop: Callable[[], str],
+              planner_ids: Tuple[str, str] = ('', ''), no_start: str = '') -> PlanAnswer:
     """
     Answer one goal with the session: from the last run, or by training until done or ``stop``.
 
-    ``stop`` is called between chunks of training and returns CANCELED, PREEMPTED or ''.
+    ``stop`` is called before and between chunks of training and returns CANCELED, PREEMPTED
+    or ''. ``planner_ids`` are the goal's and the one served; a start of None is the robot's
+    pose, unknown for the reason ``no_start`` (TF_ERROR, as nav2 when TF has no robot pose).
     """
     began = time.perf_counter()
-    answer = _plan(session, map_input, start, goal, stop)
+    answer = _plan(session, map_input, start, goal, stop, planner_ids, no_start)
     answer.seconds = time.perf_counter() - began
     return answer
 
 
-def _plan(session, map_input, start, goal, stop) -> PlanAnswer:
+def _plan(session, map_input, start, goal, stop, planner_ids, no_start) -> PlanAnswer:
+    stopped = stop()
+    if stopped:
+        return PlanAnswer(stopped=stopped, message=f'{stopped} before it began')
+    problem = planner_id_problem(*planner_ids)
+    if problem:
+        return PlanAnswer(code=INVALID_PLANNER, message=f'{INVALID_PLANNER}: {problem}')
+    if start is None:
+        return PlanAnswer(code=TF_ERROR, message=f'{TF_ERROR}: {no_start}')
     if map_input is None:
         return PlanAnswer(code=UNKNOWN, message=f'{UNKNOWN}: no map has been received yet')
     session.set_inputs(map_input, start, goal)

@@ -26,16 +26,16 @@ from aeq_ros import conversions
 from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
 from aeq_ros.core.config import LearnerNodeConfig
 from aeq_ros.core.learners import warm_up
-from aeq_ros.core.planner import (CANCELED, GoalOrder, INVALID_PLANNER, plan_goal, PlanAnswer,
-                                  planner_id_problem, PlannerConfig, PlannerTrainingConfig)
-from aeq_ros.core.session import MapInput, PlanningSession, TF_ERROR
+from aeq_ros.core.planner import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
+                                  PlannerTrainingConfig)
+from aeq_ros.core.session import MapInput, PlanningSession
 from aeq_ros.nodes.bond_link import BondLink
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.nodes.robot_pose import RobotPose
-from aeq_ros.parameters import declare_settings, SettingsError
-from aeq_ros.topics import LATCHED
+from aeq_ros.parameters import current_settings, declare_settings, SettingsError
+from aeq_ros.topics import LATCHED, publish_while_up
 from nav2_msgs.action import ComputePathToPose
-from nav_msgs.msg import OccupancyGrid
+from nav_msgs.msg import OccupancyGrid, Path
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
@@ -58,18 +58,17 @@ class Planner(LifecycleNode):
 
     def on_configure(self, state) -> TransitionCallbackReturn:
         try:  # the values set since start-up, checked again
-            self.training = self._current(PlannerTrainingConfig)
-            self.settings = self._current(PlannerConfig)
+            self.training = current_settings(self, PlannerTrainingConfig)
+            self.settings = current_settings(self, PlannerConfig)
         except (SettingsError, TypeError, ValueError) as error:
             self.get_logger().error(f'cannot configure: {error}')
             return TransitionCallbackReturn.FAILURE
-        self.session = PlanningSession(self.training, self.node_config)
-        self.last_path = None
+        self.session, self.last_path = PlanningSession(self.training, self.node_config), None
         warm_up()  # load the compiled kernel now, not at the first goal
-        self.session.owner = f'node {self.get_fully_qualified_name()}'
         self.map_subscription = self.create_subscription(OccupancyGrid, 'map', self.on_map,
                                                          LATCHED)
         self.robot = RobotPose(self, self.settings.pose_topic, self.settings.robot_base_frame)
+        self.plan_pub = self.create_publisher(Path, 'plan', 1)
         self.server = ActionServer(
             self, ComputePathToPose, 'compute_path_to_pose', self.execute,
             goal_callback=self.on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
@@ -77,15 +76,6 @@ class Planner(LifecycleNode):
         self.get_logger().info(f'configured: {self.training.algorithm}, planner_id '
                                f'{self.settings.planner_id!r}')
         return TransitionCallbackReturn.SUCCESS
-
-    def _current(self, settings_class):
-        values = {name: self.get_parameter(name).value
-                  for name in settings_class.__dataclass_fields__}
-        config = settings_class(**values)
-        problems = getattr(config, 'problems', lambda: [])()
-        if problems:
-            raise SettingsError('; '.join(problems))
-        return config
 
     def on_activate(self, state) -> TransitionCallbackReturn:
         self.active = True
@@ -110,6 +100,7 @@ class Planner(LifecycleNode):
             self.server.destroy()
             self.destroy_subscription(self.map_subscription)
             self.destroy_subscription(self.robot.subscription)
+            self.destroy_publisher(self.plan_pub)
         self.server = self.robot = self.map_subscription = self.map_input = None
         return TransitionCallbackReturn.SUCCESS
 
@@ -166,32 +157,23 @@ class Planner(LifecycleNode):
         if self.last_path is None or self.last_path[0] != key:
             self.last_path = (key, conversions.path_to_msg(
                 cells, self.session.geometry, self.session.frame_id, stamp))
+            publish_while_up(self, self.plan_pub, self.last_path[1])  # as nav2, for RViz
         self.last_path[1].header.stamp = stamp
         return self.last_path[1]
 
     def answer(self, goal_handle, goal) -> PlanAnswer:
-        def stop() -> str:
-            return self.order.stop_reason(goal_handle, goal_handle.is_cancel_requested)
-        stopped = stop()
-        if stopped:
-            return PlanAnswer(stopped=stopped, message=f'{stopped} before it began')
-        problem = planner_id_problem(goal.planner_id, self.settings.planner_id)
-        if problem:
-            return PlanAnswer(code=INVALID_PLANNER, message=f'{INVALID_PLANNER}: {problem}')
-        map_input = self.map_input
-        start = conversions.pose_input(goal.start)
-        if not goal.use_start:
+        map_input, start, why = self.map_input, conversions.pose_input(goal.start), ''
+        if not goal.use_start:  # the robot's pose
             start, why = self.robot.pose(map_input.frame_id if map_input else 'map')
-            if start is None:
-                return PlanAnswer(code=TF_ERROR, message=f'{TF_ERROR}: {why}')
-        return plan_goal(self.session, map_input, start, conversions.pose_input(goal.goal), stop)
+        return plan_goal(self.session, map_input, start, conversions.pose_input(goal.goal),
+                         lambda: self.order.stop_reason(goal_handle,
+                                                        goal_handle.is_cancel_requested),
+                         (goal.planner_id, self.settings.planner_id), why)
 
     def destroy_node(self) -> None:
-        """Release the bond and the checkpoint claim, then destroy the node."""
+        """Break the bond (the manager hears it at once), then destroy the node."""
         if self.bond is not None:
             self.bond.stop()
-        if getattr(self, 'session', None) is not None:
-            self.session.release()
         super().destroy_node()
 
 
