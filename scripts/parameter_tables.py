@@ -27,6 +27,7 @@ import sys
 
 from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig, MonitorConfig,
                                  RecorderConfig, settings)
+from aeq_ros.core.planner import PLANNER_TRAINING, PlannerConfig
 
 PAGE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'docs',
                     'parameters.md')
@@ -39,6 +40,9 @@ SECTIONS = (
     ('monitor', MonitorConfig, 'a change at run time applies from the next episode'),
     ('recorder', RecorderConfig, 'fixed at start-up (bringup --record sets it): a change at '
      'run time is refused'),
+    ('planner_server', PlannerConfig, 'the planner (docs/nav2.md), read at configure; it also '
+     "has the learner's training settings, all read at configure, with these defaults: " +
+     ', '.join(f'{name} {value!r}' for name, value in PLANNER_TRAINING.items())),
 )
 
 

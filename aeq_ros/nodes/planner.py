@@ -27,7 +27,7 @@ from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
 from aeq_ros.core.config import LearnerNodeConfig
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.planner import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
-                                  PlannerTrainingConfig)
+                                  PlannerTrainingConfig, UNKNOWN)
 from aeq_ros.core.session import MapInput, PlanningSession
 from aeq_ros.nodes.bond_link import BondLink
 from aeq_ros.nodes.entry import main_of
@@ -130,7 +130,11 @@ class Planner(LifecycleNode):
         goal = goal_handle.request
         began = self.get_clock().now()
         with self.order.planning:  # the goal before stops within a chunk of training
-            answer = self.answer(goal_handle, goal)
+            try:
+                answer = self.answer(goal_handle, goal)
+            except Exception as error:  # noqa: B902 (whatever it is, the node goes on)
+                answer = PlanAnswer(code=UNKNOWN, message=f'{UNKNOWN}: '
+                                    f'{type(error).__name__}: {error}')
         if answer.learned:
             self.get_logger().info(f'goal answered from what was learned in '
                                    f'{answer.seconds * 1e3:.1f} ms')
