@@ -49,6 +49,9 @@ from nav2_msgs.action import ComputePathToPose  # noqa: E402
 
 Result = ComputePathToPose.Result
 NAME = 'planner_server'
+# The tests' own namespace: their latched maps stay off /map, where a later test's recorder
+# (test_recorder, in the same domain) would otherwise record them.
+NAMESPACE = '/planner_test'
 # The test's bond timeout: nav2's default is 4 s; shorter keeps the broken-bond test short.
 BOND_TIMEOUT = 2.0
 # A 13 x 13 room, walls 100 around, a closed 3 x 3 pocket at the top right, at 1 m a cell.
@@ -62,8 +65,8 @@ class Manager:
 
     def __init__(self, client, node_name=NAME, bond_timeout=BOND_TIMEOUT):
         self.client, self.node_name, self.bond_timeout = client, node_name, bond_timeout
-        self.change = client.node.create_client(ChangeState, f'/{node_name}/change_state')
-        self.get = client.node.create_client(GetState, f'/{node_name}/get_state')
+        self.change = client.node.create_client(ChangeState, f'{node_name}/change_state')
+        self.get = client.node.create_client(GetState, f'{node_name}/get_state')
         self.bond = None
 
     def call(self, service, request, tries=1):
@@ -176,11 +179,11 @@ def first_and_last(result):
 
 @pytest.fixture
 def planner(start_node):
-    return start_node(NAME, module='aeq_ros.nodes.planner')
+    return start_node(NAME, namespace=NAMESPACE, module='aeq_ros.nodes.planner')
 
 
 def test_lifecycle_in_nav2_order_with_bond_and_goals_only_while_active(planner, client):
-    test = client()
+    test = client(NAMESPACE)
     manager = Manager(test)
     publisher = test.node.create_publisher(OccupancyGrid, 'map', LATCHED)
     publisher.publish(room_map(test.node.get_clock().now().to_msg()))
@@ -222,7 +225,7 @@ def test_lifecycle_in_nav2_order_with_bond_and_goals_only_while_active(planner, 
 
 
 def test_a_planner_that_dies_breaks_the_bond(planner, client):
-    test = client()
+    test = client(NAMESPACE)
     manager = Manager(test)
     manager.startup()
     assert not manager.bond.broken
@@ -233,7 +236,7 @@ def test_a_planner_that_dies_breaks_the_bond(planner, client):
 
 @pytest.fixture
 def active_planner(planner, client):
-    test = client()
+    test = client(NAMESPACE)
     publisher = test.node.create_publisher(OccupancyGrid, 'map', LATCHED)
     publisher.publish(room_map(test.node.get_clock().now().to_msg()))
     Manager(test).startup()
@@ -319,8 +322,8 @@ def test_a_new_goal_preempts_and_a_cancel_stops(active_planner):
 def short_planner(start_node, client):
     node = start_node(NAME, {'algorithm': 'qlearning', 'max_steps': 3, 'max_training_s': 0.3,
                              'derive_from_map': 'false',
-                             'episodes': 10_000_000}, module='aeq_ros.nodes.planner')
-    test = client()
+                             'episodes': 10_000_000}, NAMESPACE, 'aeq_ros.nodes.planner')
+    test = client(NAMESPACE)
     publisher = test.node.create_publisher(OccupancyGrid, 'map', LATCHED)
     publisher.publish(room_map(test.node.get_clock().now().to_msg()))
     Manager(test).startup()
