@@ -99,7 +99,7 @@ class Planner(LifecycleNode):
         if self.server is not None:
             self.server.destroy()
             self.destroy_subscription(self.map_subscription)
-            self.destroy_subscription(self.robot.subscription)
+            self.robot.close(self)
             self.destroy_publisher(self.plan_pub)
         self.server = self.robot = self.map_subscription = self.map_input = None
         return TransitionCallbackReturn.SUCCESS

@@ -47,6 +47,12 @@ class RobotPose:
         self.buffer = Buffer() if Buffer is not None else None
         self.listener = TransformListener(self.buffer, node) if Buffer is not None else None
 
+    def close(self, node) -> None:
+        """Remove the subscriptions (the node's cleanup)."""
+        node.destroy_subscription(self.subscription)
+        if self.listener is not None:
+            self.listener.unregister()
+
     def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
         self.last = conversions.pose_input(msg)
 
