@@ -17,7 +17,7 @@ ifeq ($(strip $(ROS_DOMAIN_ID)),)
 unexport ROS_DOMAIN_ID
 endif
 
-.PHONY: run test test-fast bench report clean
+.PHONY: run test test-fast bench report clean interfaces
 
 $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -25,12 +25,21 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps -e .
 	touch $@
 
+# nav2_msgs (ComputePathToPose) and bond (Status) for the planner, built once into the venv by
+# CMake from the wheels (about 30 s). Without CMake or a compiler it says what is missing and
+# goes on: the planner's tests then skip, saying why, and the stamp is not written.
+IFACE_STAMP := $(VENV)/.aeq_ros-interfaces
+$(IFACE_STAMP): $(wildcard interfaces/*.cmake interfaces/*/* interfaces/*/*/*) | $(STAMP)
+	if $(PY) scripts/build_interfaces.py; then touch $@; else test $$? -eq 2; fi
+
+interfaces: $(IFACE_STAMP)
+
 # The three nodes on scene1 with AEQ, started without a launch file; ends by itself.
 run: $(STAMP)
 	$(PY) -m aeq_ros.rosenv $(VENV)/bin/bringup --scene scene1 --algorithm aeq
 
 # Every layer (test/unit, test/node, test/system, the lint tests): CI's command.
-test: $(STAMP)
+test: $(STAMP) $(IFACE_STAMP)
 	$(PY) -m aeq_ros.rosenv $(PY) -m pytest -q
 
 # The unit layer only: no processes, no ROS graph; seconds once the kernel is compiled.
@@ -38,10 +47,11 @@ test-fast: $(STAMP)
 	$(PY) -m pytest -q test/unit
 
 # The figures in the README: the training kernel, then the nodes (map to plan, `make run`).
-bench: $(STAMP)
+bench: $(STAMP) $(IFACE_STAMP)
 	$(PY) scripts/benchmark_core.py
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_nodes.py
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_real_maps.py
+	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_planner.py
 
 # Regenerate docs/results/ (tables, pictures, every run) from the paper's scenes and larger maps.
 report: $(STAMP)

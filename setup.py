@@ -40,6 +40,7 @@ setup(
         'console_scripts': [
             'gridmap = aeq_ros.nodes.console:gridmap',
             'learner = aeq_ros.nodes.console:learner',
+            'planner = aeq_ros.nodes.console:planner',
             'monitor = aeq_ros.nodes.console:monitor',
             'recorder = aeq_ros.nodes.console:recorder',
             'bringup = aeq_ros.bringup:main',

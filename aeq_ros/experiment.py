@@ -208,7 +208,8 @@ def run_experiment(grid: Grid, algorithms: List[str], seeds: range, episodes: in
                                      occupied_xy))
             runs.append(run)
     first = LearnerConfig(algorithm=algorithms[0], **(overrides or {}))
-    return {'scene': grid.name, 'optimal_length': optimal_moves(grid, first), 'runs': runs}
+    return {'scene': grid.name, 'optimal_length': optimal_moves(grid, first, max_cells=None),
+            'runs': runs}
 
 
 def setting_problems(algorithms: List[str], overrides: Dict[str, Any]) -> List[str]:

@@ -44,6 +44,8 @@ GOAL_OCCUPIED = 'GOAL_OCCUPIED'
 NO_VALID_PATH = 'NO_VALID_PATH'
 TF_ERROR = 'TF_ERROR'
 TIMEOUT = 'TIMEOUT'
+# The largest planning grid on which a learner node computes the least-cost optimum it logs.
+OPTIMUM_MAX_CELLS = 250_000
 DRAWN_COLUMNS = 80
 
 
@@ -95,16 +97,22 @@ class RunStart:
     trivial: bool = False
 
 
-def optimal_moves(grid: Grid, config: LearnerConfig) -> Optional[int]:
+def optimal_moves(grid: Grid, config: LearnerConfig, shortest: Optional[int] = None,
+                  max_cells: Optional[int] = OPTIMUM_MAX_CELLS) -> Optional[int]:
     """
-    Return the moves of the plan a certain learner ends on (None: the goal cannot be reached).
+    Return the moves of the plan a certain learner ends on (None: unreachable, or not computed).
 
-    A shortest 4-connected path's, or with costs or diagonals (go_explore) a least-cost path's,
-    by Dijkstra on the same moves and costs: the optimum the logs and the monitor compare with.
+    A shortest 4-connected path's (``shortest``, when already known), or with costs or
+    diagonals (go_explore) a least-cost path's, by Dijkstra on the same moves and costs: the
+    optimum the logs and the monitor compare with. The Dijkstra is skipped above ``max_cells``
+    (None: never): on such a map it costs about as much as the learner, which ends on a
+    least-cost path anyway (docs/real_maps.md).
     """
     travel = travel_costs(grid, config)
     if config.connectivity == 4 and travel.shape[0] <= 1:
-        return shortest_path_length(grid)
+        return shortest_path_length(grid) if shortest is None else shortest
+    if max_cells is not None and grid.rows * grid.cols > max_cells:
+        return None
     found = least_cost_path(grid, config.connectivity, travel)
     return None if found is None else len(found[1]) - 1
 
@@ -209,10 +217,13 @@ class PlanningSession:
                                 'closer than robot_radius to one')
         grid = Grid(self.blocked, self.start, self.goal, costs=self.planning and
                     self.planning.costs)
-        self.optimal_length = optimal_moves(grid, self.config)
-        if self.optimal_length is None:
+        # Any 8-connected path (no corner cutting) has a 4-connected one beside it: one search
+        # says whether the goal can be reached, whatever the moves.
+        shortest = shortest_path_length(grid)
+        if shortest is None:
             raise PlanError(NO_VALID_PATH, 'no free 4-connected path joins the start to the '
                             'goal, so training would be hopeless')
+        self.optimal_length = optimal_moves(grid, self.config, shortest)
         return grid
 
     def unchanged(self) -> bool:
@@ -377,9 +388,10 @@ class PlanningSession:
                if run.resumed_from is not None else
                f'warm, from the last Q-table, greedy with probability {self.config.epsilon}'
                if run.warm else 'fresh')
+        optimum = 'optimum not computed on a map this large' if self.optimal_length is None \
+            else f'shortest path {self.optimal_length} moves'
         text = (f'{self.config.algorithm} run {run.run_id} starts {how} after {why}: '
-                f'{self.start} -> {self.goal} (row, column from the top), shortest path '
-                f'{self.optimal_length} moves')
+                f'{self.start} -> {self.goal} (row, column from the top), {optimum}')
         if self.planning is not None and (self.planning.factor > 1 or
                                           self.planning.radius_cells > 0):
             text += f'; {self.planning.describe()}'

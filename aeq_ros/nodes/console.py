@@ -28,7 +28,7 @@ import signal
 import sys
 from typing import List, Optional
 
-NODES = ('gridmap', 'learner', 'monitor', 'recorder')
+NODES = ('gridmap', 'learner', 'planner', 'monitor', 'recorder')
 
 
 def _stop_while_importing(signum, frame):
@@ -59,6 +59,11 @@ def gridmap() -> None:
 def learner() -> None:
     """Run the learner node (console script ``learner``)."""
     run('learner')
+
+
+def planner() -> None:
+    """Run the nav2 planner node (console script ``planner``)."""
+    run('planner')
 
 
 def monitor() -> None:

@@ -56,5 +56,5 @@ def test_the_scripts_end_quietly_while_importing_unless_handlers_were_chosen():
 
 def test_python_m_aeq_ros_nodes_names_the_nodes():
     with pytest.raises(SystemExit) as ended:
-        console.main(['planner'])
-    assert 'gridmap,learner,monitor,recorder' in str(ended.value)
+        console.main(['navigator'])
+    assert 'gridmap,learner,planner,monitor,recorder' in str(ended.value)
