@@ -181,8 +181,13 @@ def ros_value(value: object) -> str:
 
 def node_command(name: str, params_files: List[str], parameters: Dict[str, object],
                  namespace: str) -> List[str]:
-    """Return the command line of one node process."""
-    command = [sys.executable, '-m', f'aeq_ros.nodes.{name}', '--ros-args']
+    """
+    Return the command line of one node process.
+
+    ``-P``: ``python -m`` would put the working folder first on sys.path, so that a ``yaml.py``
+    there would be imported by every node instead of PyYAML.
+    """
+    command = [sys.executable, '-P', '-m', f'aeq_ros.nodes.{name}', '--ros-args']
     for path in params_files:
         command += ['--params-file', path]
     for key, value in parameters.items():

@@ -61,8 +61,8 @@ def collect(node, executor, gridmap_args, learner_args):
     subscriptions.append(node.create_subscription(DiagnosticArray, 'diagnostics', lambda msg: (
         done.extend(s for s in msg.status if s.name == 'learner'
                     and s.message.startswith('finished'))), 10))
-    processes = [subprocess.Popen([sys.executable, '-m', f'aeq_ros.nodes.{name}', '--ros-args']
-                                  + arguments, stdout=subprocess.DEVNULL,
+    processes = [subprocess.Popen([sys.executable, '-P', '-m', f'aeq_ros.nodes.{name}',
+                                   '--ros-args'] + arguments, stdout=subprocess.DEVNULL,
                                   stderr=subprocess.DEVNULL)
                  for name, arguments in (('learner', learner_args), ('gridmap', gridmap_args))]
     try:

@@ -22,11 +22,13 @@ diagnostics, its log and the files it leaves.
 import json
 import os
 import signal
+import zipfile
 
-from aeq_ros.core.checkpoint import (CheckpointLock, CheckpointPathError, kernel_problems,
-                                     load_checkpoint, resume, save_checkpoint)
+from aeq_ros.core.checkpoint import (CheckpointError, CheckpointLock, CheckpointPathError,
+                                     kernel_problems, load_checkpoint, resume, save_checkpoint)
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.kernel import C_CONVERGENCE_EPISODE, C_PATH_MOVES, C_SEEN_PAIRS
+from aeq_ros.core.kernel import (C_BEST_MOVES, C_CONVERGENCE_EPISODE, C_HEAP_SIZE, C_PATH_MOVES,
+                                 C_SEEN_PAIRS)
 from aeq_ros.core.learners import Trainer
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
@@ -117,10 +119,13 @@ def test_a_second_claim_names_the_first(tmp_path):
     path = str(tmp_path / 'learner.npz')
     stale = tmp_path / '.learner.npz.tmp-cut-short'
     stale.write_bytes(b'half')
-    other = tmp_path / '.other.npz.tmp-in-use'
-    other.write_bytes(b'another path')
+    users = tmp_path / '.learner.npz.tmp-my-notes'
+    users.write_bytes(b'mine')
+    # What a learner killed while it wrote its temporary leaves in the lock file.
+    (tmp_path / 'learner.npz.lock').write_text('node /killed, pid 7\n'
+                                               'temporary .learner.npz.tmp-cut-short\n')
     first = CheckpointLock(path, 'node /first')
-    assert not stale.exists() and other.exists()
+    assert not stale.exists() and users.read_bytes() == b'mine'
     with pytest.raises(CheckpointPathError, match=r'in use by another learner \(node /first, '):
         CheckpointLock(path, 'node /second')
     first.release()
@@ -184,6 +189,8 @@ def test_rejected_checkpoints_are_all_kept_and_stale_temporaries_removed(start_n
     path = tmp_path / 'learner.npz'
     stale = tmp_path / '.learner.npz.tmp-cut-short'
     stale.write_bytes(b'half a checkpoint')
+    (tmp_path / 'learner.npz.lock').write_text('node /killed, pid 7\n'
+                                               'temporary .learner.npz.tmp-cut-short\n')
     for wrong_seed, kept in ((11, 'learner.npz.rejected'), (12, 'learner.npz.rejected.1')):
         save_checkpoint(str(path), trained(20, seed=wrong_seed))
         learner, _ = run_learner(start_node, client, {'checkpoint_path': str(path),
@@ -258,3 +265,183 @@ def test_a_large_budget_keeps_the_checkpoint_small(start_node, client, tmp_path)
     meta, _ = load_checkpoint(str(path))
     assert meta['episode'] >= 1000
     assert os.path.getsize(path) < 50_000  # the map's state, not a million episodes' history
+
+
+# --- what the learner did not write stays -----------------------------------------------------
+
+def test_a_lock_path_that_is_not_a_lock_is_left_as_it_is(tmp_path):
+    path = str(tmp_path / 'learner.npz')
+    lock = tmp_path / 'learner.npz.lock'
+    lock.write_text('DB_PASSWORD=hunter2\n')
+    with pytest.raises(CheckpointPathError, match='not a checkpoint lock file') as refused:
+        CheckpointLock(path, 'node /learner')
+    assert 'hunter2' not in str(refused.value)
+    assert lock.read_text() == 'DB_PASSWORD=hunter2\n'
+    lock.unlink()
+    linked = tmp_path / 'somebody_elses'
+    linked.write_text('')  # empty, as a fresh lock file is: the link alone is the danger
+    os.link(linked, lock)
+    with pytest.raises(CheckpointPathError, match='other hard links'):
+        CheckpointLock(path, 'node /learner')
+    assert linked.read_text() == ''
+
+
+def session_on(path):
+    """Return a planning session on scene1 that keeps its checkpoints at ``path``."""
+    from aeq_ros.core.config import LearnerNodeConfig
+    from aeq_ros.core.session import PlanningSession
+    made = PlanningSession(LearnerConfig(episodes=60, seed=2),
+                           LearnerNodeConfig(checkpoint_path=str(path), checkpoint_every=20))
+    made.blocked, made.start, made.goal = SCENE1.blocked, SCENE1.start, SCENE1.goal
+    return made
+
+
+def test_a_file_that_is_not_a_checkpoint_is_never_replaced_nor_moved(tmp_path):
+    users = tmp_path / 'notes.txt'
+    users.write_text('my notes\n')
+    made = session_on(users)
+    run = made.begin()
+    assert run.resumed_from is None and 'is not an aeq_ros checkpoint' in run.checkpoint_error
+    assert 'my notes' not in run.checkpoint_error
+    made.train_for(60.0)
+    assert users.read_text() == 'my notes\n'
+    assert sorted(os.listdir(tmp_path)) == ['notes.txt', 'notes.txt.lock']
+
+
+def test_a_path_set_at_run_time_never_replaces_what_is_there(tmp_path):
+    made = session_on('')
+    made.begin()
+    for users in (tmp_path / 'notes.txt', tmp_path / 'another_runs.npz'):
+        if users.suffix == '.npz':
+            save_checkpoint(str(users), trained(20, seed=8))  # even a checkpoint of another run
+        else:
+            users.write_text('my notes\n')
+        before = users.read_bytes()
+        made.node_config.checkpoint_path = str(users)
+        assert 'did not write' in made.save()
+        assert users.read_bytes() == before
+    fresh = tmp_path / 'new.npz'
+    made.node_config.checkpoint_path = str(fresh)
+    assert made.save() is None and made.save() is None  # its own file: replaced
+    assert load_checkpoint(str(fresh))[0]['seed'] == 2
+
+
+# --- a checkpoint is data, not trust ----------------------------------------------------------
+
+SWEEPING = {'algorithm': 'prioritized_sweeping', 'episodes': 60, 'seed': 3,
+            'planning_steps': 1}
+
+
+def pending_heap(settings=SWEEPING):
+    """Return a prioritized_sweeping trainer on scene1 with three backups queued, in order."""
+    trainer = Trainer(SCENE1, LearnerConfig(**settings))
+    trainer.train(20)
+    trainer.heap_position[trainer.heap[:trainer.counters[C_HEAP_SIZE]]] = -1
+    trainer.heap[:3] = (5, 7, 9)
+    trainer.heap_position[[5, 7, 9]] = (0, 1, 2)
+    trainer.heap_priority[[5, 7, 9]] = (3.0, 2.0, 1.0)
+    trainer.counters[C_HEAP_SIZE] = 3
+    return trainer
+
+
+def duplicate_first(trainer):
+    """Queue the first state of the heap twice."""
+    size = int(trainer.counters[C_HEAP_SIZE])
+    trainer.heap[size] = trainer.heap[0]
+    trainer.counters[C_HEAP_SIZE] = size + 1
+
+
+def full_of_copies(trainer):
+    """Mark the heap full, every slot the same state."""
+    trainer.heap[:] = trainer.heap[0]
+    trainer.counters[C_HEAP_SIZE] = trainer.heap.size
+
+
+@pytest.mark.parametrize('change, words', [
+    (duplicate_first, 'more than once'),
+    (full_of_copies, 'more than once'),
+    (lambda t: t.counters.__setitem__(C_HEAP_SIZE, t.heap.size + 1), 'at most'),
+])
+def test_a_queue_is_a_set_of_distinct_states(change, words):
+    trainer = pending_heap()
+    assert kernel_problems(trainer) == []
+    found = damaged(trainer, change)
+    assert any(words in problem for problem in found), found
+
+
+def through_a_wall(trainer):
+    """Make the greedy path go through an obstacle beside it."""
+    moves = int(trainer.counters[C_PATH_MOVES])
+    for index in range(1, moves):
+        row, col = trainer.path[index]
+        before, after = tuple(trainer.path[index - 1]), tuple(trainer.path[index + 1])
+        for wall in ((row - 1, col), (row + 1, col), (row, col - 1), (row, col + 1)):
+            if wall not in (before, after) and 0 <= wall[0] < trainer.grid.rows and \
+                    0 <= wall[1] < trainer.grid.cols and trainer.grid.blocked[wall]:
+                trainer.path[index] = wall
+                return
+    raise AssertionError('no obstacle beside the path')
+
+
+@pytest.mark.parametrize('change', [
+    through_a_wall,
+    lambda t: (t.counters.__setitem__(C_PATH_MOVES, 1), t.path.__setitem__(1, t.grid.goal)),
+    lambda t: t.counters.__setitem__(C_PATH_MOVES, t.counters[C_PATH_MOVES] - 1),
+    lambda t: t.path.__setitem__(2, t.path[0]),
+    lambda t: (t.counters.__setitem__(C_BEST_MOVES, 1), t.best_path.__setitem__(1, t.grid.goal)),
+])
+def test_a_finished_path_is_a_path_from_the_start_to_the_goal(change):
+    words = 'is no path: not over free cells'
+    trainer = trained(300, seed=4)
+    assert kernel_problems(trainer) == []
+    found = damaged(trainer, change)
+    assert any(words in problem for problem in found), found
+
+
+def saved_arrays(path):
+    """Return the arrays of a saved checkpoint."""
+    with np.load(path, allow_pickle=False) as archive:
+        return {name: archive[name].copy() for name in archive.files}
+
+
+def deep_meta(arrays):
+    """Nest the metadata deeper than the JSON reader can follow."""
+    arrays['meta'] = np.array('[' * 100_000 + ']' * 100_000)
+
+
+def huge_rng(arrays):
+    """Put an integer in the random state that the Generator cannot hold."""
+    state = json.loads(str(arrays['rng_state']))
+    state['state']['state'] = 2**200
+    arrays['rng_state'] = np.array(json.dumps(state))
+
+
+@pytest.mark.parametrize('damage, words', [(deep_meta, 'RecursionError'),
+                                           (huge_rng, 'damaged')])
+def test_any_error_while_loading_sets_the_file_aside(tmp_path, damage, words):
+    path = tmp_path / 'learner.npz'
+    made = session_on(path)
+    save_checkpoint(str(path), trained(20, episodes=60, seed=2))
+    arrays = saved_arrays(path)
+    damage(arrays)
+    np.savez(path, **arrays)
+    run = made.begin()
+    assert run.resumed_from is None and words in run.checkpoint_note, run.checkpoint_note
+    assert 'set aside' in run.checkpoint_note and (tmp_path / 'learner.npz.rejected').exists()
+    assert made.trainer.episode == 0
+
+
+def test_a_zip_bomb_is_refused_before_it_is_decompressed(tmp_path):
+    path = tmp_path / 'learner.npz'
+    save_checkpoint(str(path), trained(20))
+    arrays = saved_arrays(path)
+    bomb = tmp_path / 'bomb.npz'
+    with zipfile.ZipFile(bomb, 'w', zipfile.ZIP_DEFLATED) as archive:
+        for name, array in arrays.items():
+            with archive.open(f'{name}.npy', 'w') as member:
+                np.lib.format.write_array(member, array)
+        with archive.open('zzz.npy', 'w', force_zip64=True) as member:  # 256 MB of zeros
+            np.lib.format.write_array(member, np.zeros(2**25))
+    assert bomb.stat().st_size < 1_000_000
+    with pytest.raises(CheckpointError, match='more than a checkpoint|compressed'):
+        resume(str(bomb), Trainer(SCENE1, LearnerConfig()))

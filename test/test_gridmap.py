@@ -160,3 +160,22 @@ def test_a_failed_load_keeps_the_old_map(start_node, client, tmp_path, what, res
     assert call(watcher, GET_MAP, GetMap.Request())[0].map == maps[0]
     assert len(maps) == 1 and gridmap.alive()
     assert 'Traceback' not in gridmap.output()
+
+
+def test_refusals_and_logs_never_show_the_named_file(start_node, client, tmp_path):
+    secret = tmp_path / 'app.env'
+    secret.write_text('DB_PASSWORD=hunter2\nAPI_KEY=sesame\n')
+    watcher = client()
+    gridmap, _ = start_gridmap(start_node, watcher)
+    parameters = AsyncParameterClient(watcher.node, 'gridmap')
+    watcher.wait_for(parameters.services_are_ready, what='the parameter services')
+    future = parameters.set_parameters([Parameter('map_yaml', value=str(secret))])
+    watcher.wait_for(future.done, what='the set_parameters answer')
+    refusal = future.result().results[0]
+    assert not refusal.successful and str(secret) in refusal.reason
+    response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=str(secret)))
+    assert response.result == LoadMap.Response.RESULT_INVALID_MAP_METADATA
+    watcher.wait_for(lambda: 'LoadMap: keeping the old map' in gridmap.output(),
+                     what='the reason in the log')
+    for words in ('hunter2', 'sesame', 'DB_PASSWORD'):
+        assert words not in refusal.reason and words not in gridmap.output()

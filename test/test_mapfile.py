@@ -469,7 +469,7 @@ def test_numbers_as_yaml_cpp_reads_them(tmp_path):
     ({'image': None}, ["missing required key 'image'"]),
     ({'negate': None}, ["'negate'"]),
     ({'free_thresh': None}, ["'free_thresh'"]),
-    ({'mode': 'bogus'}, ["unknown 'mode'", 'bogus']),
+    ({'mode': 'bogus'}, ["unknown 'mode'", 'a str of length 5']),
     ({'mode': 3}, ["unknown 'mode'"]),
     ({'image': ['a.png', 'b.png']}, ["'image' must be a file name"]),
     ({'image': 123}, ["'image' must be a file name"]),
@@ -507,6 +507,40 @@ def test_not_yaml_or_not_a_mapping(tmp_path, text):
     path.write_text(text)
     with pytest.raises(MapFileError, match='map.yaml'):
         load_map_yaml(str(path))
+
+
+SECRET = 'hunter2'
+
+
+@pytest.mark.parametrize('text', [
+    f'DB_PASSWORD={SECRET}\n',
+    f'root:x:0:0:{SECRET}:/root:/bin/bash\n',
+    f'key: [{SECRET}\n',
+    f'a: b\n\t{SECRET}: c\n',
+    f'image: a.png\nresolution: {SECRET}\n',
+    f'image: a.png\nresolution: 0.05\norigin: {SECRET}\n',
+    f'image: a.png\nresolution: 0.05\norigin: [0, {SECRET}, 0]\n',
+    f'image: a.png\nresolution: 0.05\norigin: [0, 0, 0]\nfree_thresh: 0.2\n'
+    f'occupied_thresh: 0.6\nmode: {SECRET}\n',
+    f'image: a.png\nresolution: 0.05\norigin: [0, 0, 0]\nfree_thresh: 0.2\n'
+    f'occupied_thresh: 0.6\nnegate: {SECRET}\n',
+    f'image: [{SECRET}]\n',
+    f'when: 2001-02-30 # {SECRET}\n',
+])
+def test_a_refusal_names_the_file_and_the_problem_never_its_contents(tmp_path, text):
+    path = tmp_path / 'secrets.env'
+    path.write_text(text)
+    with pytest.raises(MapFileError) as info:
+        load_map_yaml(str(path))
+    assert str(path) in str(info.value) and SECRET not in str(info.value), str(info.value)
+
+
+@pytest.mark.parametrize('resolution', ['1e-320', '1e300', '1e39', '-1e-45'])
+def test_a_resolution_float32_cannot_hold_is_refused(tmp_path, resolution):
+    _rgba_image(tmp_path)
+    path = write_yaml(tmp_path / 'map.yaml', resolution=float(resolution))
+    with pytest.raises(MapFileError, match="'resolution' must be a positive number"):
+        load_map_yaml(path)
 
 
 def test_binary_yaml_file(tmp_path):

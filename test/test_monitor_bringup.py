@@ -547,4 +547,43 @@ def test_a_second_monitor_appends_to_its_csv(client, processes, tmp_path):
     monitor = start_monitor(processes, '/append_check', f'csv_path:={other}')
     publisher, received = connect(client, '/append_check')  # it is up
     assert processes.stop(monitor) == 0
-    assert 'holds something else' in output(monitor) and other.read_text() == 'my,own\n1,2\n'
+    assert 'not a CSV file of this monitor' in output(monitor)
+    assert other.read_text() == 'my,own\n1,2\n'
+
+
+def test_no_csv_field_can_start_a_line(client, processes, tmp_path):
+    # A peer on the domain names a new file and sends a run_id that would put a command on a
+    # line of its own; an empty file there already is not the monitor's either.
+    script = tmp_path / 'profile.sh'
+    empty = tmp_path / 'empty.csv'
+    empty.write_text('')
+    monitor = start_monitor(processes, '/csv_escape', f'csv_path:={script}')
+    publisher, received = connect(client, '/csv_escape')
+    hostile = '\n$(touch pwned)\r\n\u2028x\\n'
+    publisher.publish(episode_message(hostile, 0, True, 22, False))
+    spin_until(client, lambda: received.rates, 15.0, 'a success rate')
+    parameters = AsyncParameterClient(client.node, '/csv_escape/monitor')
+    future = parameters.set_parameters([Parameter('csv_path', value=str(empty))])
+    spin_until(client, future.done, 15.0, 'the set_parameters answer')
+    assert processes.stop(monitor) == 0
+    lines = script.read_text(encoding='utf-8').split('\n')
+    assert len(lines) == 3 and lines[2] == '', lines  # the header, one row, the last newline
+    assert lines[1].startswith('\\x0a$(touch pwned)\\x0d\\x0a\\u2028x\\x5cn,0,'), lines
+    with open(script, newline='', encoding='utf-8') as file:
+        assert [row['run_id'] for row in csv.DictReader(file)] == [
+            '\\x0a$(touch pwned)\\x0d\\x0a\\u2028x\\x5cn']
+    assert empty.read_text() == '' and 'not a CSV file of this monitor' in output(monitor)
+
+
+def test_no_node_imports_from_the_working_folder(tmp_path):
+    # A yaml.py (PyYAML's name, which every node imports) planted where bringup is started.
+    hijacked = tmp_path / 'hijacked'
+    for name in ('yaml', 'numpy'):
+        (tmp_path / f'{name}.py').write_text(
+            f'open({str(hijacked)!r}, "a").write("{name} imported\\n")\n'
+            f'raise ImportError("the planted {name}.py")\n')
+    bringup = os.path.join(os.path.dirname(sys.executable), 'bringup')
+    done = subprocess.run([bringup, '--episodes', '20'], capture_output=True, text=True,
+                          env=ENV, cwd=tmp_path, timeout=120)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert not hijacked.exists(), hijacked.read_text()

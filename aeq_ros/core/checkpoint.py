@@ -19,24 +19,30 @@ A checkpoint is a NumPy ``.npz`` archive of plain arrays plus one JSON text of m
 hash, shape, start, goal, algorithm, seed, episode and every training setting). Its size follows
 the map, not the episode budget (aeq_ros.core.learners.Trainer.state_arrays). Saving writes a
 temporary file beside the target and moves it over with ``os.replace``, so a crash never leaves
-half a file under the checkpoint's name; the temporaries of a write cut short (SIGKILL) are
-removed by the next learner that claims the path. Loading never unpickles
-(``allow_pickle=False``) and checks every value the compiled kernel trusts before the first step.
+half a file under the checkpoint's name; the lock file names the temporary while it is written,
+so the next learner that claims the path removes that one (a write cut short by SIGKILL) and no
+other file. Loading never unpickles (``allow_pickle=False``), refuses a file larger than the
+run's state could make and an archive with compressed members (no zip bomb), and checks every
+structure the compiled kernel indexes before the first step; any error while loading, of any
+type, rejects the file.
 
 What the user has at the path stays: anything but a regular file there is refused
-(aeq_ros.core.files), a rejected checkpoint is renamed to the first free ``.rejected``,
-``.rejected.1``, ... and a lock file (``PATH.lock``, held with ``flock`` while the learner lives)
-keeps a second learner from writing over the first one's checkpoint.
+(aeq_ros.core.files), and so is a file that does not begin as an aeq_ros checkpoint; a rejected
+checkpoint is renamed to the first free ``.rejected``, ``.rejected.1``, ...; a file is replaced
+only once it is this learner's own (it wrote it, or resumed from it). A lock file (``PATH.lock``,
+held with ``flock`` while the learner lives) keeps a second learner from writing over the first
+one's checkpoint; a ``PATH.lock`` that is not such a lock, or has other hard links, is refused.
 """
 
 from dataclasses import asdict
 import fcntl
-import glob
 import hashlib
 import json
 import os
+import re
+import stat
 import tempfile
-from typing import Any, Dict, List, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 import zipfile
 
 from aeq_ros.core.files import NotARegularFile, open_regular, path_problem
@@ -45,9 +51,15 @@ from aeq_ros.core.kernel import (C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENC
                                  C_ENV_STEPS, C_HEAP_SIZE, C_PATH_MOVES, C_PLANNING_UPDATES,
                                  C_SEEN_PAIRS, C_STABLE_EPISODES, C_STOPPED)
 from aeq_ros.core.learners import Trainer
+from aeq_ros.core.paths import is_valid_path
 import numpy as np
 
 FORMAT = 'aeq_ros-checkpoint-2'
+MAX_MEMBERS = 32  # a checkpoint has 16 arrays
+HEADROOM_BYTES = 1 << 20  # the metadata and the archive's own records, beside the arrays
+# The local header of a zip's first member, as np.savez writes a trainer's arrays: q first.
+FIRST_MEMBER = b'q.npy'
+LOCK_LINE = re.compile(r'[^\n]*, pid \d+\n(temporary [^\n/]+\n)?')
 
 
 class CheckpointError(ValueError):
@@ -76,9 +88,14 @@ def _temporary_prefix(path: str) -> str:
     return f'.{os.path.basename(path)}.tmp-'
 
 
-def save_checkpoint(path: str, trainer: Trainer) -> None:
-    """Write the trainer's state to ``path`` atomically; CheckpointPathError if it is no file."""
-    problem = path_problem(path)
+def save_checkpoint(path: str, trainer: Trainer, lock: Optional['CheckpointLock'] = None) -> None:
+    """
+    Write the trainer's state to ``path`` atomically; CheckpointPathError if it is no file.
+
+    With the ``lock`` of the path, a file already there is replaced only when it is the lock
+    holder's own, and the temporary is named in the lock file while it is written.
+    """
+    problem = path_problem(path) or (lock.replace_problem() if lock else None)
     if problem:
         raise CheckpointPathError(problem)
     meta = dict(identity(trainer), episode=trainer.episode,
@@ -89,22 +106,71 @@ def save_checkpoint(path: str, trainer: Trainer) -> None:
     os.makedirs(folder, exist_ok=True)
     handle, temporary = tempfile.mkstemp(prefix=_temporary_prefix(path), dir=folder)
     try:
+        if lock:
+            lock.note_temporary(os.path.basename(temporary))
         with os.fdopen(handle, 'wb') as out:
             np.savez(out, **arrays)
             out.flush()
             os.fsync(out.fileno())
-        problem = path_problem(path)  # something put there while this one was written
+        # Something put there while this one was written stays too.
+        problem = path_problem(path) or (lock.replace_problem() if lock else None)
         if problem:
             raise CheckpointPathError(problem)
         os.replace(temporary, path)
+        if lock:
+            lock.adopt()
     except BaseException:
         if os.path.exists(temporary):
             os.unlink(temporary)
         raise
+    finally:
+        if lock:
+            lock.note_temporary(None)
 
 
-def load_checkpoint(path: str) -> Tuple[Dict[str, Any], Dict[str, np.ndarray]]:
-    """Read a checkpoint's metadata and arrays; raise CheckpointError naming what is wrong."""
+def not_ours(path: str) -> str:
+    """Say that ``path`` holds a file that is no aeq_ros checkpoint, which stays as it is."""
+    return (f'{path} is not an aeq_ros checkpoint (it does not begin as one); it is left as it '
+            'is, and this learner keeps no checkpoint: name a new file')
+
+
+def _begins_as_checkpoint(source) -> bool:
+    """Whether a file begins as np.savez writes a trainer: a zip whose first member is q.npy."""
+    head = source.read(30 + len(FIRST_MEMBER))
+    source.seek(0)
+    return (len(head) == 30 + len(FIRST_MEMBER) and head[:4] == b'PK\x03\x04'
+            and int.from_bytes(head[26:28], 'little') == len(FIRST_MEMBER)
+            and head[30:] == FIRST_MEMBER)
+
+
+def _check_archive(source, path: str, max_bytes: Optional[int]) -> None:
+    """Refuse, before anything is decompressed, a file that could expand beyond its size."""
+    size = os.fstat(source.fileno()).st_size
+    if max_bytes is not None and size > max_bytes:
+        raise CheckpointError(f'{path} is {size} bytes, more than a checkpoint of this run can '
+                              f'be ({max_bytes})')
+    with zipfile.ZipFile(source) as archive:
+        members = archive.infolist()
+        if len(members) > MAX_MEMBERS:
+            raise CheckpointError(f'{path} has {len(members)} members, a checkpoint at most '
+                                  f'{MAX_MEMBERS}')
+        if any(member.compress_type != zipfile.ZIP_STORED or
+               member.file_size != member.compress_size for member in members) or \
+                sum(member.file_size for member in members) > size:
+            raise CheckpointError(f'{path} has compressed members, which a checkpoint never '
+                                  'has')
+    source.seek(0)
+
+
+def load_checkpoint(path: str, max_bytes: Optional[int] = None
+                    ) -> Tuple[Dict[str, Any], Dict[str, np.ndarray]]:
+    """
+    Read a checkpoint's metadata and arrays; raise CheckpointError naming what is wrong.
+
+    CheckpointPathError when the file is no regular file or does not begin as a checkpoint
+    (it is not to be set aside: it is not this program's); a file over ``max_bytes`` or with
+    compressed members is refused before anything is decompressed.
+    """
     try:
         handle = open_regular(path, os.O_RDONLY)
     except NotARegularFile as error:
@@ -113,20 +179,33 @@ def load_checkpoint(path: str) -> Tuple[Dict[str, Any], Dict[str, np.ndarray]]:
         raise
     except OSError as error:
         raise CheckpointError(f'{path} cannot be opened ({error.strerror or error})') from None
-    try:
-        with os.fdopen(handle, 'rb') as source, np.load(source, allow_pickle=False) as archive:
-            arrays = {name: archive[name] for name in archive.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
-        raise CheckpointError(f'{path} is not a readable checkpoint ({error})') from None
+    with os.fdopen(handle, 'rb') as source:
+        if not _begins_as_checkpoint(source):
+            raise CheckpointPathError(not_ours(path))
+        try:
+            _check_archive(source, path, max_bytes)
+            with np.load(source, allow_pickle=False) as archive:
+                arrays = {name: archive[name] for name in archive.files}
+        except CheckpointError:
+            raise
+        except Exception as error:  # noqa: B902 (whatever a crafted file raises, it is refused)
+            raise CheckpointError(f'{path} is not a readable checkpoint '
+                                  f'({_short(error)})') from None
     if 'meta' not in arrays:
         raise CheckpointError(f'{path} is not an aeq_ros checkpoint (no metadata)')
     try:
         meta = json.loads(str(arrays.pop('meta')))
-    except ValueError as error:
-        raise CheckpointError(f'{path} has unreadable metadata ({error})') from None
+    except Exception as error:  # noqa: B902 (RecursionError on deep nesting, too)
+        raise CheckpointError(f'{path} has unreadable metadata ({_short(error)})') from None
     if not isinstance(meta, dict) or meta.get('format') != FORMAT:
         raise CheckpointError(f'{path} is not an {FORMAT} file')
     return meta, arrays
+
+
+def _short(error: BaseException) -> str:
+    """Name an error in a few words (its type, and the start of its message)."""
+    text = str(error)
+    return type(error).__name__ + (f': {text[:120]}' if text else '')
 
 
 def kernel_problems(trainer: Trainer) -> List[str]:
@@ -147,10 +226,7 @@ def kernel_problems(trainer: Trainer) -> List[str]:
         if not -1 <= moves < cells:
             found.append(f'its {what} length {moves} is not in -1..{cells - 1}')
         elif moves >= 0:
-            path = cells_of[:moves + 1]
-            if not ((path >= 0).all() and (path[:, 0] < rows).all() and
-                    (path[:, 1] < cols).all()):
-                found.append(f'its {what} leaves the map')
+            found.extend(_path_problems(trainer, cells_of[:moves + 1], what))
     if not -1 <= counters[C_CERTIFIED_EPISODE] < max(trainer.episode, 0) or \
             counters[C_STOPPED] not in (0, 1):
         found.append('its certainty counters are out of range')
@@ -184,21 +260,39 @@ def kernel_problems(trainer: Trainer) -> List[str]:
     return found
 
 
+def _path_problems(trainer: Trainer, cells: np.ndarray, what: str) -> List[str]:
+    """Check a saved path: on the map, free cells, 4-adjacent steps, start to goal, no loop."""
+    grid = trainer.grid
+    if not ((cells >= 0).all() and (cells[:, 0] < grid.rows).all() and
+            (cells[:, 1] < grid.cols).all()):
+        return [f'its {what} leaves the map']
+    path = [(int(row), int(col)) for row, col in cells]
+    if not is_valid_path(path, grid) or len(set(path)) != len(path):
+        return [f'its {what} is no path: not over free cells in single steps from the start to '
+                'the goal, each cell once']
+    return []
+
+
 def _heap_problems(trainer: Trainer, cells: int) -> List[str]:
-    """Check prioritized sweeping's queue: its size, its states and their positions."""
+    """Check prioritized sweeping's queue: distinct states, matching positions, heap order."""
     size = int(trainer.counters[C_HEAP_SIZE])
-    heap, position = trainer.heap, trainer.heap_position
-    if not 0 <= size <= heap.size:
-        return [f'its backup queue holds {size} states, at most {heap.size} fit']
+    heap, position, priority = trainer.heap, trainer.heap_position, trainer.heap_priority
+    room = min(heap.size, position.size, priority.size, cells)
+    if not 0 <= size <= room:
+        return [f'its backup queue holds {size} states, at most {room} fit']
     queued = heap[:size]
-    if size and not ((queued >= 0) & (queued < min(cells, position.size))).all():
-        return [f'its backup queue holds states outside 0..{cells - 1}']
+    if size and not ((queued >= 0) & (queued < room)).all():
+        return [f'its backup queue holds states outside 0..{room - 1}']
+    if np.unique(queued).size != size:
+        return ['its backup queue holds a state more than once']
     expected = np.full(position.size, -1, dtype=np.int64)
     expected[queued] = np.arange(size)
     if not np.array_equal(position, expected):
         return ['its backup queue and its positions disagree']
-    if not (np.isfinite(trainer.heap_priority) & (trainer.heap_priority >= 0)).all():
+    if not (np.isfinite(priority) & (priority >= 0)).all():
         return ['its backup priorities are not finite and non-negative']
+    if size > 1 and (priority[queued[1:]] > priority[queued[(np.arange(1, size) - 1) // 2]]).any():
+        return ['its backup queue is not in priority order']
     return []
 
 
@@ -210,17 +304,23 @@ def resume(path: str, trainer: Trainer) -> int:
     not a regular file, and CheckpointError when there is one that does not match this map,
     start, goal and settings, or is damaged (the trainer is then not to be used).
     """
-    meta, arrays = load_checkpoint(path)
+    limit = sum(array.nbytes for array in trainer.state_arrays().values()) + HEADROOM_BYTES
+    meta, arrays = load_checkpoint(path, limit)
     wanted = identity(trainer)
-    differs = [key for key in wanted if meta.get(key) != wanted[key]]
+    try:
+        differs = [key for key in wanted if meta.get(key) != wanted[key]]
+    except Exception as error:  # noqa: B902 (a comparison that recurses too deep, say)
+        raise CheckpointError(f'{path} has unusable metadata ({_short(error)})') from None
     if differs:
         raise CheckpointError(f'{path} belongs to another run (its {", ".join(differs)} '
                               f'differ{"s" if len(differs) == 1 else ""})')
     try:
         trainer.load_state_arrays(arrays)
+        problems = kernel_problems(trainer)
     except (KeyError, ValueError) as error:
         raise CheckpointError(f'{path} is damaged: {error}') from None
-    problems = kernel_problems(trainer)
+    except Exception as error:  # noqa: B902 (OverflowError from a crafted random state, ...)
+        raise CheckpointError(f'{path} is damaged: {_short(error)}') from None
     if problems:
         raise CheckpointError(f'{path} is damaged: {"; ".join(problems)}')
     return trainer.episode
@@ -241,37 +341,95 @@ def set_aside(path: str) -> str:
 
 
 class CheckpointLock:
-    """The claim of one learner on a checkpoint path: ``PATH.lock``, held with flock."""
+    """
+    The claim of one learner on a checkpoint path: ``PATH.lock``, held with flock.
+
+    The lock file holds one line naming the holder and, while a checkpoint is written, a second
+    one naming its temporary. What is at the path is the holder's own once it wrote it or
+    resumed from it (:meth:`adopt`); until then a file there is not replaced.
+    """
 
     def __init__(self, path: str, owner: str):
         """
-        Claim ``path`` for ``owner`` (words naming this learner), and remove stale temporaries.
+        Claim ``path`` for ``owner`` (words naming this learner), and remove a stale temporary.
 
-        Raises CheckpointPathError naming the holder when another learner has the path.
+        Raises CheckpointPathError naming the holder when another learner has the path, and
+        naming the problem when ``PATH.lock`` is not a lock file of this program.
         """
-        self.path, self._handle, lock_path = path, None, path + '.lock'
-        try:
-            folder = os.path.dirname(os.path.abspath(path))
-            os.makedirs(folder, exist_ok=True)
-            handle = open_regular(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
-        except OSError as error:
-            where = f' ({error.filename})' if error.filename else ''
-            raise CheckpointPathError(f'cannot write the checkpoint {path}: '
-                                      f'{error.strerror or error}{where}') from None
+        self.path, self._handle, self.lock_path = path, None, path + '.lock'
+        self._owner = f'{" ".join(owner.split())}, pid {os.getpid()}\n'
+        self._own: Optional[Tuple[int, int]] = None  # (device, inode) of this holder's file
+        handle = self._open()
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
-            holder = os.read(handle, 200).decode(errors='replace').strip() or 'unknown'
+            holder = os.read(handle, 200).decode(errors='replace').split('\n')[0] or 'unknown'
             os.close(handle)
             raise CheckpointPathError(f'{path} is in use by another learner ({holder}, holding '
-                                      f'{lock_path}); this one keeps no checkpoint') from None
+                                      f'{self.lock_path}); this one keeps no checkpoint') from None
         self._handle = handle
-        os.ftruncate(self._handle, 0)
-        os.pwrite(self._handle, f'{owner}, pid {os.getpid()}\n'.encode(), 0)
-        for stale in glob.glob(os.path.join(glob.escape(folder),
-                                            glob.escape(_temporary_prefix(path)) + '*')):
-            if not path_problem(stale):  # a write of an earlier learner, cut short
+        earlier = self._read_lock()
+        self._write_lock(None)
+        if earlier.startswith('temporary '):  # a write of the last holder, cut short
+            stale = os.path.join(os.path.dirname(os.path.abspath(path)), earlier[10:])
+            if earlier[10:].startswith(_temporary_prefix(path)) and os.path.lexists(stale) \
+                    and not path_problem(stale):
                 os.unlink(stale)
+
+    def _open(self) -> int:
+        """Open (or make) the lock file: a regular file, one link, holding a lock line or empty."""
+        try:
+            os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
+            handle = open_regular(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as error:
+            where = f' ({error.filename})' if error.filename else ''
+            raise CheckpointPathError(f'cannot write the checkpoint {self.path}: '
+                                      f'{error.strerror or error}{where}') from None
+        info, text = os.fstat(handle), os.pread(handle, 1000, 0)
+        problem = None
+        if info.st_nlink != 1:
+            problem = 'it has other hard links, so writing it would change another file'
+        elif info.st_size > 500 or (text and not LOCK_LINE.fullmatch(
+                text.decode(errors='replace'))):
+            problem = 'it is not a checkpoint lock file'
+        if problem:
+            os.close(handle)
+            raise CheckpointPathError(f'{self.lock_path} is left as it is: {problem}; this '
+                                      f'learner keeps no checkpoint at {self.path}')
+        return handle
+
+    def _read_lock(self) -> str:
+        """Return the lock file's second line ('' if none): the temporary being written."""
+        lines = os.pread(self._handle, 1000, 0).decode(errors='replace').split('\n')
+        return lines[1] if len(lines) > 1 else ''
+
+    def _write_lock(self, temporary: Optional[str]) -> None:
+        text = self._owner + (f'temporary {temporary}\n' if temporary else '')
+        os.pwrite(self._handle, text.encode(), 0)
+        os.ftruncate(self._handle, len(text.encode()))
+
+    def note_temporary(self, name: Optional[str]) -> None:
+        """Name in the lock file the temporary being written (None: none any more)."""
+        if self._handle is not None:
+            self._write_lock(name)
+
+    def adopt(self) -> None:
+        """Take the file now at the path as this holder's own (written by it, or resumed)."""
+        info = os.lstat(self.path)
+        self._own = (info.st_dev, info.st_ino)
+
+    def replace_problem(self) -> Optional[str]:
+        """Return why the file at the path must not be replaced by this holder, or None."""
+        try:
+            info = os.lstat(self.path)
+        except FileNotFoundError:
+            return None
+        except OSError as error:
+            return f'{self.path} cannot be examined ({error.strerror or error})'
+        if stat.S_ISREG(info.st_mode) and (info.st_dev, info.st_ino) == self._own:
+            return None
+        return (f'{self.path} is a file this learner did not write; it is left as it is, and '
+                'this learner keeps no checkpoint there: name a new file')
 
     def release(self) -> None:
         """Give the path up (the lock file stays: removing it would race a new claimant)."""

@@ -39,7 +39,8 @@ as they do in map_server.
 
 Like map_server, the loader does not check the thresholds: values outside [0, 1], or a
 ``free_thresh`` at or above ``occupied_thresh``, load the way map_server loads them. Unlike
-map_server, it refuses a resolution that is not a positive finite number and an origin that is
+map_server, it refuses a resolution that is not a positive number a float32 holds (the
+OccupancyGrid's type: 1e-320 would be 0 there, 1e300 infinite), an origin that is
 not finite, and a scale-mode map whose in-between formula is undefined (a 0 / 0).
 
 A MapFileError says which part failed, as map_server's LoadMap result does: ``MISSING`` (no
@@ -51,7 +52,6 @@ from dataclasses import dataclass
 import math
 import os
 import re
-import reprlib
 from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
@@ -126,12 +126,20 @@ class MapData:
 
 # --- YAML -----------------------------------------------------------------------------------
 
-_REPR = reprlib.Repr()  # short and safe on deep or huge values (Python 3.11 takes no kwargs)
-_REPR.maxlevel, _REPR.maxstring, _REPR.maxother, _REPR.maxlist, _REPR.maxdict = 2, 40, 40, 4, 4
-
 
 def _describe(value: Any) -> str:
-    return f'{type(value).__name__} {_REPR.repr(value)}'
+    """Name what a value is, never what it says: a refusal must not show a file's contents."""
+    kind = type(value).__name__
+    if isinstance(value, (str, bytes, list, dict)):
+        return f'a {kind} of length {len(value)}'
+    return f'a {kind}'
+
+
+def _yaml_problem(exc: Exception) -> str:
+    """Say where YAML failed (line and column), never the text it quotes from the file."""
+    mark = getattr(exc, 'problem_mark', None) or getattr(exc, 'context_mark', None)
+    where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark is not None else ''
+    return f'not valid YAML ({type(exc).__name__}{where})'
 
 
 def _as_number(value: Any) -> Optional[float]:
@@ -210,10 +218,8 @@ def _read_yaml(yaml_path: str) -> Dict[Any, Any]:
             doc = next(documents, None)
         finally:
             documents.close()
-    except yaml.YAMLError as exc:
-        raise MapFileError(yaml_path, f'not valid YAML: {exc}') from None
-    except Exception as exc:  # PyYAML raises others too, e.g. ValueError on a bad date.
-        raise MapFileError(yaml_path, f'not valid YAML: {type(exc).__name__}: {exc}') from None
+    except Exception as exc:  # noqa: B902 PyYAML raises others too, e.g. ValueError on a date
+        raise MapFileError(yaml_path, _yaml_problem(exc)) from None
     if not isinstance(doc, dict):
         raise MapFileError(yaml_path, f'a map YAML file must be a mapping of keys to values, '
                            f'not {_describe(doc)}')
@@ -231,9 +237,11 @@ def _parse(doc: Dict[Any, Any], yaml_path: str) -> Dict[str, Any]:
     if '\x00' in image:
         raise MapFileError(yaml_path, "'image' contains a NUL character")
     resolution = _number(doc, 'resolution', yaml_path)
-    if not (math.isfinite(resolution) and resolution > 0.0):
-        raise MapFileError(yaml_path, f"'resolution' must be a positive number of metres per "
-                           f'cell, not {resolution!r}')
+    # OccupancyGrid holds it as a float32: 1e-320 would be 0 there, 1e300 infinite.
+    held = float(np.float32(resolution)) if abs(resolution) < 3.4e38 else math.inf
+    if not (math.isfinite(held) and held > 0.0):
+        raise MapFileError(yaml_path, "'resolution' must be a positive number of metres per "
+                           'cell that a float32 holds (about 1.2e-38 to 3.4e38)')
     origin = _require(doc, 'origin', yaml_path)
     if not isinstance(origin, list):
         raise MapFileError(yaml_path, f"'origin' must be a list [x, y, yaw], not "

@@ -263,6 +263,7 @@ class PlanningSession:
                 first_error = first_error or error
                 continue
             self.trainer, run.warm = trainer, warm
+            self._lock.adopt()  # its format checked: this learner's own from now on
             return
         run.checkpoint_note = f'{first_error}; {set_aside(path)}, starting fresh'
 
@@ -338,7 +339,7 @@ class PlanningSession:
         if problem:
             return self._once(problem)
         try:
-            save_checkpoint(path, self.trainer)
+            save_checkpoint(path, self.trainer, self._lock)
         except CheckpointPathError as error:  # said as when the run began, so said once
             return self._once(str(error))
         except OSError as error:

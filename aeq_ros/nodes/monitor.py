@@ -22,6 +22,7 @@ its summary on diagnostics with each log line; optionally writes every episode t
 import contextlib
 import csv
 import os
+import re
 
 from aeq_ros import conversions
 from aeq_ros.core.config import MonitorConfig
@@ -38,8 +39,16 @@ from std_msgs.msg import Float32
 CSV_COLUMNS = conversions.EPISODE_KEYS + ('windowed_success_rate', 'overall_success_rate')
 
 
+# Characters that could end a line or hide one (a run_id "\n$(command)\n" must not give the
+# command a line of its own in a file that something reads as a script): written as \xNN.
+_LINE_BREAKING = re.compile('[\x00-\x1f\x7f\x85\u2028\u2029\\\\]')
+
+
 def _csv_word(value) -> str:
-    return '' if value is None else str(value).lower() if isinstance(value, bool) else str(value)
+    text = '' if value is None else str(value).lower() if isinstance(value, bool) else str(value)
+    return _LINE_BREAKING.sub(lambda found: f'\\x{ord(found.group()):02x}'
+                              if ord(found.group()) < 256 else f'\\u{ord(found.group()):04x}',
+                              text)
 
 
 class Monitor(Node):
@@ -107,21 +116,27 @@ class Monitor(Node):
             self.tracker.summary())
 
     def open_csv(self) -> None:
-        """Open csv_path (a regular file only, appending to this monitor's earlier CSV)."""
+        """Open csv_path: a new file, or one this monitor wrote before (appended to)."""
         self.close_csv()
         path = self.config.csv_path
         if path:
             try:
-                handle = open_regular(path, os.O_RDWR | os.O_CREAT | os.O_APPEND)
-                self.csv_file = os.fdopen(handle, 'r+', newline='', encoding='utf-8')
-                first_line = self.csv_file.readline()
+                created = True
+                try:
+                    handle = open_regular(path, os.O_RDWR | os.O_CREAT | os.O_EXCL)
+                except FileExistsError:
+                    handle, created = open_regular(path, os.O_RDWR | os.O_APPEND), False
+                self.csv_file = os.fdopen(handle, 'r+', newline='', encoding='utf-8',
+                                          errors='replace')
+                first_line = '' if created else self.csv_file.readline(4096)
             except (OSError, ValueError) as error:
                 return self.csv_failed(error)
-            if first_line and first_line.rstrip('\r\n') != ','.join(CSV_COLUMNS):
-                return self.csv_failed(OSError(f'{path} holds something else than this '
-                                               "monitor's CSV; it is left as it is"))
+            if not created and first_line.rstrip('\r\n') != ','.join(CSV_COLUMNS):
+                return self.csv_failed(OSError(f'{path} is not a CSV file of this monitor (its '
+                                               'first line is not its header); it is left as '
+                                               'it is'))
             self.csv_writer = csv.writer(self.csv_file)
-            if not first_line:
+            if created:
                 self.write_row(CSV_COLUMNS)
 
     def write_row(self, row) -> None:
