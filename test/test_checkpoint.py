@@ -22,6 +22,8 @@ diagnostics, its log and the files it leaves.
 import json
 import os
 import signal
+import subprocess
+import sys
 import zipfile
 
 from aeq_ros.core.checkpoint import (CheckpointError, CheckpointLock, CheckpointPathError,
@@ -445,3 +447,106 @@ def test_a_zip_bomb_is_refused_before_it_is_decompressed(tmp_path):
     assert bomb.stat().st_size < 1_000_000
     with pytest.raises(CheckpointError, match='more than a checkpoint|compressed'):
         resume(str(bomb), Trainer(SCENE1, LearnerConfig()))
+
+
+# --- fuzzing every array, with numba's bounds checks on ---------------------------------------
+
+FUZZ_GRID = np.array([[0, 0, 0, 0, 0], [0, 1, 1, 0, 1], [0, 0, 0, 0, 0], [1, 0, 1, 1, 0]],
+                     dtype=bool)
+
+
+def _fuzz_values(array, cells):
+    """Yield the values to write into an array: the kernel's bounds, far outside, the others."""
+    if array.dtype.kind == 'f':
+        yield from (np.nan, np.inf, -np.inf, -1.0, 1e308)
+    elif array.dtype.kind in 'iu':
+        info = np.iinfo(array.dtype)
+        for value in (-1, -2, 0, 1, 2, 4, cells - 1, cells, cells * 4, -cells, info.max,
+                      info.min):
+            if info.min <= value <= info.max:
+                yield value
+    if array.size:
+        yield array.flat[0]  # a copy of another entry: duplicates in the queue, loops in paths
+
+
+def copies_in_the_queue(arrays):
+    """Yield queues that hold one state several times, their positions agreeing as they can."""
+    heap, size = arrays['heap'], int(arrays['counters'][C_HEAP_SIZE])
+    for count in (size + 2, heap.size):  # a duplicate; a queue marked full, all copies
+        if heap.size < 2 or count > heap.size:
+            continue
+        changed = dict(arrays, heap=heap.copy(), heap_position=np.full_like(heap, -1),
+                       counters=arrays['counters'].copy())
+        changed['heap'][:count] = 3
+        changed['heap_position'][3] = count - 1
+        changed['counters'][C_HEAP_SIZE] = count
+        yield f'the state 3 {count} times in the queue', changed
+
+
+def fuzzed(arrays, cells):
+    """Yield (what, arrays) with one array of a checkpoint changed, every way at every place."""
+    yield from copies_in_the_queue(arrays)
+    for name, array in arrays.items():
+        if array.dtype.kind in 'US':  # the metadata and the random state: JSON texts
+            for text in ('', '{}', '[]', 'null', '{"state": {"state": -1, "inc": 2}}',
+                         '[' * 10_000):
+                yield f'{name}={text[:20]!r}', dict(arrays, **{name: np.array(text)})
+            continue
+        yield f'{name} shortened', dict(arrays, **{name: array.ravel()[:-1]})
+        yield f'{name} as float32', dict(arrays, **{name: array.astype(np.float32)})
+        places = sorted({0, array.size // 2, array.size - 1}) if array.size else []
+        for value in list(_fuzz_values(array, cells)):
+            changed = array.copy()
+            changed[...] = value
+            yield f'{name} all {value}', dict(arrays, **{name: changed})
+            for place in places:
+                changed = array.copy()
+                changed.flat[place] = value
+                yield f'{name}[{place}] = {value}', dict(arrays, **{name: changed})
+
+
+def fuzz_every_array(folder: str) -> None:
+    """Resume every learner from every changed checkpoint and train on: nothing but a refusal."""
+    from aeq_ros.core.config import ALGORITHMS
+    from aeq_ros.core.grid import Grid
+    grid = Grid(FUZZ_GRID, (0, 0), (3, 4))
+    path, failures, accepted, tried = os.path.join(folder, 'fuzzed.npz'), [], 0, 0
+    for algorithm in ALGORITHMS:
+        config = LearnerConfig(algorithm=algorithm, episodes=40, T1=10, T2=10, T3=20, seed=1)
+        trainer = Trainer(grid, config)
+        trainer.train(3)  # early: prioritized_sweeping is certain of its path after a few
+        save_checkpoint(path, trainer)
+        for what, arrays in fuzzed(saved_arrays(path), grid.rows * grid.cols):
+            np.savez(path, **arrays)
+            tried += 1
+            resumed = Trainer(grid, config)
+            try:
+                resume(path, resumed)
+            except CheckpointError:
+                continue
+            except Exception as error:  # noqa: B902 (any other kind escapes the learner)
+                failures.append(f'{algorithm}, {what}: resume raised {error!r}')
+                continue
+            accepted += 1
+            if what.startswith('the state 3'):  # self-healing at times, overflowing at others
+                failures.append(f'{algorithm}: {what} was accepted')
+            try:
+                resumed.train()
+                resumed.final_path()
+            except Exception as error:  # noqa: B902 (IndexError: the kernel left its arrays)
+                failures.append(f'{algorithm}, {what}: training raised {error!r}')
+    print(f'{tried} checkpoints tried, {accepted} accepted, {len(failures)} failures')
+    assert not failures, '\n'.join(failures[:40])
+
+
+def test_no_checkpoint_makes_the_kernel_leave_its_arrays(tmp_path):
+    # A process of its own: numba compiles the kernel afresh with bounds checks (IndexError
+    # instead of memory corruption), in a cache of its own.
+    env = dict(os.environ, NUMBA_BOUNDSCHECK='1', NUMBA_CACHE_DIR=str(tmp_path / 'numba'))
+    done = subprocess.run(
+        [sys.executable, '-P', '-c', 'import sys; sys.path.insert(0, sys.argv[1]); '
+         'from test_checkpoint import fuzz_every_array; fuzz_every_array(sys.argv[2])',
+         os.path.dirname(os.path.abspath(__file__)), str(tmp_path)],
+        capture_output=True, text=True, env=env, timeout=1200)
+    assert done.returncode == 0, (done.stdout + done.stderr)[-6000:]
+    assert ' accepted, 0 failures' in done.stdout

@@ -21,12 +21,16 @@ from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Path
+from nav_msgs.msg import OccupancyGrid, Path
 from nav_msgs.srv import GetPlan
 from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from test_nodes import EVERY, LATCHED, RELIABLE
 
 SCENE1 = load_scene('scene1')
+# A client that keeps every answer of a burst (the default keeps the last 10).
+EVERY_ANSWER = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                          reliability=ReliabilityPolicy.RELIABLE)
 
 
 def pose(cell, frame='map'):
@@ -76,9 +80,12 @@ def test_requests_are_answered_in_turn_while_the_node_keeps_serving(start_node, 
     start_node('learner', {'seed': 4, 'episode_period_s': 0.01})
     start_node('gridmap', {'scene': 'scene1'})
     service = ready_service(watcher)
+    # The first request has no start of its own: it takes the gridmap's, once that has come.
+    watcher.wait_for(lambda: episodes, what='the start and goal of the gridmap')
+    before = len(episodes)
     first = service.call_async(request((11, 11)))
     second = service.call_async(request((11, 0), start=(0, 11)))
-    watcher.wait_for(lambda: len(episodes) >= 20, what='training on the first request')
+    watcher.wait_for(lambda: len(episodes) >= before + 20, what='training on the first request')
     assert not first.done()
     # While the request trains, parameters and topics are served.
     parameters = AsyncParameterClient(watcher.node, 'learner')
@@ -121,3 +128,54 @@ def test_an_impossible_request_gets_an_empty_plan_and_the_reason(start_node, cli
     watcher.wait_for(future.done, timeout=60, what='a good answer')
     assert cells(future.result().plan)[-1] == (11, 11)
     assert learner.alive()
+
+
+def test_an_empty_start_before_any_start_is_answered_at_once(start_node, client):
+    watcher = client()
+    learner = start_node('learner', {'seed': 1})
+    maps = watcher.node.create_publisher(OccupancyGrid, 'map', LATCHED)
+    maps.publish(conversions.grid_to_occupancy(SCENE1, 1.0, [0.0, 0.0, 0.0], 'map',
+                                                watcher.node.get_clock().now().to_msg()))
+    service = ready_service(watcher)
+    watcher.wait_for(lambda: maps.get_subscription_count() >= 1, what='the learner on map')
+    future = service.call_async(request((11, 11)))  # the README's own example
+    watcher.wait_for(future.done, what='the answer to a request without any start')
+    assert future.result().plan.poses == []
+    watcher.wait_for(lambda: 'no start yet' in learner.output(), what='the reason')
+    future = service.call_async(request((11, 11), start=(0, 0)))  # the queue goes on
+    watcher.wait_for(future.done, timeout=60, what='the answer with a start')
+    assert cells(future.result().plan) == core_path((0, 0), (11, 11), seed=1)
+
+
+def test_requests_beyond_the_queue_are_answered_at_once_however_many(start_node, client):
+    watcher = client()
+    episodes = watcher.subscribe(DiagnosticStatus, 'aeq/episode', EVERY)
+    learner = start_node('learner', {'seed': 1, 'episodes': 1_000_000,
+                                     'episode_period_s': 0.01})
+    start_node('gridmap', {'scene': 'scene1'})
+    service = watcher.node.create_client(GetPlan, 'get_plan', qos_profile=EVERY_ANSWER)
+    watcher.wait_for(service.service_is_ready, what='the get_plan service')
+    watcher.wait_for(lambda: episodes, what='training on the map')  # so none lacks a map
+    futures = [service.call_async(request((11, 11 - index % 5))) for index in range(30)]
+    watcher.wait_for(lambda: sum(future.done() for future in futures) == 28, timeout=60,
+                     what='28 immediate answers')
+    assert [future.done() for future in futures[:2]] == [False, False]  # training, waiting
+    assert all(future.result().plan.poses == [] for future in futures[2:])
+    assert learner.output().count('get_plan refused: 2 requests are already') == 28
+
+
+def test_a_request_never_ends_a_scripted_run(start_node, client):
+    watcher = client()
+    episodes = watcher.subscribe(DiagnosticStatus, 'aeq/episode', EVERY)
+    learner = start_node('learner', {'seed': 1, 'episodes': 300, 'episode_period_s': 0.01,
+                                     'exit_when_done': True, 'min_episode_subscribers': 1})
+    start_node('gridmap', {'scene': 'scene1'})
+    service = ready_service(watcher)
+    watcher.wait_for(lambda: episodes, what='the scripted run')
+    for goal in ((40, 40), SCENE1.start):  # off the map; the start itself
+        future = service.call_async(request(goal))
+        watcher.wait_for(future.done, what='the answer')
+        assert future.result().plan.poses == [] and learner.alive()
+    assert 'runs one scripted run (exit_when_done)' in learner.output()
+    assert learner.process.wait(60) == 0, learner.output()
+    assert 'finished 300 episodes' in learner.output()

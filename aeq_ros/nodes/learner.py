@@ -111,8 +111,9 @@ class Learner(Node):
         start, goal = self.plans.endpoints()
         self.session.set_inputs(self.map_input, start or self.start_pose, goal or self.goal_pose)
         if self.session.missing():
-            if self.plans.busy and self.session.missing() == ['map']:
-                self.state.refuse(f'cannot plan after {why}: no map yet')
+            if self.plans.busy:  # e.g. an empty start frame before any start: answer at once
+                missing = ' and no '.join(self.session.missing())
+                self.state.refuse(f'cannot plan after {why}: no {missing} yet')
                 self.plans.answer(Path())
             return self.state.say(f'waiting for {", ".join(self.session.missing())}')
         if self.session.unchanged():  # e.g. the same map republished: keep the run

@@ -19,8 +19,11 @@ The learner's planner service: nav_msgs/GetPlan on ``get_plan``, as nav2's plann
 A request names a start and a goal (PoseStamped in the map frame; an empty start frame means
 the current start). The learner trains on them, and the answer is the plan it publishes on
 ``plan`` when that run ends: the same message. Requests are answered in order; one that comes
-while another trains waits for it, and a third while two are queued is answered at once with
-an empty plan and the reason in the log, so that waiting requests never hold every thread.
+while another trains waits for it, and any more while two are queued are answered at once
+with an empty plan and the reason in the log, so that waiting requests never hold every thread;
+the service keeps every request that arrives (KEEP_ALL), so that a burst loses none. A learner
+with ``exit_when_done`` (bringup's) runs one scripted run and ends with it: it answers every
+request at once with an empty plan and the reason, and a request never ends that run.
 
 rclpy sends a service's response when its callback returns (an ``async`` callback that awaits
 a future stalls Jazzy's executor), so each request waits in its own thread of the learner's
@@ -36,8 +39,11 @@ from aeq_ros import conversions
 from nav_msgs.msg import Path
 from nav_msgs.srv import GetPlan
 from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 MAX_REQUESTS = 2  # one training, one waiting
+EVERY_REQUEST = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                           reliability=ReliabilityPolicy.RELIABLE)
 # Threads of the learner's executor: the default group's one, and one per request.
 EXECUTOR_THREADS = MAX_REQUESTS + 2
 
@@ -63,25 +69,32 @@ class PlanService:
         self.requests = deque()
         self.lock = threading.Lock()
         self.wake = learner.create_guard_condition(self.begin_next)
-        learner.create_service(GetPlan, 'get_plan', self.on_request,
+        learner.create_service(GetPlan, 'get_plan', self.on_request, qos_profile=EVERY_REQUEST,
                                callback_group=ReentrantCallbackGroup())
 
     def on_request(self, request: GetPlan.Request, response: GetPlan.Response):
+        if self.learner.node_config.exit_when_done:
+            return self.refuse(response, 'this learner runs one scripted run (exit_when_done) '
+                               'and ends with it; start one without exit_when_done to plan on '
+                               'request')
         pending = PendingRequest(request)
         with self.lock:
             full = len(self.requests) >= MAX_REQUESTS
             if not full:
                 self.requests.append(pending)
         if full:
-            self.learner.get_logger().error(
-                f'get_plan refused: {MAX_REQUESTS} requests are already training or waiting; '
-                'an empty plan is the answer')
-            return response
+            return self.refuse(response, f'{MAX_REQUESTS} requests are already training or '
+                               'waiting')
         self.wake.trigger()
         while not pending.answered.wait(0.5):
             if not self.learner.context.ok():  # shutting down
                 return response
         response.plan = pending.plan
+        return response
+
+    def refuse(self, response: GetPlan.Response, why: str) -> GetPlan.Response:
+        """Log why a request is not trained on, and answer it with the empty plan at once."""
+        self.learner.get_logger().error(f'get_plan refused: {why}; an empty plan is the answer')
         return response
 
     def begin_next(self) -> None:
