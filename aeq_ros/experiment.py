@@ -32,7 +32,8 @@ import os
 import sys
 from typing import Any, Dict, List, Optional, Tuple
 
-from aeq_ros.core.config import ALGORITHMS, LearnerConfig, LearnerNodeConfig, settings
+from aeq_ros.core.config import (ALGORITHMS, check_value, LearnerConfig, LearnerNodeConfig,
+                                 settings)
 from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.mapfile import load_map_yaml, MapFileError
@@ -102,9 +103,21 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     if unknown or not args.algorithms:
         parser.error(f'unknown algorithm {", ".join(unknown) or "(none given)"}; '
                      f'choose from {", ".join(ALGORITHMS)}')
-    if args.seeds < 1 or args.first_seed < 0 or args.episodes < 1:
-        parser.error('--seeds and --episodes must be at least 1, --first-seed at least 0')
+    problem = number_problem(args)
+    if problem:
+        parser.error(problem)
     return args
+
+
+def number_problem(args: argparse.Namespace) -> Optional[str]:
+    """Return why --episodes, --seeds or --first-seed is out of the learner's ranges, or None."""
+    ranges = {name: meta for name, _, meta in settings(LearnerConfig)}
+    if args.seeds < 1:
+        return f'--seeds must be at least 1, got {args.seeds}'
+    return (check_value('--episodes', args.episodes, ranges['episodes'], int)
+            or check_value('--first-seed', args.first_seed, ranges['seed'], int)
+            or check_value('the last seed (--first-seed + --seeds - 1)',
+                           args.first_seed + args.seeds - 1, ranges['seed'], int))
 
 
 def training_settings(params_file: Optional[str], assignments: List[str]) -> Dict[str, Any]:
@@ -182,7 +195,7 @@ def map_file_grid(yaml_path: str, start_xy: Tuple[float, float], goal_xy: Tuple[
     """
     config = LearnerConfig(**overrides)
     try:
-        data = load_map_yaml(yaml_path)
+        data = load_map_yaml(yaml_path, LearnerNodeConfig.max_cells)  # as the learner node
     except MapFileError as error:
         raise SceneError(str(error), yaml_path) from None
     planning = build_planning_grid(data.values, data.resolution, data.origin,

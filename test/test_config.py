@@ -15,6 +15,7 @@
 """The learner's settings refuse bad values with reasons."""
 
 from aeq_ros.core.config import LearnerConfig
+import pytest
 
 
 def test_config_refuses_bad_values_with_reasons():
@@ -26,3 +27,14 @@ def test_config_refuses_bad_values_with_reasons():
     assert any('episodes must be at least 1' in p for p in problems)
     assert LearnerConfig(step1=0.3).problems() == [
         "step1 + step2 + step3 must be 1 (the paper's rule), got 0.3 + 0.2 + 0.4 = 0.9"]
+
+
+@pytest.mark.parametrize('gamma', [0.0, 1.0])
+def test_the_sweeping_learner_refuses_a_gamma_it_cannot_plan_with(gamma):
+    sweeping = LearnerConfig(algorithm='prioritized_sweeping', gamma=gamma)
+    assert any('prioritized_sweeping needs gamma above 0 and below 1' in problem
+               for problem in sweeping.problems()), sweeping.problems()
+    with pytest.raises(ValueError, match='gamma above 0 and below 1'):
+        sweeping.validated()
+    assert LearnerConfig(algorithm='aeq', gamma=gamma).problems() == []
+    assert LearnerConfig(algorithm='prioritized_sweeping', gamma=0.99).problems() == []

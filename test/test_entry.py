@@ -161,3 +161,18 @@ def test_an_end_that_hangs_is_cut_short_with_its_exit_code():
     began = time.monotonic()
     done = subprocess.run([sys.executable, '-c', script], timeout=25)
     assert done.returncode == 3 and time.monotonic() - began < 20
+
+
+@pytest.mark.parametrize('arguments, words', [
+    (['-p', 'gamma:=['], "Couldn't parse parameter override rule: '-p gamma:=['"),
+    (['--params-file', '/nowhere/params.yaml'], "Couldn't parse params file"),
+    (['-r', '__ns:=/ok/1abc'], "Couldn't parse remap rule"),
+    (['-r', '__ns:=/a', 'b'], 'b'),
+])
+def test_a_command_line_ros_cannot_parse_ends_with_2_and_the_reason(arguments, words):
+    done = subprocess.run([sys.executable, '-P', '-m', 'aeq_ros.nodes.monitor', '--ros-args',
+                           *arguments], capture_output=True, text=True, timeout=60)
+    log = done.stdout + done.stderr
+    assert done.returncode == 2, log
+    assert 'refusing to start: ROS cannot use the command line: ' in log and words in log, log
+    assert 'Traceback' not in log and '/project/src' not in log, log

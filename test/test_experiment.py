@@ -174,3 +174,26 @@ def test_experiment_accepts_a_generated_scene(capsys):
     from aeq_ros.experiment import main
     assert main(['--scene', 'maze:9x9:1', '--seeds', '2', '--algorithms', 'aeq,dyna_aeq']) == 0
     assert 'maze:9x9:1: 9 x 9' in capsys.readouterr().out
+
+
+@pytest.mark.parametrize('arguments, words', [
+    (['--episodes', '10000001'], '--episodes must be at most 10000000, got 10000001'),
+    (['--first-seed', '2147483647', '--seeds', '2'],
+     'the last seed (--first-seed + --seeds - 1) must be at most 2147483647, got 2147483648'),
+    (['--first-seed', '2147483648', '--seeds', '1'], '--first-seed must be at most'),
+    (['--seeds', '0'], '--seeds must be at least 1'),
+])
+def test_every_number_is_range_checked(arguments, words):
+    done = experiment('--scene', 'scene1', *arguments)
+    assert done.returncode == 2 and words in done.stderr, done.stderr
+    assert 'Traceback' not in done.stderr
+
+
+def test_a_map_file_obeys_max_cells(tmp_path):
+    side = 2001  # 4,004,001 cells: just over the learner's max_cells of 4,000,000
+    path = str(tmp_path / 'wide.yaml')
+    save_map(np.zeros((side, side), dtype=np.int8), 0.05, [0.0, 0.0, 0.0], path)
+    done = experiment('--map-yaml', path, '--start', '0.5,0.5', '--goal', '1.5,0.5',
+                      '--episodes', '1', '--seeds', '1')
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert '2001 x 2001 = 4004001 cells, more than max_cells (4000000)' in done.stderr

@@ -131,6 +131,11 @@ class LearnerConfig:
             found.append(f"step1 + step2 + step3 must be 1 (the paper's rule), got "
                          f'{self.step1} + {self.step2} + {self.step3} = '
                          f'{self.step1 + self.step2 + self.step3:g}')
+        if not found and self.algorithm == 'prioritized_sweeping' and \
+                not 0.0 < self.gamma < 1.0:
+            found.append(f'prioritized_sweeping needs gamma above 0 and below 1, got '
+                         f'{self.gamma}: at 0 no value reaches back from the goal, at 1 its '
+                         'optimistic values never fall, and it never finds a path')
         return found
 
     def validated(self) -> 'LearnerConfig':

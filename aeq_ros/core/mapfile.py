@@ -308,8 +308,12 @@ def _samples(img: Image.Image) -> Tuple[np.ndarray, Optional[np.ndarray], int]:
     return rgb.sum(axis=2), None, 255
 
 
-def _read_image(image_path: str,
-                yaml_path: str) -> Tuple[np.ndarray, Optional[np.ndarray], int]:
+class _TooLarge(Exception):
+    """An image of more cells than allowed, found from its header alone."""
+
+
+def _read_image(image_path: str, yaml_path: str,
+                max_cells: Optional[int] = None) -> Tuple[np.ndarray, Optional[np.ndarray], int]:
     if not os.path.exists(image_path):
         raise MapFileError(yaml_path, f'its image file {image_path!r} is missing '
                            '(no such file)', IMAGE)
@@ -317,8 +321,14 @@ def _read_image(image_path: str,
         raise MapFileError(yaml_path, f'its image {image_path!r} is not a regular file', IMAGE)
     try:
         with Image.open(image_path) as img:
+            if max_cells is not None and img.width * img.height > max_cells:
+                raise _TooLarge(f'its image {image_path!r} has {img.width} x {img.height} = '
+                                f'{img.width * img.height} cells, more than max_cells '
+                                f'({max_cells})')
             img.load()
             total, alpha, top = _samples(img)
+    except _TooLarge as exc:
+        raise MapFileError(yaml_path, str(exc), IMAGE) from None
     except Exception as exc:  # Pillow raises many exception types on a corrupt file.
         raise MapFileError(yaml_path, f'cannot read its image file {image_path!r}: '
                            f'{type(exc).__name__}: {exc}', IMAGE) from None
@@ -386,11 +396,12 @@ def _cells(total: np.ndarray, alpha: Optional[np.ndarray], top: int,
 
 # --- public API -----------------------------------------------------------------------------
 
-def load_map_yaml(path: str) -> MapData:
+def load_map_yaml(path: str, max_cells: Optional[int] = None) -> MapData:
     """
     Load a map_server map (YAML + image) with the cell values map_server would publish.
 
-    Raises MapFileError, naming the file and the problem, for any file that cannot be loaded.
+    Raises MapFileError, naming the file and the problem, for any file that cannot be loaded,
+    and, before its pixels are decoded, for an image of more than ``max_cells`` cells.
     """
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f'path must be a str or os.PathLike, not {type(path).__name__}')
@@ -401,7 +412,7 @@ def load_map_yaml(path: str) -> MapData:
         yaml_path = os.path.expanduser(yaml_path)
     params = _parse(_read_yaml(yaml_path), yaml_path)
     image_path = _image_path(params['image'], yaml_path)
-    total, alpha, top = _read_image(image_path, yaml_path)
+    total, alpha, top = _read_image(image_path, yaml_path, max_cells)
     try:
         cells = _cells(total, alpha, top, params)
     except ValueError as exc:

@@ -42,7 +42,7 @@ from aeq_ros.topics import publish_while_up
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import InvalidHandle
+from rclpy.exceptions import InvalidHandle, NameValidationException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
@@ -54,6 +54,18 @@ from rclpy.signals import install_signal_handlers, SignalHandlerOptions
 END_WATCHDOG_S = 12.0
 STOPPED_BY_SHUTDOWN = (KeyboardInterrupt, ExternalShutdownException)
 FAILED_BY_SHUTDOWN = (rclpy_implementation.RCLError, InvalidHandle)
+# What a command line that ROS cannot parse raises: in rcl's init (``-p gamma:=[``, a missing
+# --params-file, ``-r __ns:=/1abc``), or when the node is named (an invalid namespace).
+BAD_COMMAND_LINE = (rclpy_implementation.RCLError, rclpy_implementation.UnknownROSArgsError,
+                    NameValidationException)
+USAGE_ERROR = 2  # as argparse exits on a command line it cannot parse
+
+
+class CommandLineError(Exception):
+    """A command line that ROS cannot parse; the message is rcl's reason, without its source."""
+
+    def __init__(self, error: Exception):
+        super().__init__(str(error).split(', at /')[0].removeprefix('failed to initialize rcl: '))
 
 
 class _Signals:
@@ -85,20 +97,30 @@ def run_node(node_class: Callable[[], Node], args=None,
 
     The node's ``destroy_node`` does its last work (the learner saves its checkpoint); its
     ``exit_code`` attribute, if any, is the result. A SettingsError while it is built is logged
-    as fatal and gives 1. ``make_executor`` makes the executor it spins in.
+    as fatal and gives 1; a command line ROS cannot parse gives 2 and rcl's reason, never a
+    traceback. ``make_executor`` makes the executor it spins in.
     """
     signals = _Signals()
     signals.install()
     node = None
     try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-        node = node_class()
+        try:
+            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+            node = node_class()
+        except BAD_COMMAND_LINE as error:
+            if signals.received is None:
+                raise CommandLineError(error) from None
+            raise
         say_start_up_mistakes(node)
         executor = make_executor()
         install_signal_handlers(SignalHandlerOptions.ALL)  # from now on, a signal ends the spin
         signals.starting = False
         if signals.received is None:  # else a signal came while the node was being built
             rclpy.spin(node, executor)
+    except CommandLineError as error:
+        rclpy.logging.get_logger(node_class.__name__.lower()).fatal(
+            f'refusing to start: ROS cannot use the command line: {error}')
+        return USAGE_ERROR
     except SettingsError as error:  # a bad parameter at start-up: say why, exit non-zero
         rclpy.logging.get_logger(node_class.__name__.lower()).fatal(
             f'refusing to start: {error}')

@@ -60,7 +60,7 @@ class GridMap(Node):
         """Return the map message and the start and goal poses (None where the source has none)."""
         stamp = self.get_clock().now().to_msg()
         if config.map_yaml:
-            data = load_map_yaml(config.map_yaml)
+            data = load_map_yaml(config.map_yaml, LearnerNodeConfig.max_cells)
             msg = conversions.values_to_occupancy(data.values, data.resolution, data.origin,
                                                   config.frame_id, stamp)
             scene_start = scene_goal = None
