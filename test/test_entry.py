@@ -20,6 +20,7 @@ the imports through construction (the learner compiles its kernel) to spinning, 
 the node is busy: the learner training, the monitor flooded with episodes.
 """
 
+import os
 import signal
 import subprocess
 import sys
@@ -176,3 +177,31 @@ def test_a_command_line_ros_cannot_parse_ends_with_2_and_the_reason(arguments, w
     assert done.returncode == 2, log
     assert 'refusing to start: ROS cannot use the command line: ' in log and words in log, log
     assert 'Traceback' not in log and '/project/src' not in log, log
+
+
+def test_a_learner_cut_short_by_the_watchdog_says_so_and_its_checkpoint_stays_whole(
+        client, tmp_path):
+    from aeq_ros.core.checkpoint import load_checkpoint
+    checkpoint = tmp_path / 'learner.npz'
+    arguments = [sys.executable, '-P', '-m', 'aeq_ros.nodes.learner', '--ros-args', '-p',
+                 f'checkpoint_path:={checkpoint}', '-p', 'checkpoint_every:=1', '-p',
+                 'episodes:=1000000', '-p', 'min_episode_subscribers:=1']
+    # A watchdog far shorter than any end: it fires while the learner saves or before.
+    env = dict(os.environ, AEQ_ROS_END_WATCHDOG_S='0.02')
+    learner = subprocess.Popen(arguments, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               text=True, env=env)
+    feeder = Feeder(client())
+    feeder.connect()
+    feeder.send(SCENE1)
+    feeder.client.wait_for(lambda: len(feeder.episodes) >= 200 and checkpoint.exists(),
+                           what='training with a checkpoint every episode')
+    learner.send_signal(signal.SIGTERM)
+    log = learner.communicate(timeout=30)[0]
+    assert learner.returncode == 1, log
+    assert 'ended by the shutdown watchdog' in log and 'was cut short' in log, log
+    assert load_checkpoint(str(checkpoint))[0]['episode'] > 0  # whole: the last one replaced
+    # A temporary of the save cut short is named in the lock file: the next learner removes it.
+    again = subprocess.run(arguments[:-2] + ['-p', 'episodes:=1', '-p', 'exit_when_done:=true'],
+                           capture_output=True, text=True, timeout=60)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert [name for name in os.listdir(tmp_path) if '.tmp-' in name] == [], again.stdout

@@ -33,6 +33,7 @@ the steady clock) says that the node's timers wait for it.
 
 import os
 import signal
+import sys
 import threading
 from typing import Callable, Optional
 
@@ -51,7 +52,10 @@ from rclpy.signals import install_signal_handlers, SignalHandlerOptions
 # A node whose end hangs past this (seen now and then on a loaded machine, in DDS's teardown
 # or a spin that a signal did not wake) is ended by os._exit: its own last work (checkpoint,
 # summary, CSV) comes first and takes far less.
-END_WATCHDOG_S = 12.0
+# AEQ_ROS_END_WATCHDOG_S sets another limit (a slow disk, or a test).
+END_WATCHDOG_S = float(os.environ.get('AEQ_ROS_END_WATCHDOG_S') or 12.0)
+CUT_SHORT_EXIT = 1  # the watchdog ended the node before its last work was done
+LAST_WORK_DONE = threading.Event()  # set once destroy_node (checkpoint, summary, CSV) returned
 STOPPED_BY_SHUTDOWN = (KeyboardInterrupt, ExternalShutdownException)
 FAILED_BY_SHUTDOWN = (rclpy_implementation.RCLError, InvalidHandle)
 # What a command line that ROS cannot parse raises: in rcl's init (``-p gamma:=[``, a missing
@@ -138,14 +142,27 @@ def run_node(node_class: Callable[[], Node], args=None,
         end_within(END_WATCHDOG_S, getattr(node, 'exit_code', 0))
         if node is not None:
             node.destroy_node()
+        LAST_WORK_DONE.set()  # what remains is DDS's teardown
         rclpy.try_shutdown()
     return getattr(node, 'exit_code', 0)
 
 
 def end_within(seconds: float, code: int) -> None:
-    """End the process with ``code`` if it is still running ``seconds`` from now."""
+    """
+    End the process with ``code`` if it is still running ``seconds`` from now.
+
+    Before the node's last work is done (LAST_WORK_DONE), that end cuts it short: it is said on
+    stderr and the code is non-zero (CUT_SHORT_EXIT unless ``code`` is). A checkpoint being
+    written then stays whole or absent: only its temporary is left, named in the lock file,
+    and the next learner on the path removes it.
+    """
     def end() -> None:
-        os._exit(code)
+        if LAST_WORK_DONE.is_set():
+            os._exit(code)
+        os.write(2, f'[FATAL] [{os.path.basename(sys.argv[0])}]: ended by the shutdown '
+                    f'watchdog: the end took more than {seconds:g} s and its last work '
+                    '(checkpoint, summary, CSV) was cut short\n'.encode())
+        os._exit(code or CUT_SHORT_EXIT)
     watchdog = threading.Timer(seconds, end)
     watchdog.daemon = True  # a process that ends in time does not wait for it
     watchdog.start()
