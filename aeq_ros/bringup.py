@@ -98,6 +98,12 @@ def check_map_source(args: argparse.Namespace) -> None:
             raise BringupError('a map file has no start and goal: give them in --params-file '
                                '(gridmap: ros__parameters: start: [x, y], goal: [x, y], in '
                                'metres in the map frame)')
+        if not node_parameters(args.params_file, 'learner').get('algorithm') and \
+                not args.algorithm:
+            print('bringup: warning: --map-yaml with the learner\'s defaults (aeq, 300 '
+                  'episodes, no robot radius) rarely finds a path on a real map; put the '
+                  'learner settings of msg_configs/learner_real_maps.yaml in your --params-file',
+                  file=sys.stderr, flush=True)
     elif args.scene:
         from aeq_ros.core.grid import SceneError
         from aeq_ros.core.scenes import load_scene
@@ -107,19 +113,25 @@ def check_map_source(args: argparse.Namespace) -> None:
             raise BringupError(str(error)) from None
 
 
-def gridmap_endpoints(params_file: Optional[str]) -> bool:
-    """Whether a parameters file gives the gridmap node both a start and a goal."""
+def node_parameters(params_file: Optional[str], node: str) -> Dict[str, object]:
+    """Return the ros__parameters a parameters file gives a node (its name or a wildcard)."""
     try:
         with open(params_file or '', encoding='utf-8') as params:
             document = yaml.safe_load(params) or {}
     except (OSError, yaml.YAMLError):
-        return False
+        return {}
+    found: Dict[str, object] = {}
     for key, value in (document.items() if isinstance(document, dict) else []):
-        if str(key).split('/')[-1] in ('gridmap', '*', '**') and isinstance(value, dict):
-            found = value.get('ros__parameters') or {}
-            if isinstance(found, dict) and found.get('start') and found.get('goal'):
-                return True
-    return False
+        if str(key).split('/')[-1] in (node, '*', '**') and isinstance(value, dict):
+            given = value.get('ros__parameters') or {}
+            found.update(given if isinstance(given, dict) else {})
+    return found
+
+
+def gridmap_endpoints(params_file: Optional[str]) -> bool:
+    """Whether a parameters file gives the gridmap node both a start and a goal."""
+    given = node_parameters(params_file, 'gridmap')
+    return bool(given.get('start') and given.get('goal'))
 
 
 def namespace_of(text: str) -> str:

@@ -587,3 +587,17 @@ def test_no_node_imports_from_the_working_folder(tmp_path):
                           env=ENV, cwd=tmp_path, timeout=120)
     assert done.returncode == 0, done.stdout + done.stderr
     assert not hijacked.exists(), hijacked.read_text()
+
+
+def test_a_map_file_with_the_default_learner_warns_and_no_path_fails(tmp_path):
+    params = tmp_path / 'start_goal.yaml'
+    params.write_text('gridmap:\n  ros__parameters:\n    start: [-0.75, -0.25]\n'
+                      '    goal: [1.75, 1.75]\n')
+    done = subprocess.run([os.path.join(os.path.dirname(sys.executable), 'bringup'),
+                           '--map-yaml', os.path.join(ROOT, 'test', 'data', 'ward.yaml'),
+                           '--params-file', str(params), '--episodes', '2', '--seed', '0'],
+                          capture_output=True, text=True, env=ENV, cwd=tmp_path, timeout=120)
+    log = done.stdout + done.stderr
+    assert 'msg_configs/learner_real_maps.yaml in your --params-file' in done.stderr, log
+    assert done.returncode == 1, log
+    assert 'ended without a path to the goal' in log and 'learner' in done.stdout.splitlines()[-1]

@@ -192,6 +192,12 @@ class Learner(Node):
         self.state.say('finished: ' + summary.split('\n')[0])
         self.plans.answer(self.last_plan)
         self.views.publish(self.session, 0.0, force=True)  # after the answer: large maps take time
+        trainer = self.session.trainer
+        if trainer is not None and trainer.final_path() is None:  # a scripted run has failed
+            self.get_logger().error(
+                f'run {self.session.run_id} ended without a path to the goal; on a real map '
+                'the settings of msg_configs/learner_real_maps.yaml find one')
+            return self.end_if_scripted(1)
         self.end_if_scripted(0)
 
     def end_if_scripted(self, code: int) -> None:
