@@ -38,6 +38,7 @@ import sys
 import tempfile
 import time
 from typing import Dict, List, Optional
+import uuid
 
 from aeq_ros.core.config import ALGORITHMS
 from aeq_ros.rosenv import ensure_local_ros_env
@@ -100,7 +101,7 @@ def check_map_source(args: argparse.Namespace) -> None:
                                'metres in the map frame)')
         if not node_parameters(args.params_file, 'learner').get('algorithm') and \
                 not args.algorithm:
-            print('bringup: warning: --map-yaml with the learner\'s defaults (aeq, 300 '
+            print("bringup: warning: --map-yaml with the learner's defaults (aeq, 300 "
                   'episodes, no robot radius) rarely finds a path on a real map; put the '
                   'learner settings of msg_configs/learner_real_maps.yaml in your --params-file',
                   file=sys.stderr, flush=True)
@@ -173,13 +174,21 @@ def namespaced_params_file(path: str, namespace: str, folder: str) -> str:
     return copy
 
 
-def overrides(args: argparse.Namespace) -> Dict[str, Dict[str, object]]:
-    """Return the -p parameters of each node: the options given, and what bringup needs."""
+def overrides(args: argparse.Namespace, tag: str = '') -> Dict[str, Dict[str, object]]:
+    """
+    Return the -p parameters of each node: the options given, and what bringup needs.
+
+    ``tag`` goes to the learner and the monitor as run_tag: the monitor then counts only this
+    learner's runs, not those of another learner on the domain.
+    """
     gridmap = {'scene': args.scene, 'map_yaml': args.map_yaml}
     learner = {'algorithm': args.algorithm, 'episodes': args.episodes, 'seed': args.seed,
-               'exit_when_done': True, 'min_episode_subscribers': 2 if args.record else 1}
+               'exit_when_done': True, 'min_episode_subscribers': 2 if args.record else 1,
+               'run_tag': tag or None}
     recorder = {'bag_path': os.path.abspath(args.record)} if args.record else {}
-    return {'monitor': {'exit_when_done': True}, 'recorder': recorder,
+    monitor = {'exit_when_done': True, 'run_tag': tag or None}
+    return {'recorder': recorder,
+            'monitor': {key: value for key, value in monitor.items() if value is not None},
             'gridmap': {key: value for key, value in gridmap.items() if value is not None},
             'learner': {key: value for key, value in learner.items() if value is not None}}
 
@@ -295,7 +304,7 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     if namespace:
         params = {name: [namespaced_params_file(path, namespace, folder) for path in files]
                   for name, files in params.items()}
-    parameters = overrides(args)
+    parameters = overrides(args, f'bringup{uuid.uuid4().hex[:8]}')
     for name in (('recorder',) if args.record else ()) + NODES:  # the recorder first: it hears all
         if suite.signalled is None:
             suite.start(name, node_command(name, params.get(name, []), parameters[name],

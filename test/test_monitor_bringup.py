@@ -601,3 +601,23 @@ def test_a_map_file_with_the_default_learner_warns_and_no_path_fails(tmp_path):
     assert 'msg_configs/learner_real_maps.yaml in your --params-file' in done.stderr, log
     assert done.returncode == 1, log
     assert 'ended without a path to the goal' in log and 'learner' in done.stdout.splitlines()[-1]
+
+
+def test_a_monitor_with_a_run_tag_counts_only_its_own_runs(client, processes):
+    # Another learner on the domain finishes a run first: bringup's monitor must not end on it.
+    monitor = start_monitor(processes, '/tagged', 'exit_when_done:=true', 'run_tag:=mine')
+    publisher, received = connect(client, '/tagged')
+    for number in range(3):
+        message = budgeted_message(number, 0, 3)
+        next(pair for pair in message.values if pair.key == 'run_id').value = 'theirs-1'
+        publisher.publish(message)
+    spin_until(client, lambda: 'ignoring the episodes of run theirs-1' in output(monitor), 15.0,
+               'the foreign run to be ignored')
+    assert monitor.poll() is None and received.rates == []
+    for number in range(3):
+        message = budgeted_message(number, 0, 3)
+        next(pair for pair in message.values if pair.key == 'run_id').value = 'mine-1'
+        publisher.publish(message)
+    assert monitor.wait(timeout=15.0) == 0, output(monitor)
+    assert 'mine-1: 3 of 3 episodes (0 lost)' in output(monitor)
+    assert output(monitor).count('ignoring the episodes of run theirs-1') == 1

@@ -276,6 +276,9 @@ class LearnerNodeConfig:
                                       'before restarting, so that a burst restarts once (at '
                                       'most 10 times this after its first message)', 0.0,
                                       10.0, restarts=False)
+    run_tag: str = _setting('', 'a word put before every run id (bringup gives one of its own, '
+                            'so that its monitor follows only its runs); empty: none',
+                            restarts=False)
 
 
 @dataclass
@@ -306,6 +309,9 @@ class MonitorConfig:
     exit_when_done: bool = _setting(False, "end the node once a run's last episode has arrived; "
                                     'exit code 1 if any of its episodes never did',
                                     restarts=False)
+    run_tag: str = _setting('', 'follow only runs whose id begins with this word and a dash (a '
+                            "learner's run_tag); the episodes of others are ignored; empty: "
+                            'every run', restarts=False)
 
 
 @dataclass

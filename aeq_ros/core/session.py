@@ -215,7 +215,8 @@ class PlanningSession:
                               self._run_config)
         self.trainer = None
         grid = self.check()
-        run = RunStart(run_id=uuid.uuid4().hex[:12])
+        tag = self.node_config.run_tag
+        run = RunStart(run_id=(f'{tag}-' if tag else '') + uuid.uuid4().hex[:12])
         self.run_id, self._published_path = run.run_id, None
         self._run_config = self.config
         self._run_geometry, self._run_frame = self.geometry, self.frame_id

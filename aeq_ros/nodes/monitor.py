@@ -60,6 +60,7 @@ class Monitor(Node):
         self.tracker = SuccessTracker(self.config.window)
         self.pending_config, self.exit_code = self.config, 0
         self.csv_file = self.csv_writer = None
+        self.foreign = set()  # run ids of other suites' learners, ignored
         self.rate_pub = self.create_publisher(Float32, 'aeq/success_rate', SUCCESS_RATES)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.open_csv()
@@ -72,6 +73,13 @@ class Monitor(Node):
             fields = conversions.episode_fields(msg)
         except ValueError as error:
             self.get_logger().warn(f'ignoring a malformed aeq/episode message: {error}')
+            return
+        tag = self.config.run_tag
+        if tag and not str(fields['run_id']).startswith(f'{tag}-'):
+            if fields['run_id'] not in self.foreign:  # said once a run, and never counted
+                self.foreign.add(fields['run_id'])
+                self.get_logger().warn(f'ignoring the episodes of run {_csv_word(fields["run_id"])}'
+                                       f': not a run of this suite (run_tag {tag})')
             return
         update = self.tracker.record(fields['run_id'], fields['episode'], fields['success'],
                                      fields['path_length'], fields['optimal_length'],
