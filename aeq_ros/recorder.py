@@ -22,6 +22,7 @@ that ``ros2 bag info``, ``ros2 bag play`` (latched topics replay latched) and Fo
 """
 
 import os
+import shutil
 from typing import Dict
 
 from rclpy.qos import QoSProfile
@@ -81,9 +82,23 @@ class Bag:
         self.writer.write(self.connections[topic], stamp_ns, data)
         self.counts[topic] += 1
 
-    def close(self) -> None:
-        """Finish the MCAP file and write metadata.yaml."""
-        self.writer.close()
+    def close(self, damaged: str = '') -> None:
+        """
+        Finish the MCAP file and write metadata.yaml; BagError if that fails.
+
+        A bag that cannot be finished (a full disk), or ``damaged`` (a write failed half-way),
+        would be unreadable: its folder, which this Bag made, is then removed, and the error
+        says so.
+        """
+        try:
+            self.writer.close()
+            if damaged:
+                raise OSError(damaged)
+        except Exception as error:  # noqa: B902 (OSError, or rosbags' own on a failed write)
+            shutil.rmtree(self.path, ignore_errors=True)
+            removed = 'removed it' if not os.path.lexists(self.path) else 'could not remove it'
+            raise BagError(f'cannot finish the bag {self.path} ({error}); {removed}, as a bag '
+                           'without its end cannot be read') from None
 
     def size(self) -> int:
         """Return the bytes of the bag's files."""

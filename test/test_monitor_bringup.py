@@ -619,5 +619,7 @@ def test_a_monitor_with_a_run_tag_counts_only_its_own_runs(client, processes):
         next(pair for pair in message.values if pair.key == 'run_id').value = 'mine-1'
         publisher.publish(message)
     assert monitor.wait(timeout=15.0) == 0, output(monitor)
+    # It ended only once its readers had its last rate.
+    spin_until(client, lambda: len(received.rates) == 3, 15.0, 'the three rates of mine-1')
     assert 'mine-1: 3 of 3 episodes (0 lost)' in output(monitor)
     assert output(monitor).count('ignoring the episodes of run theirs-1') == 1

@@ -118,3 +118,35 @@ def test_a_recorder_without_a_bag_path_is_refused(start_node, parameters):
     recorder = start_node('recorder', parameters)
     assert recorder.process.wait(60) == 1
     assert 'bag_path is empty' in recorder.output()
+
+
+def test_a_bag_that_cannot_be_finished_is_removed_not_left_unreadable(tmp_path, client):
+    import resource
+    import signal
+    from aeq_ros.topics import EPISODES
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    def full_disk():  # files of the recorder stop growing at 20 kB: a full disk, in effect
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, 20_000))
+
+    bag, log_path = tmp_path / 'bag', tmp_path / 'recorder.log'
+    with open(log_path, 'w') as log_file:
+        recorder = subprocess.Popen([sys.executable, '-P', '-m', 'aeq_ros.nodes.recorder',
+                                     '--ros-args', '-p', f'bag_path:={bag}'],
+                                    preexec_fn=full_disk, stdout=log_file,
+                                    stderr=subprocess.STDOUT)
+    watcher = client()
+    publisher = watcher.node.create_publisher(DiagnosticStatus, 'aeq/episode', EPISODES)
+    watcher.wait_for(lambda: publisher.get_subscription_count() >= 1, what='the recorder')
+    filler = DiagnosticStatus(name='learner', message='x' * 10_000)
+
+    def filling():
+        publisher.publish(filler)  # 10 kB more, until a write fails
+        return 'recording stops' in log_path.read_text()
+    watcher.wait_for(filling, what='a write to fail')
+    recorder.send_signal(signal.SIGINT)
+    assert recorder.wait(timeout=30) == 1, log_path.read_text()
+    log = log_path.read_text()
+    assert 'as a bag without its end cannot be read' in log and 'removed it' in log, log
+    assert not bag.exists()

@@ -33,6 +33,7 @@ from aeq_ros.parameters import apply_changes, declare_settings, refusal
 from aeq_ros.topics import EPISODES_KEPT, publish_while_up, SUCCESS_RATES
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from std_msgs.msg import Float32
 
@@ -78,8 +79,9 @@ class Monitor(Node):
         if tag and not str(fields['run_id']).startswith(f'{tag}-'):
             if fields['run_id'] not in self.foreign:  # said once a run, and never counted
                 self.foreign.add(fields['run_id'])
-                self.get_logger().warn(f'ignoring the episodes of run {_csv_word(fields["run_id"])}'
-                                       f': not a run of this suite (run_tag {tag})')
+                run_id = _csv_word(fields['run_id'])
+                self.get_logger().warn(f'ignoring the episodes of run {run_id}: not a run of '
+                                       f'this suite (run_tag {tag})')
             return
         update = self.tracker.record(fields['run_id'], fields['episode'], fields['success'],
                                      fields['path_length'], fields['optimal_length'],
@@ -108,6 +110,8 @@ class Monitor(Node):
             rclpy.logging.get_logger(self.get_logger().name).error(
                 f'run {tally.run_id}: {tally.lost} of its {tally.budget - tally.first_episode} '
                 f'episodes {when}')
+        # Its last rate must reach its readers (a recorder, bringup's bag) before it goes.
+        self.rate_pub.wait_for_all_acked(Duration(seconds=2.0))
         rclpy.try_shutdown(context=self.context)
 
     def report(self, tally: RunTally) -> None:

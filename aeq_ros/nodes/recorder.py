@@ -82,9 +82,9 @@ class Recorder(Node):
 
     def close(self) -> None:
         try:
-            self.bag.close()
-        except OSError as error:
-            self.failure = self.failure or f'cannot finish {self.bag.path}: {error}'
+            self.bag.close(damaged=self.failure or '')
+        except BagError as error:
+            self.failure = str(error)
             self.get_logger().error(self.failure)
             return
         counts = ', '.join(f'{topic} {count}' for topic, count in self.bag.counts.items())
