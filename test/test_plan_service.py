@@ -134,8 +134,8 @@ def test_an_empty_start_before_any_start_is_answered_at_once(start_node, client)
     watcher = client()
     learner = start_node('learner', {'seed': 1})
     maps = watcher.node.create_publisher(OccupancyGrid, 'map', LATCHED)
-    maps.publish(conversions.grid_to_occupancy(SCENE1, 1.0, [0.0, 0.0, 0.0], 'map',
-                                                watcher.node.get_clock().now().to_msg()))
+    stamp = watcher.node.get_clock().now().to_msg()
+    maps.publish(conversions.grid_to_occupancy(SCENE1, 1.0, [0.0, 0.0, 0.0], 'map', stamp))
     service = ready_service(watcher)
     watcher.wait_for(lambda: maps.get_subscription_count() >= 1, what='the learner on map')
     future = service.call_async(request((11, 11)))  # the README's own example
