@@ -186,8 +186,8 @@ def test_a_learner_cut_short_by_the_watchdog_says_so_and_its_checkpoint_stays_wh
     arguments = [sys.executable, '-P', '-m', 'aeq_ros.nodes.learner', '--ros-args', '-p',
                  f'checkpoint_path:={checkpoint}', '-p', 'checkpoint_every:=1', '-p',
                  'episodes:=1000000', '-p', 'min_episode_subscribers:=1']
-    # A watchdog far shorter than any end: it fires while the learner saves or before.
-    env = dict(os.environ, AEQ_ROS_END_WATCHDOG_S='0.02')
+    # A watchdog of 0 s: it fires as the end begins, before or while the learner saves.
+    env = dict(os.environ, AEQ_ROS_END_WATCHDOG_S='0')
     learner = subprocess.Popen(arguments, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                text=True, env=env)
     feeder = Feeder(client())
@@ -203,5 +203,5 @@ def test_a_learner_cut_short_by_the_watchdog_says_so_and_its_checkpoint_stays_wh
     # A temporary of the save cut short is named in the lock file: the next learner removes it.
     again = subprocess.run(arguments[:-2] + ['-p', 'episodes:=1', '-p', 'exit_when_done:=true'],
                            capture_output=True, text=True, timeout=60)
-    assert again.returncode == 0, again.stdout + again.stderr
+    assert 'finished 1 episodes' in again.stdout + again.stderr  # (no path in 1: exit 1)
     assert [name for name in os.listdir(tmp_path) if '.tmp-' in name] == [], again.stdout

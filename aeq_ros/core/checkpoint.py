@@ -40,8 +40,8 @@ import hashlib
 import json
 import os
 import re
+import secrets
 import stat
-import tempfile
 from typing import Any, Dict, List, Optional, Tuple
 import zipfile
 
@@ -104,10 +104,17 @@ def save_checkpoint(path: str, trainer: Trainer, lock: Optional['CheckpointLock'
     arrays['meta'] = np.array(json.dumps(meta))
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=_temporary_prefix(path), dir=folder)
+    # Named in the lock file before it exists: a write cut short at any moment leaves no
+    # temporary the next holder does not know of.
+    name = _temporary_prefix(path) + secrets.token_hex(8)
+    temporary = os.path.join(folder, name)
+    if lock:
+        lock.note_temporary(name)
+    created = False
     try:
-        if lock:
-            lock.note_temporary(os.path.basename(temporary))
+        handle = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW |
+                         os.O_CLOEXEC, 0o600)
+        created = True  # from here on the temporary is this writer's, to remove on failure
         with os.fdopen(handle, 'wb') as out:
             np.savez(out, **arrays)
             out.flush()
@@ -120,7 +127,7 @@ def save_checkpoint(path: str, trainer: Trainer, lock: Optional['CheckpointLock'
         if lock:
             lock.adopt()
     except BaseException:
-        if os.path.exists(temporary):
+        if created and os.path.lexists(temporary):
             os.unlink(temporary)
         raise
     finally:

@@ -110,8 +110,8 @@ class Monitor(Node):
             rclpy.logging.get_logger(self.get_logger().name).error(
                 f'run {tally.run_id}: {tally.lost} of its {tally.budget - tally.first_episode} '
                 f'episodes {when}')
-        # Its last rate must reach its readers (a recorder, bringup's bag) before it goes.
-        self.rate_pub.wait_for_all_acked(Duration(seconds=2.0))
+        if self.context.ok():  # its last rate must reach its readers (bringup's bag) first
+            self.rate_pub.wait_for_all_acked(Duration(seconds=2.0))
         rclpy.try_shutdown(context=self.context)
 
     def report(self, tally: RunTally) -> None:
