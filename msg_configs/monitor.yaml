@@ -6,3 +6,4 @@ monitor:
     log_every: 10             # log a line every this many episodes
     csv_path: ''              # write every episode to this CSV file (or append to its own); empty: none
     exit_when_done: false     # end once a run's last episode has come; code 1 if any never did
+    run_tag: ''               # follow only runs whose id begins with this word and a dash; empty: every run

@@ -396,8 +396,8 @@ def test_bringup_runs_to_the_end(processes):
 def test_bringup_in_a_namespace(client, processes, tmp_path):
     extra = tmp_path / 'short.yaml'
     # Paced, so that this client has discovered the learner before its run ends and it exits.
-    extra.write_text('learner:\n  ros__parameters:\n    episodes: 40\n'
-                     '    episode_period_s: 0.05\n')
+    extra.write_text('learner:\n  ros__parameters:\n    episodes: 300\n'
+                     '    episode_period_s: 0.01\n')
     plans = []
     client.node.create_subscription(Path, '/r1/plan', plans.append, LATCHED)
     bringup = processes.start('bringup', '-m', 'aeq_ros.bringup', '--namespace', 'r1',
@@ -406,8 +406,8 @@ def test_bringup_in_a_namespace(client, processes, tmp_path):
     spin_until(client, lambda: plans and bringup.poll() is not None, 30.0, 'plan and exit')
     assert bringup.wait() == 0, output(bringup)
     log = output(bringup)
-    assert '[r1.learner]: run ' in log and 'finished 40 episodes' in log
-    assert '[r1.monitor]: run ' in log and 'episode 39: success rate' in log
+    assert '[r1.learner]: run ' in log and 'finished 300 episodes' in log
+    assert '[r1.monitor]: run ' in log and 'episode 299: success rate' in log
     assert plans[-1].header.frame_id == 'map'
 
 
@@ -583,8 +583,8 @@ def test_no_node_imports_from_the_working_folder(tmp_path):
             f'open({str(hijacked)!r}, "a").write("{name} imported\\n")\n'
             f'raise ImportError("the planted {name}.py")\n')
     bringup = os.path.join(os.path.dirname(sys.executable), 'bringup')
-    done = subprocess.run([bringup, '--episodes', '20'], capture_output=True, text=True,
-                          env=ENV, cwd=tmp_path, timeout=120)
+    done = subprocess.run([bringup], capture_output=True, text=True, env=ENV, cwd=tmp_path,
+                          timeout=120)
     assert done.returncode == 0, done.stdout + done.stderr
     assert not hijacked.exists(), hijacked.read_text()
 
