@@ -38,6 +38,7 @@ import sys
 import tempfile
 import time
 from typing import Dict, List, Optional
+import uuid
 
 from aeq_ros.core.config import ALGORITHMS
 from aeq_ros.rosenv import ensure_local_ros_env
@@ -98,6 +99,12 @@ def check_map_source(args: argparse.Namespace) -> None:
             raise BringupError('a map file has no start and goal: give them in --params-file '
                                '(gridmap: ros__parameters: start: [x, y], goal: [x, y], in '
                                'metres in the map frame)')
+        if not node_parameters(args.params_file, 'learner').get('algorithm') and \
+                not args.algorithm:
+            print("bringup: warning: --map-yaml with the learner's defaults (aeq, 300 "
+                  'episodes, no robot radius) rarely finds a path on a real map; put the '
+                  'learner settings of msg_configs/learner_real_maps.yaml in your --params-file',
+                  file=sys.stderr, flush=True)
     elif args.scene:
         from aeq_ros.core.grid import SceneError
         from aeq_ros.core.scenes import load_scene
@@ -107,19 +114,25 @@ def check_map_source(args: argparse.Namespace) -> None:
             raise BringupError(str(error)) from None
 
 
-def gridmap_endpoints(params_file: Optional[str]) -> bool:
-    """Whether a parameters file gives the gridmap node both a start and a goal."""
+def node_parameters(params_file: Optional[str], node: str) -> Dict[str, object]:
+    """Return the ros__parameters a parameters file gives a node (its name or a wildcard)."""
     try:
         with open(params_file or '', encoding='utf-8') as params:
             document = yaml.safe_load(params) or {}
     except (OSError, yaml.YAMLError):
-        return False
+        return {}
+    found: Dict[str, object] = {}
     for key, value in (document.items() if isinstance(document, dict) else []):
-        if str(key).split('/')[-1] in ('gridmap', '*', '**') and isinstance(value, dict):
-            found = value.get('ros__parameters') or {}
-            if isinstance(found, dict) and found.get('start') and found.get('goal'):
-                return True
-    return False
+        if str(key).split('/')[-1] in (node, '*', '**') and isinstance(value, dict):
+            given = value.get('ros__parameters') or {}
+            found.update(given if isinstance(given, dict) else {})
+    return found
+
+
+def gridmap_endpoints(params_file: Optional[str]) -> bool:
+    """Whether a parameters file gives the gridmap node both a start and a goal."""
+    given = node_parameters(params_file, 'gridmap')
+    return bool(given.get('start') and given.get('goal'))
 
 
 def namespace_of(text: str) -> str:
@@ -161,13 +174,21 @@ def namespaced_params_file(path: str, namespace: str, folder: str) -> str:
     return copy
 
 
-def overrides(args: argparse.Namespace) -> Dict[str, Dict[str, object]]:
-    """Return the -p parameters of each node: the options given, and what bringup needs."""
+def overrides(args: argparse.Namespace, tag: str = '') -> Dict[str, Dict[str, object]]:
+    """
+    Return the -p parameters of each node: the options given, and what bringup needs.
+
+    ``tag`` goes to the learner and the monitor as run_tag: the monitor then counts only this
+    learner's runs, not those of another learner on the domain.
+    """
     gridmap = {'scene': args.scene, 'map_yaml': args.map_yaml}
     learner = {'algorithm': args.algorithm, 'episodes': args.episodes, 'seed': args.seed,
-               'exit_when_done': True, 'min_episode_subscribers': 2 if args.record else 1}
+               'exit_when_done': True, 'min_episode_subscribers': 2 if args.record else 1,
+               'run_tag': tag or None}
     recorder = {'bag_path': os.path.abspath(args.record)} if args.record else {}
-    return {'monitor': {'exit_when_done': True}, 'recorder': recorder,
+    monitor = {'exit_when_done': True, 'run_tag': tag or None}
+    return {'recorder': recorder,
+            'monitor': {key: value for key, value in monitor.items() if value is not None},
             'gridmap': {key: value for key, value in gridmap.items() if value is not None},
             'learner': {key: value for key, value in learner.items() if value is not None}}
 
@@ -181,8 +202,13 @@ def ros_value(value: object) -> str:
 
 def node_command(name: str, params_files: List[str], parameters: Dict[str, object],
                  namespace: str) -> List[str]:
-    """Return the command line of one node process."""
-    command = [sys.executable, '-m', 'aeq_ros.nodes', name, '--ros-args']
+    """
+    Return the command line of one node process.
+
+    ``-P``: ``python -m`` would put the working folder first on sys.path, so that a ``yaml.py``
+    there would be imported by every node instead of PyYAML.
+    """
+    command = [sys.executable, '-P', '-m', 'aeq_ros.nodes', name, '--ros-args']
     for path in params_files:
         command += ['--params-file', path]
     for key, value in parameters.items():
@@ -278,7 +304,7 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     if namespace:
         params = {name: [namespaced_params_file(path, namespace, folder) for path in files]
                   for name, files in params.items()}
-    parameters = overrides(args)
+    parameters = overrides(args, f'bringup{uuid.uuid4().hex[:8]}')
     for name in (('recorder',) if args.record else ()) + NODES:  # the recorder first: it hears all
         if suite.signalled is None:
             suite.start(name, node_command(name, params.get(name, []), parameters[name],

@@ -138,6 +138,11 @@ class LearnerConfig:
             found.append(f"step1 + step2 + step3 must be 1 (the paper's rule), got "
                          f'{self.step1} + {self.step2} + {self.step3} = '
                          f'{self.step1 + self.step2 + self.step3:g}')
+        if not found and self.algorithm == 'prioritized_sweeping' and \
+                not 0.0 < self.gamma < 1.0:
+            found.append(f'prioritized_sweeping needs gamma above 0 and below 1, got '
+                         f'{self.gamma}: at 0 no value reaches back from the goal, at 1 its '
+                         'optimistic values never fall, and it never finds a path')
         return found
 
     def validated(self) -> 'LearnerConfig':
@@ -278,6 +283,9 @@ class LearnerNodeConfig:
                                       'before restarting, so that a burst restarts once (at '
                                       'most 10 times this after its first message)', 0.0,
                                       10.0, restarts=False)
+    run_tag: str = _setting('', 'a word put before every run id (bringup gives one of its own, '
+                            'so that its monitor follows only its runs); empty: none',
+                            restarts=False)
 
 
 @dataclass
@@ -308,6 +316,9 @@ class MonitorConfig:
     exit_when_done: bool = _setting(False, "end the node once a run's last episode has arrived; "
                                     'exit code 1 if any of its episodes never did',
                                     restarts=False)
+    run_tag: str = _setting('', 'follow only runs whose id begins with this word and a dash (a '
+                            "learner's run_tag); the episodes of others are ignored; empty: "
+                            'every run', restarts=False)
 
 
 @dataclass

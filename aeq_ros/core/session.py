@@ -249,7 +249,8 @@ class PlanningSession:
                               self._run_config)
         self.trainer = None
         grid = self.check()
-        run = RunStart(run_id=uuid.uuid4().hex[:12])
+        tag = self.node_config.run_tag
+        run = RunStart(run_id=(f'{tag}-' if tag else '') + uuid.uuid4().hex[:12])
         self.run_id, self._published_path = run.run_id, None
         self._run_config = self.config
         self._run_geometry, self._run_frame = self.geometry, self.frame_id
@@ -299,6 +300,7 @@ class PlanningSession:
                 first_error = first_error or error
                 continue
             self.trainer, run.warm = trainer, warm
+            self._lock.adopt()  # its format checked: this learner's own from now on
             return
         run.checkpoint_note = f'{first_error}; {set_aside(path)}, starting fresh'
 
@@ -374,7 +376,7 @@ class PlanningSession:
         if problem:
             return self._once(problem)
         try:
-            save_checkpoint(path, self.trainer)
+            save_checkpoint(path, self.trainer, self._lock)
         except CheckpointPathError as error:  # said as when the run began, so said once
             return self._once(str(error))
         except OSError as error:

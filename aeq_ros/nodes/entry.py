@@ -33,6 +33,7 @@ the steady clock) says that the node's timers wait for it.
 
 import os
 import signal
+import sys
 import threading
 from typing import Callable, Optional
 
@@ -42,7 +43,7 @@ from aeq_ros.topics import publish_while_up
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import InvalidHandle
+from rclpy.exceptions import InvalidHandle, NameValidationException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
@@ -51,9 +52,24 @@ from rclpy.signals import install_signal_handlers, SignalHandlerOptions
 # A node whose end hangs past this (seen now and then on a loaded machine, in DDS's teardown
 # or a spin that a signal did not wake) is ended by os._exit: its own last work (checkpoint,
 # summary, CSV) comes first and takes far less.
-END_WATCHDOG_S = 12.0
+# AEQ_ROS_END_WATCHDOG_S sets another limit (a slow disk, or a test).
+END_WATCHDOG_S = float(os.environ.get('AEQ_ROS_END_WATCHDOG_S') or 12.0)
+CUT_SHORT_EXIT = 1  # the watchdog ended the node before its last work was done
+LAST_WORK_DONE = threading.Event()  # set once destroy_node (checkpoint, summary, CSV) returned
 STOPPED_BY_SHUTDOWN = (KeyboardInterrupt, ExternalShutdownException)
 FAILED_BY_SHUTDOWN = (rclpy_implementation.RCLError, InvalidHandle)
+# What a command line that ROS cannot parse raises: in rcl's init (``-p gamma:=[``, a missing
+# --params-file, ``-r __ns:=/1abc``), or when the node is named (an invalid namespace).
+BAD_COMMAND_LINE = (rclpy_implementation.RCLError, rclpy_implementation.UnknownROSArgsError,
+                    NameValidationException)
+USAGE_ERROR = 2  # as argparse exits on a command line it cannot parse
+
+
+class CommandLineError(Exception):
+    """A command line that ROS cannot parse; the message is rcl's reason, without its source."""
+
+    def __init__(self, error: Exception):
+        super().__init__(str(error).split(', at /')[0].removeprefix('failed to initialize rcl: '))
 
 
 class _Signals:
@@ -85,20 +101,30 @@ def run_node(node_class: Callable[[], Node], args=None,
 
     The node's ``destroy_node`` does its last work (the learner saves its checkpoint); its
     ``exit_code`` attribute, if any, is the result. A SettingsError while it is built is logged
-    as fatal and gives 1. ``make_executor`` makes the executor it spins in.
+    as fatal and gives 1; a command line ROS cannot parse gives 2 and rcl's reason, never a
+    traceback. ``make_executor`` makes the executor it spins in.
     """
     signals = _Signals()
     signals.install()
     node = None
     try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-        node = node_class()
+        try:
+            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+            node = node_class()
+        except BAD_COMMAND_LINE as error:
+            if signals.received is None:
+                raise CommandLineError(error) from None
+            raise
         say_start_up_mistakes(node)
         executor = make_executor()
         install_signal_handlers(SignalHandlerOptions.ALL)  # from now on, a signal ends the spin
         signals.starting = False
         if signals.received is None:  # else a signal came while the node was being built
             rclpy.spin(node, executor)
+    except CommandLineError as error:
+        rclpy.logging.get_logger(node_class.__name__.lower()).fatal(
+            f'refusing to start: ROS cannot use the command line: {error}')
+        return USAGE_ERROR
     except SettingsError as error:  # a bad parameter at start-up: say why, exit non-zero
         rclpy.logging.get_logger(node_class.__name__.lower()).fatal(
             f'refusing to start: {error}')
@@ -116,14 +142,27 @@ def run_node(node_class: Callable[[], Node], args=None,
         end_within(END_WATCHDOG_S, getattr(node, 'exit_code', 0))
         if node is not None:
             node.destroy_node()
+        LAST_WORK_DONE.set()  # what remains is DDS's teardown
         rclpy.try_shutdown()
     return getattr(node, 'exit_code', 0)
 
 
 def end_within(seconds: float, code: int) -> None:
-    """End the process with ``code`` if it is still running ``seconds`` from now."""
+    """
+    End the process with ``code`` if it is still running ``seconds`` from now.
+
+    Before the node's last work is done (LAST_WORK_DONE), that end cuts it short: it is said on
+    stderr and the code is non-zero (CUT_SHORT_EXIT unless ``code`` is). A checkpoint being
+    written then stays whole or absent: only its temporary is left, named in the lock file,
+    and the next learner on the path removes it.
+    """
     def end() -> None:
-        os._exit(code)
+        if LAST_WORK_DONE.is_set():
+            os._exit(code)
+        os.write(2, f'[FATAL] [{os.path.basename(sys.argv[0])}]: ended by the shutdown '
+                    f'watchdog: the end took more than {seconds:g} s and its last work '
+                    '(checkpoint, summary, CSV) was cut short\n'.encode())
+        os._exit(code or CUT_SHORT_EXIT)
     watchdog = threading.Timer(seconds, end)
     watchdog.daemon = True  # a process that ends in time does not wait for it
     watchdog.start()

@@ -111,8 +111,9 @@ class Learner(Node):
         start, goal = self.plans.endpoints()
         self.session.set_inputs(self.map_input, start or self.start_pose, goal or self.goal_pose)
         if self.session.missing():
-            if self.plans.busy and self.session.missing() == ['map']:
-                self.state.refuse(f'cannot plan after {why}: no map yet')
+            if self.plans.busy:  # e.g. an empty start frame before any start: answer at once
+                missing = ' and no '.join(self.session.missing())
+                self.state.refuse(f'cannot plan after {why}: no {missing} yet')
                 self.plans.answer(Path())
             return self.state.say(f'waiting for {", ".join(self.session.missing())}')
         if self.session.unchanged():  # e.g. the same map republished: keep the run
@@ -196,6 +197,12 @@ class Learner(Node):
             self.state.say('finished: ' + summary.split('\n')[0])
         self.plans.answer(self.last_plan)
         self.views.publish(self.session, 0.0, force=True)  # after the answer: large maps take time
+        trainer = self.session.trainer
+        if trainer is not None and trainer.final_path() is None:  # a scripted run has failed
+            self.get_logger().error(
+                f'run {self.session.run_id} ended without a path to the goal; on a real map '
+                'the settings of msg_configs/learner_real_maps.yaml find one')
+            return self.end_if_scripted(1)
         self.end_if_scripted(0)
 
     def end_if_scripted(self, code: int) -> None:

@@ -22,6 +22,7 @@ its summary on diagnostics with each log line; optionally writes every episode t
 import contextlib
 import csv
 import os
+import re
 
 from aeq_ros import conversions
 from aeq_ros.core.config import MonitorConfig
@@ -32,14 +33,23 @@ from aeq_ros.parameters import apply_changes, declare_settings, refusal
 from aeq_ros.topics import EPISODES_KEPT, publish_while_up, SUCCESS_RATES
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from std_msgs.msg import Float32
 
 CSV_COLUMNS = conversions.EPISODE_KEYS + ('windowed_success_rate', 'overall_success_rate')
 
 
+# Characters that could end a line or hide one (a run_id "\n$(command)\n" must not give the
+# command a line of its own in a file that something reads as a script): written as \xNN.
+_LINE_BREAKING = re.compile('[\x00-\x1f\x7f\x85\u2028\u2029\\\\]')
+
+
 def _csv_word(value) -> str:
-    return '' if value is None else str(value).lower() if isinstance(value, bool) else str(value)
+    text = '' if value is None else str(value).lower() if isinstance(value, bool) else str(value)
+    return _LINE_BREAKING.sub(lambda found: f'\\x{ord(found.group()):02x}'
+                              if ord(found.group()) < 256 else f'\\u{ord(found.group()):04x}',
+                              text)
 
 
 class Monitor(Node):
@@ -51,6 +61,7 @@ class Monitor(Node):
         self.tracker = SuccessTracker(self.config.window)
         self.pending_config, self.exit_code = self.config, 0
         self.csv_file = self.csv_writer = None
+        self.foreign = set()  # run ids of other suites' learners, ignored
         self.rate_pub = self.create_publisher(Float32, 'aeq/success_rate', SUCCESS_RATES)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.open_csv()
@@ -63,6 +74,14 @@ class Monitor(Node):
             fields = conversions.episode_fields(msg)
         except ValueError as error:
             self.get_logger().warn(f'ignoring a malformed aeq/episode message: {error}')
+            return
+        tag = self.config.run_tag
+        if tag and not str(fields['run_id']).startswith(f'{tag}-'):
+            if fields['run_id'] not in self.foreign:  # said once a run, and never counted
+                self.foreign.add(fields['run_id'])
+                run_id = _csv_word(fields['run_id'])
+                self.get_logger().warn(f'ignoring the episodes of run {run_id}: not a run of '
+                                       f'this suite (run_tag {tag})')
             return
         update = self.tracker.record(fields['run_id'], fields['episode'], fields['success'],
                                      fields['path_length'], fields['optimal_length'],
@@ -91,6 +110,8 @@ class Monitor(Node):
             rclpy.logging.get_logger(self.get_logger().name).error(
                 f'run {tally.run_id}: {tally.lost} of its {tally.budget - tally.first_episode} '
                 f'episodes {when}')
+        if self.context.ok():  # its last rate must reach its readers (bringup's bag) first
+            self.rate_pub.wait_for_all_acked(Duration(seconds=2.0))
         rclpy.try_shutdown(context=self.context)
 
     def report(self, tally: RunTally) -> None:
@@ -107,21 +128,27 @@ class Monitor(Node):
             self.tracker.summary())
 
     def open_csv(self) -> None:
-        """Open csv_path (a regular file only, appending to this monitor's earlier CSV)."""
+        """Open csv_path: a new file, or one this monitor wrote before (appended to)."""
         self.close_csv()
         path = self.config.csv_path
         if path:
             try:
-                handle = open_regular(path, os.O_RDWR | os.O_CREAT | os.O_APPEND)
-                self.csv_file = os.fdopen(handle, 'r+', newline='', encoding='utf-8')
-                first_line = self.csv_file.readline()
+                created = True
+                try:
+                    handle = open_regular(path, os.O_RDWR | os.O_CREAT | os.O_EXCL)
+                except FileExistsError:
+                    handle, created = open_regular(path, os.O_RDWR | os.O_APPEND), False
+                self.csv_file = os.fdopen(handle, 'r+', newline='', encoding='utf-8',
+                                          errors='replace')
+                first_line = '' if created else self.csv_file.readline(4096)
             except (OSError, ValueError) as error:
                 return self.csv_failed(error)
-            if first_line and first_line.rstrip('\r\n') != ','.join(CSV_COLUMNS):
-                return self.csv_failed(OSError(f'{path} holds something else than this '
-                                               "monitor's CSV; it is left as it is"))
+            if not created and first_line.rstrip('\r\n') != ','.join(CSV_COLUMNS):
+                return self.csv_failed(OSError(f'{path} is not a CSV file of this monitor (its '
+                                               'first line is not its header); it is left as '
+                                               'it is'))
             self.csv_writer = csv.writer(self.csv_file)
-            if not first_line:
+            if created:
                 self.write_row(CSV_COLUMNS)
 
     def write_row(self, row) -> None:

@@ -398,8 +398,8 @@ def test_bringup_runs_to_the_end(processes):
 def test_bringup_in_a_namespace(client, processes, tmp_path):
     extra = tmp_path / 'short.yaml'
     # Paced, so that this client has discovered the learner before its run ends and it exits.
-    extra.write_text('learner:\n  ros__parameters:\n    episodes: 40\n'
-                     '    episode_period_s: 0.05\n')
+    extra.write_text('learner:\n  ros__parameters:\n    episodes: 300\n'
+                     '    episode_period_s: 0.01\n')
     plans = []
     client.node.create_subscription(Path, '/r1/plan', plans.append, LATCHED)
     bringup = processes.start('bringup', '-m', 'aeq_ros.bringup', '--namespace', 'r1',
@@ -408,8 +408,8 @@ def test_bringup_in_a_namespace(client, processes, tmp_path):
     spin_until(client, lambda: plans and bringup.poll() is not None, 30.0, 'plan and exit')
     assert bringup.wait() == 0, output(bringup)
     log = output(bringup)
-    assert '[r1.learner]: run ' in log and 'finished 40 episodes' in log
-    assert '[r1.monitor]: run ' in log and 'episode 39: success rate' in log
+    assert '[r1.learner]: run ' in log and 'finished 300 episodes' in log
+    assert '[r1.monitor]: run ' in log and 'episode 299: success rate' in log
     assert plans[-1].header.frame_id == 'map'
 
 
@@ -549,4 +549,79 @@ def test_a_second_monitor_appends_to_its_csv(client, processes, tmp_path):
     monitor = start_monitor(processes, '/append_check', f'csv_path:={other}')
     publisher, received = connect(client, '/append_check')  # it is up
     assert processes.stop(monitor) == 0
-    assert 'holds something else' in output(monitor) and other.read_text() == 'my,own\n1,2\n'
+    assert 'not a CSV file of this monitor' in output(monitor)
+    assert other.read_text() == 'my,own\n1,2\n'
+
+
+def test_no_csv_field_can_start_a_line(client, processes, tmp_path):
+    # A peer on the domain names a new file and sends a run_id that would put a command on a
+    # line of its own; an empty file there already is not the monitor's either.
+    script = tmp_path / 'profile.sh'
+    empty = tmp_path / 'empty.csv'
+    empty.write_text('')
+    monitor = start_monitor(processes, '/csv_escape', f'csv_path:={script}')
+    publisher, received = connect(client, '/csv_escape')
+    hostile = '\n$(touch pwned)\r\n\u2028x\\n'
+    publisher.publish(episode_message(hostile, 0, True, 22, False))
+    spin_until(client, lambda: received.rates, 15.0, 'a success rate')
+    parameters = AsyncParameterClient(client.node, '/csv_escape/monitor')
+    future = parameters.set_parameters([Parameter('csv_path', value=str(empty))])
+    spin_until(client, future.done, 15.0, 'the set_parameters answer')
+    assert processes.stop(monitor) == 0
+    lines = script.read_text(encoding='utf-8').split('\n')
+    assert len(lines) == 3 and lines[2] == '', lines  # the header, one row, the last newline
+    assert lines[1].startswith('\\x0a$(touch pwned)\\x0d\\x0a\\u2028x\\x5cn,0,'), lines
+    with open(script, newline='', encoding='utf-8') as file:
+        assert [row['run_id'] for row in csv.DictReader(file)] == [
+            '\\x0a$(touch pwned)\\x0d\\x0a\\u2028x\\x5cn']
+    assert empty.read_text() == '' and 'not a CSV file of this monitor' in output(monitor)
+
+
+def test_no_node_imports_from_the_working_folder(tmp_path):
+    # A yaml.py (PyYAML's name, which every node imports) planted where bringup is started.
+    hijacked = tmp_path / 'hijacked'
+    for name in ('yaml', 'numpy'):
+        (tmp_path / f'{name}.py').write_text(
+            f'open({str(hijacked)!r}, "a").write("{name} imported\\n")\n'
+            f'raise ImportError("the planted {name}.py")\n')
+    bringup = os.path.join(os.path.dirname(sys.executable), 'bringup')
+    done = subprocess.run([bringup], capture_output=True, text=True, env=ENV, cwd=tmp_path,
+                          timeout=120)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert not hijacked.exists(), hijacked.read_text()
+
+
+def test_a_map_file_with_the_default_learner_warns_and_no_path_fails(tmp_path):
+    params = tmp_path / 'start_goal.yaml'
+    params.write_text('gridmap:\n  ros__parameters:\n    start: [-0.75, -0.25]\n'
+                      '    goal: [1.75, 1.75]\n')
+    done = subprocess.run([os.path.join(os.path.dirname(sys.executable), 'bringup'),
+                           '--map-yaml', os.path.join(ROOT, 'test', 'data', 'ward.yaml'),
+                           '--params-file', str(params), '--episodes', '2', '--seed', '0'],
+                          capture_output=True, text=True, env=ENV, cwd=tmp_path, timeout=120)
+    log = done.stdout + done.stderr
+    assert 'msg_configs/learner_real_maps.yaml in your --params-file' in done.stderr, log
+    assert done.returncode == 1, log
+    assert 'ended without a path to the goal' in log and 'learner' in done.stdout.splitlines()[-1]
+
+
+def test_a_monitor_with_a_run_tag_counts_only_its_own_runs(client, processes):
+    # Another learner on the domain finishes a run first: bringup's monitor must not end on it.
+    monitor = start_monitor(processes, '/tagged', 'exit_when_done:=true', 'run_tag:=mine')
+    publisher, received = connect(client, '/tagged')
+    for number in range(3):
+        message = budgeted_message(number, 0, 3)
+        next(pair for pair in message.values if pair.key == 'run_id').value = 'theirs-1'
+        publisher.publish(message)
+    spin_until(client, lambda: 'ignoring the episodes of run theirs-1' in output(monitor), 15.0,
+               'the foreign run to be ignored')
+    assert monitor.poll() is None and received.rates == []
+    for number in range(3):
+        message = budgeted_message(number, 0, 3)
+        next(pair for pair in message.values if pair.key == 'run_id').value = 'mine-1'
+        publisher.publish(message)
+    assert monitor.wait(timeout=15.0) == 0, output(monitor)
+    # It ended only once its readers had its last rate.
+    spin_until(client, lambda: len(received.rates) == 3, 15.0, 'the three rates of mine-1')
+    assert 'mine-1: 3 of 3 episodes (0 lost)' in output(monitor)
+    assert output(monitor).count('ignoring the episodes of run theirs-1') == 1
