@@ -43,7 +43,7 @@ setup(
             'planner = aeq_ros.nodes.console:planner',
             'monitor = aeq_ros.nodes.console:monitor',
             'recorder = aeq_ros.nodes.console:recorder',
-            'bringup = aeq_ros.bringup:main',
+            'bringup = aeq_ros.nodes.console:bringup',
             'experiment = aeq_ros.experiment:main',
             'report = aeq_ros.report:main',
         ],

@@ -35,6 +35,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from aeq_ros.core.config import (ALGORITHMS, check_value, LearnerConfig, LearnerNodeConfig,
                                  problems_of, settings)
+from aeq_ros.core.files import open_regular, path_problem
 from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.learners import travel_costs, warm_up
 from aeq_ros.core.mapfile import load_map_yaml, MapFileError
@@ -304,6 +305,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = parse_args(argv)
     geometry, described, obstacles = None, '', None
     problems = setting_problems(args.algorithms, args.settings)
+    if args.json and path_problem(args.json):  # a FIFO would block after all the work
+        problems.append(f'--json: {path_problem(args.json)}')
     if problems:
         print(f'experiment: {"; ".join(problems)}', file=sys.stderr)
         return 2
@@ -329,7 +332,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     print(format_table(document, args.algorithms))
     if args.json:
         try:
-            with open(args.json, 'w', encoding='utf-8') as out:
+            with os.fdopen(open_regular(args.json, os.O_WRONLY | os.O_CREAT | os.O_TRUNC),
+                           'w', encoding='utf-8') as out:
                 json.dump(document, out)
         except OSError as error:
             print(f'experiment: cannot write {args.json}: {error.strerror}', file=sys.stderr)

@@ -76,6 +76,12 @@ def recorder() -> None:
     run('recorder')
 
 
+def bringup() -> None:
+    """Start the three nodes as the console script ``bringup`` does, quiet while importing."""
+    stop_quietly_while_importing()
+    sys.exit(importlib.import_module('aeq_ros.bringup').main())
+
+
 def main(argv: Optional[List[str]] = None) -> None:
     """``python -m aeq_ros.nodes NAME [ROS arguments]``: run the node NAME."""
     argv = sys.argv[1:] if argv is None else argv

@@ -35,7 +35,7 @@ from aeq_ros.core.learners import Trainer
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
-from conftest import SCENE1
+from conftest import SCENE1  # noqa: I100 (the tests' own modules)
 from feeder import Feeder, states
 
 DYNA = {'algorithm': 'dyna_aeq', 'episodes': 60, 'T1': 20, 'T2': 20, 'T3': 20, 'seed': 5}

@@ -204,3 +204,20 @@ def test_a_learner_cut_short_by_the_watchdog_says_so_and_its_checkpoint_stays_wh
                            capture_output=True, text=True, timeout=60)
     assert 'finished 1 episodes' in again.stdout + again.stderr  # (no path in 1: exit 1)
     assert [name for name in os.listdir(tmp_path) if '.tmp-' in name] == [], again.stdout
+
+
+def test_a_signal_while_bringup_imports_ends_it_quietly():
+    # The signal comes while bringup's modules load (the first second of its console script):
+    # it ends the process with 0 and no traceback, as the nodes' scripts do.
+    script = ('import importlib, os, signal\n'
+              'from aeq_ros.nodes import console\n'
+              'real = importlib.import_module\n'
+              'def interrupted(name, *rest):\n'
+              '    if name == "aeq_ros.bringup":\n'
+              '        os.kill(os.getpid(), signal.SIGINT)\n'
+              '    return real(name, *rest)\n'
+              'console.importlib.import_module = interrupted\n'
+              'console.bringup()\n')
+    done = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0 and 'Traceback' not in done.stderr, done.stderr

@@ -221,3 +221,11 @@ def test_a_map_file_obeys_max_cells(tmp_path, experiment):
                       '--episodes', '1', '--seeds', '1')
     assert done.returncode == 2, done.stdout + done.stderr
     assert '2001 x 2001 = 4004001 cells, more than max_cells (4000000)' in done.stderr
+
+
+def test_json_to_something_that_is_not_a_file_is_refused_before_the_work(tmp_path, experiment):
+    fifo = tmp_path / 'runs.fifo'
+    os.mkfifo(fifo)  # opening it to write would block until a reader came, after every run
+    done = experiment('--scene', 'scene1', '--seeds', '1', '--json', str(fifo))
+    assert done.returncode == 2 and 'is a FIFO, not a regular file' in done.stderr
+    assert '| aeq |' not in done.stdout
