@@ -162,11 +162,11 @@ def test_a_failed_load_keeps_the_old_map(graph, tmp_path, what, result):
     assert 'Traceback' not in graph.output()
 
 
-def test_refusals_and_logs_never_show_the_named_file(start_node, client, tmp_path):
+def test_refusals_and_logs_never_show_the_named_file(graph, tmp_path):
     secret = tmp_path / 'app.env'
     secret.write_text('DB_PASSWORD=hunter2\nAPI_KEY=sesame\n')
-    watcher = client()
-    gridmap, _ = start_gridmap(start_node, watcher)
+    watcher = graph.client()
+    start_gridmap(graph, watcher)
     parameters = AsyncParameterClient(watcher.node, 'gridmap')
     watcher.wait_for(parameters.services_are_ready, what='the parameter services')
     future = parameters.set_parameters([Parameter('map_yaml', value=str(secret))])
@@ -175,7 +175,7 @@ def test_refusals_and_logs_never_show_the_named_file(start_node, client, tmp_pat
     assert not refusal.successful and str(secret) in refusal.reason
     response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=str(secret)))
     assert response.result == LoadMap.Response.RESULT_INVALID_MAP_METADATA
-    watcher.wait_for(lambda: 'LoadMap: keeping the old map' in gridmap.output(),
+    watcher.wait_for(lambda: 'LoadMap: keeping the old map' in graph.output(),
                      what='the reason in the log')
     for words in ('hunter2', 'sesame', 'DB_PASSWORD'):
-        assert words not in refusal.reason and words not in gridmap.output()
+        assert words not in refusal.reason and words not in graph.output()

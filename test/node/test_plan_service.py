@@ -162,20 +162,3 @@ def test_requests_beyond_the_queue_are_answered_at_once_however_many(start_node,
     assert [future.done() for future in futures[:2]] == [False, False]  # training, waiting
     assert all(future.result().plan.poses == [] for future in futures[2:])
     assert learner.output().count('get_plan refused: 2 requests are already') == 28
-
-
-def test_a_request_never_ends_a_scripted_run(start_node, client):
-    watcher = client()
-    episodes = watcher.subscribe(DiagnosticStatus, 'aeq/episode', EVERY)
-    learner = start_node('learner', {'seed': 1, 'episodes': 300, 'episode_period_s': 0.01,
-                                     'exit_when_done': True, 'min_episode_subscribers': 1})
-    start_node('gridmap', {'scene': 'scene1'})
-    service = ready_service(watcher)
-    watcher.wait_for(lambda: episodes, what='the scripted run')
-    for goal in ((40, 40), SCENE1.start):  # off the map; the start itself
-        future = service.call_async(request(goal))
-        watcher.wait_for(future.done, what='the answer')
-        assert future.result().plan.poses == [] and learner.alive()
-    assert 'runs one scripted run (exit_when_done)' in learner.output()
-    assert learner.process.wait(60) == 0, learner.output()
-    assert 'finished 300 episodes' in learner.output()

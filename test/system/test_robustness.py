@@ -31,7 +31,9 @@ from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.paths import is_valid_path
-from feeder import core_run, Feeder, finished_runs, latest_state, map_msg, SCENE1
+from diagnostic_msgs.msg import DiagnosticStatus
+from feeder import core_run, EVERY, Feeder, finished_runs, latest_state, map_msg, SCENE1
+from nav_msgs.srv import GetPlan
 import numpy as np
 import pytest
 from rclpy.parameter_client import AsyncParameterClient
@@ -206,3 +208,24 @@ def test_memory_stays_flat_over_bursts_of_large_maps(start_node, client):
     # 150 maps of 40,000 cells after the first burst: keeping them would cost well over 10 MB.
     assert resident[-1] - resident[0] < 10_000, resident
     assert learner.alive()
+
+
+def test_a_request_never_ends_a_scripted_run(start_node, client):
+    watcher = client()
+    episodes = watcher.subscribe(DiagnosticStatus, 'aeq/episode', EVERY)
+    learner = start_node('learner', {'seed': 1, 'episodes': 300, 'episode_period_s': 0.01,
+                                     'exit_when_done': True, 'min_episode_subscribers': 1})
+    start_node('gridmap', {'scene': 'scene1'})
+    service = watcher.node.create_client(GetPlan, 'get_plan')
+    watcher.wait_for(service.service_is_ready, what='the get_plan service')
+    watcher.wait_for(lambda: episodes, what='the scripted run')
+    for goal in ((40.5, 40.5), (0.5, 11.5)):  # off the map; scene1's start itself
+        asked = GetPlan.Request()
+        asked.goal.header.frame_id = 'map'
+        asked.goal.pose.position.x, asked.goal.pose.position.y = goal
+        future = service.call_async(asked)
+        watcher.wait_for(future.done, what='the answer')
+        assert future.result().plan.poses == [] and learner.alive()
+    assert 'runs one scripted run (exit_when_done)' in learner.output()
+    assert learner.process.wait(60) == 0, learner.output()
+    assert 'finished 300 episodes' in learner.output()
