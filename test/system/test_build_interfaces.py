@@ -18,7 +18,8 @@ import os
 import subprocess
 import sys
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from conftest import REPO  # noqa: I100 (the tests' own module)
+
 SCRIPT = os.path.join(REPO, 'scripts', 'build_interfaces.py')
 
 
