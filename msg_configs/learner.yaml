@@ -28,6 +28,11 @@ learner:
     planning_resolution: 0.0  # metres per planning cell; 0: the map's own
     derive_from_map: false    # derive gamma and the episode budget from the grid's size
     max_training_s: 0.0       # end training after this long, with the best path; 0: no limit
+    connectivity: 4           # moves from a cell: 4, or 8 with diagonals (go_explore only)
+    inflation_radius: 0.0     # metres of nav2 inflation costs (go_explore only); 0: none
+    cost_scaling_factor: 3.0  # nav2's: how fast the cost falls past robot_radius
+    cost_travel_multiplier: 2.0  # a move costs its length x (1 + this x cost / 252)
+    collision_ends_episode: true  # a collision ends the episode (the paper's reading)
     progress_period_s: 5.0    # seconds between progress lines in the log
     episode_period_s: 0.0     # seconds between episodes, to watch in RViz; 0: as fast as it can
     exit_when_done: false     # end the node once training has finished
