@@ -313,6 +313,9 @@ def resume(path: str, trainer: Trainer) -> int:
     """
     limit = sum(array.nbytes for array in trainer.state_arrays().values()) + HEADROOM_BYTES
     meta, arrays = load_checkpoint(path, limit)
+    if not trainer.spec.resumable:  # its arrays are not checked: none may reach its kernel
+        raise CheckpointError(f'{path}: {trainer.config.algorithm} does not resume from '
+                              'checkpoints')
     wanted = identity(trainer)
     try:
         differs = [key for key in wanted if meta.get(key) != wanted[key]]
