@@ -171,3 +171,46 @@ def apply_changes(current: Settings, parameters: List[Parameter]) -> Tuple[Setti
 def refusal(problems: List[str]) -> SetParametersResult:
     """Answer a set-parameters request: accepted without problems, else refused with them."""
     return SetParametersResult(successful=not problems, reason='; '.join(problems))
+
+
+class SettingsNode:
+    """
+    A Node mixin whose parameters are settings dataclasses of the core, kept current.
+
+    :meth:`declare_all_settings` declares each class's parameters and sets an attribute to its
+    values. A change is checked against the ranges and rules of its class and the node's own
+    :meth:`check_settings`, and refused with the reason or taken; :meth:`settings_changed` then
+    applies what was taken.
+    """
+
+    def declare_all_settings(self, **classes: type) -> None:
+        """Declare the parameters of each settings class; ``attribute=SettingsClass``."""
+        for attribute, settings_class in classes.items():
+            setattr(self, attribute, declare_settings(self, settings_class))
+        self._settings_attributes = tuple(classes)
+        self._taken_settings: Dict[str, Any] = {}
+        self.add_on_set_parameters_callback(self._check_settings_change)
+        self.add_post_set_parameters_callback(self._take_settings_change)
+
+    def check_settings(self, candidates: Dict[str, Any]) -> List[str]:
+        """Say why the settings ``candidates`` (by attribute) cannot be used; [] if they can."""
+        return []
+
+    def settings_changed(self, previous: Dict[str, Any]) -> None:
+        """Apply settings just taken; ``previous`` holds the ones before, by attribute."""
+
+    def _check_settings_change(self, parameters: List[Parameter]) -> SetParametersResult:
+        candidates, problems = {}, []
+        for attribute in self._settings_attributes:
+            candidates[attribute], found = apply_changes(getattr(self, attribute), parameters)
+            problems += found
+        problems = problems or self.check_settings(candidates)
+        self._taken_settings = {} if problems else candidates
+        return refusal(problems)
+
+    def _take_settings_change(self, parameters: List[Parameter]) -> None:
+        previous = {attribute: getattr(self, attribute) for attribute in self._settings_attributes}
+        for attribute, value in self._taken_settings.items():
+            setattr(self, attribute, value)
+        self._taken_settings = {}
+        self.settings_changed(previous)

@@ -30,7 +30,7 @@ from aeq_ros.core.grid import SceneError
 from aeq_ros.core.mapfile import load_map_yaml, MapFileError, MISSING
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.nodes.entry import main_of
-from aeq_ros.parameters import apply_changes, declare_settings, refusal
+from aeq_ros.parameters import SettingsNode
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
@@ -39,12 +39,12 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 
-class GridMap(Node):
+class GridMap(SettingsNode, Node):
     """Publish one grid map with its start and goal; serve it and load others on request."""
 
     def __init__(self, **kwargs):
         super().__init__('gridmap', **kwargs)
-        self.config = declare_settings(self, GridmapConfig)
+        self.declare_all_settings(config=GridmapConfig)
         self.map_msg = OccupancyGrid()  # the last map published (none yet: empty)
         self.loaded = None  # (settings, what load gave) checked by on_set_parameters
         self.map_pub = self.create_publisher(OccupancyGrid, 'map', LATCHED)
@@ -52,8 +52,6 @@ class GridMap(Node):
         self.goal_pub = self.create_publisher(PoseStamped, 'aeq/goal', LATCHED)
         self.create_service(GetMap, '~/map', self.on_get_map)
         self.create_service(LoadMap, '~/load_map', self.on_load_map)
-        self.add_on_set_parameters_callback(self.on_set_parameters)
-        self.add_post_set_parameters_callback(lambda parameters: self.publish())
         self.publish()
 
     def load(self, config: GridmapConfig):
@@ -110,16 +108,17 @@ class GridMap(Node):
         self.get_logger().info(f'published {self.config.map_yaml or self.config.scene}: '
                                f'{summary}')
 
-    def on_set_parameters(self, parameters):
-        candidate, problems = apply_changes(self.config, parameters)
-        if not problems and (self.loaded is None or self.loaded[0] != candidate):
+    def check_settings(self, candidates) -> list:
+        candidate = candidates['config']
+        if self.loaded is None or self.loaded[0] != candidate:
             try:  # refuse a scene or map file that cannot be loaded, keeping the old one
                 self.loaded = (candidate, self.load(candidate))
             except (SceneError, MapFileError) as error:
-                problems = [str(error)]
-        if not problems:
-            self.config = candidate
-        return refusal(problems)
+                return [str(error)]
+        return []
+
+    def settings_changed(self, previous) -> None:
+        self.publish()
 
     def on_get_map(self, request, response):
         response.map = self.map_msg

@@ -30,8 +30,8 @@ OK, ERROR = DiagnosticStatus.OK, DiagnosticStatus.ERROR
 class LearnerState:
     """Say what a learner is doing: on diagnostics, and in the log during long runs."""
 
-    def __init__(self, node):
-        self.node = node
+    def __init__(self, node, session):
+        self.node, self.session = node, session
         self.publisher = node.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.level, self.message = OK, ''
         self.progress_at = None
@@ -48,10 +48,11 @@ class LearnerState:
         self.say(message, ERROR)
 
     def publish(self) -> None:
-        node, trainer = self.node, self.node.session.trainer
+        node, session = self.node, self.session
+        trainer = session.trainer
         publish_while_up(node, self.publisher, conversions.state_array(
             node.get_name(), self.level, self.message,
-            {'algorithm': node.config.algorithm, 'run_id': node.session.run_id,
+            {'algorithm': session.config.algorithm, 'run_id': session.run_id,
              'episode': trainer.episode if trainer else 0}, node.get_clock().now().to_msg()))
 
     def training_began(self) -> None:
@@ -64,4 +65,4 @@ class LearnerState:
         now = self.node.get_clock().now()
         if (now - self.progress_at).nanoseconds >= period_s * 1e9:
             self.progress_at = now
-            self.node.get_logger().info(self.node.session.progress())
+            self.node.get_logger().info(self.session.progress())

@@ -29,7 +29,7 @@ from aeq_ros.core.config import MonitorConfig
 from aeq_ros.core.files import open_regular
 from aeq_ros.core.success import RunTally, SuccessTracker
 from aeq_ros.nodes.entry import main_of
-from aeq_ros.parameters import apply_changes, declare_settings, refusal
+from aeq_ros.parameters import SettingsNode
 from aeq_ros.topics import EPISODES_KEPT, publish_while_up, SUCCESS_RATES
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
@@ -52,22 +52,20 @@ def _csv_word(value) -> str:
                               text)
 
 
-class Monitor(Node):
+class Monitor(SettingsNode, Node):
     """Follow the learner's episodes and report how often they reach the goal."""
 
     def __init__(self, **kwargs):
         super().__init__('monitor', **kwargs)
-        self.config = declare_settings(self, MonitorConfig)
+        self.declare_all_settings(config=MonitorConfig)
         self.tracker = SuccessTracker(self.config.window)
-        self.pending_config, self.exit_code = self.config, 0
+        self.exit_code = 0
         self.csv_file = self.csv_writer = None
         self.foreign = set()  # run ids of other suites' learners, ignored
         self.rate_pub = self.create_publisher(Float32, 'aeq/success_rate', SUCCESS_RATES)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.open_csv()
         self.create_subscription(DiagnosticStatus, 'aeq/episode', self.on_episode, EPISODES_KEPT)
-        self.add_on_set_parameters_callback(self.on_set_parameters)
-        self.add_post_set_parameters_callback(self.after_set_parameters)
 
     def on_episode(self, msg: DiagnosticStatus) -> None:
         try:
@@ -174,14 +172,9 @@ class Monitor(Node):
             self.csv_file.close()
         self.csv_file = self.csv_writer = None
 
-    def on_set_parameters(self, parameters):
-        self.pending_config, problems = apply_changes(self.config, parameters)
-        return refusal(problems)
-
-    def after_set_parameters(self, parameters) -> None:
-        previous, self.config = self.config, self.pending_config
+    def settings_changed(self, previous) -> None:
         self.tracker.set_window(self.config.window)
-        if self.config.csv_path != previous.csv_path:
+        if self.config.csv_path != previous['config'].csv_path:
             self.open_csv()
 
     def destroy_node(self) -> None:

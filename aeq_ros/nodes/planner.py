@@ -47,8 +47,8 @@ Result = ComputePathToPose.Result
 class Planner(LifecycleNode):
     """nav2's planner_server, answered by the learners of aeq_ros."""
 
-    def __init__(self):
-        super().__init__('planner_server')
+    def __init__(self, **kwargs):
+        super().__init__('planner_server', **kwargs)
         self.training = declare_settings(self, PlannerTrainingConfig)
         self.settings = declare_settings(self, PlannerConfig)
         self.node_config = LearnerNodeConfig(warm_start=False)

@@ -27,7 +27,7 @@ import signal
 import time
 
 from aeq_ros.core.config import RecorderConfig
-from aeq_ros.parameters import declare_settings, refusal, SettingsError
+from aeq_ros.parameters import SettingsError, SettingsNode
 from aeq_ros.recorder import Bag, BagError
 from aeq_ros.topics import SUITE_TOPICS
 import rclpy
@@ -41,12 +41,12 @@ WAIT_S = 0.2  # the longest spin: a signal is seen this soon; at the end, a quie
 TAIL_S = 4.0  # the longest wait for the other nodes to go after a signal (bringup: 5 s, SIGTERM)
 
 
-class Recorder(Node):
+class Recorder(SettingsNode, Node):
     """Write every message of the suite's topics to one bag."""
 
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
-        self.config = declare_settings(self, RecorderConfig)
+        self.declare_all_settings(config=RecorderConfig)
         try:
             self.bag = Bag(self.config.bag_path)
         except BagError as error:
@@ -60,11 +60,13 @@ class Recorder(Node):
                                      raw=True)
             self.bag.add_topic(name, msg_type, offered)
         self.failure = None  # why the bag could not be written, once it could not
-        self.add_on_set_parameters_callback(
-            lambda parameters: refusal(['bag_path is fixed once the bag is open']
-                                       if any(p.name == 'bag_path' for p in parameters) else []))
         self.written = 0
         self.get_logger().info(f'recording {len(SUITE_TOPICS)} topics to {self.bag.path}')
+
+    def check_settings(self, candidates) -> list:
+        if candidates['config'].bag_path != self.config.bag_path:
+            return ['bag_path is fixed once the bag is open']
+        return []
 
     def on_message(self, topic: str, data: bytes) -> None:
         if self.failure is None:

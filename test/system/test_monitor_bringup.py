@@ -602,7 +602,8 @@ def test_a_map_file_with_the_default_learner_warns_and_no_path_fails(tmp_path):
     log = done.stdout + done.stderr
     assert 'msg_configs/learner_real_maps.yaml in your --params-file' in done.stderr, log
     assert done.returncode == 1, log
-    assert 'ended without a path to the goal' in log and 'learner' in done.stdout.splitlines()[-1]
+    assert 'finished without a plan: NO_VALID_PATH' in log, log
+    assert 'learner' in done.stdout.splitlines()[-1]
 
 
 def test_a_monitor_with_a_run_tag_counts_only_its_own_runs(client, processes):

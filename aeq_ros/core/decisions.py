@@ -1,0 +1,105 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What a learner does with what it has received, decided without ROS; the node only applies it.
+
+Two decisions: :func:`decide_run` when a map, start, goal, setting or get_plan request comes
+(wait, keep the run, refuse, done at once, or train), and :func:`decide_end` when a run ends
+(the state to say, and the exit code of a scripted run). docs/layout.md draws the flow.
+"""
+
+from dataclasses import dataclass
+import enum
+from typing import List, Optional, Tuple
+
+from aeq_ros.core.grid import Cell
+from aeq_ros.core.session import MapInput, PlanError, PlanningSession, PoseInput
+
+REAL_MAPS_HINT = ('on a real map the settings of msg_configs/learner_real_maps.yaml find one')
+
+
+class Action(enum.Enum):
+    """What the node does next."""
+
+    WAIT = 'wait'  # a map, start or goal is missing: say which
+    KEEP = 'keep'  # the inputs are the current run's: it goes on (or its plan stands)
+    REFUSE = 'refuse'  # no run can start: say why, answer any request with an empty plan
+    DONE = 'done'  # a run that needs no training (start == goal, a finished checkpoint)
+    TRAIN = 'train'  # a run began: train it on the timer
+
+
+@dataclass(frozen=True)
+class Decision:
+    """An action, the line that says it, and what comes with it."""
+
+    action: Action
+    message: str
+    plan: Optional[List[Cell]] = None  # DONE: the plan to publish
+    first_episode: int = 0  # TRAIN: the episode it resumed at (0: fresh)
+    warnings: Tuple[str, ...] = ()  # e.g. a checkpoint that could not be used, and why
+    errors: Tuple[str, ...] = ()  # e.g. a checkpoint path that can never be used
+
+
+def decide_run(session: PlanningSession, map_input: Optional[MapInput],
+               start: Optional[PoseInput], goal: Optional[PoseInput], why: str,
+               answering: bool) -> Decision:
+    """
+    Decide what the learner does after ``why`` (a new map, a get_plan request...), and begin it.
+
+    ``answering``: a get_plan request waits for this decision, so a missing input refuses it
+    at once instead of waiting. The inputs are taken every time, as unknown_is_free or
+    robot_radius may have changed.
+    """
+    session.set_inputs(map_input, start, goal)
+    missing = session.missing()
+    if missing and answering:  # e.g. an empty start frame before any start
+        return Decision(Action.REFUSE, f'cannot plan after {why}: no {" and no ".join(missing)} '
+                        'yet')
+    if missing:
+        return Decision(Action.WAIT, f'waiting for {", ".join(missing)}')
+    if session.unchanged():  # e.g. the same map republished
+        return Decision(Action.KEEP, f'{why}: the same as the current run, kept')
+    try:
+        run = session.begin()
+    except PlanError as error:
+        return Decision(Action.REFUSE, f'cannot plan after {why}: {error}')
+    warnings = (f'checkpoint not used: {run.checkpoint_note}',) if run.checkpoint_note else ()
+    errors = (f'checkpoint not used: {run.checkpoint_error}',) if run.checkpoint_error else ()
+    message = session.describe(run, why)
+    if run.trivial:
+        return Decision(Action.DONE, message, [session.start], warnings=warnings, errors=errors)
+    if not session.training:  # resumed from a checkpoint of a finished run
+        return Decision(Action.DONE, message, session.trainer.final_path(), warnings=warnings,
+                        errors=errors)
+    return Decision(Action.TRAIN, message, first_episode=run.resumed_from or 0,
+                    warnings=warnings, errors=errors)
+
+
+@dataclass(frozen=True)
+class Ending:
+    """How a run ended: its summary, the problem to say (None: it planned), the exit code."""
+
+    summary: str
+    problem: Optional[str]
+    exit_code: int
+
+
+def decide_end(session: PlanningSession) -> Ending:
+    """Say how the session's run ended; a scripted learner exits with ``exit_code``."""
+    summary = session.summary()
+    failure = session.failure()
+    if failure:  # e.g. TIMEOUT: the time budget ran out before any path
+        return Ending(summary, f'finished without a plan: {failure}; {REAL_MAPS_HINT}', 1)
+    return Ending(summary, None, 0)
