@@ -19,14 +19,9 @@ Subscribes aeq/episode; publishes aeq/success_rate (the windowed rate, after eve
 its summary on diagnostics with each log line; optionally writes every episode to a CSV file.
 """
 
-import contextlib
-import csv
-import os
-import re
-
 from aeq_ros import conversions
 from aeq_ros.core.config import MonitorConfig
-from aeq_ros.core.files import open_regular
+from aeq_ros.core.episode_csv import csv_word, EpisodeCsv
 from aeq_ros.core.success import RunTally, SuccessTracker
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.parameters import SettingsNode
@@ -40,18 +35,6 @@ from std_msgs.msg import Float32
 CSV_COLUMNS = conversions.EPISODE_KEYS + ('windowed_success_rate', 'overall_success_rate')
 
 
-# Characters that could end a line or hide one (a run_id "\n$(command)\n" must not give the
-# command a line of its own in a file that something reads as a script): written as \xNN.
-_LINE_BREAKING = re.compile('[\x00-\x1f\x7f\x85\u2028\u2029\\\\]')
-
-
-def _csv_word(value) -> str:
-    text = '' if value is None else str(value).lower() if isinstance(value, bool) else str(value)
-    return _LINE_BREAKING.sub(lambda found: f'\\x{ord(found.group()):02x}'
-                              if ord(found.group()) < 256 else f'\\u{ord(found.group()):04x}',
-                              text)
-
-
 class Monitor(SettingsNode, Node):
     """Follow the learner's episodes and report how often they reach the goal."""
 
@@ -60,7 +43,7 @@ class Monitor(SettingsNode, Node):
         self.declare_all_settings(config=MonitorConfig)
         self.tracker = SuccessTracker(self.config.window)
         self.exit_code = 0
-        self.csv_file = self.csv_writer = None
+        self.csv = None  # the open EpisodeCsv, if any
         self.foreign = set()  # run ids of other suites' learners, ignored
         self.rate_pub = self.create_publisher(Float32, 'aeq/success_rate', SUCCESS_RATES)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
@@ -77,7 +60,7 @@ class Monitor(SettingsNode, Node):
         if tag and not str(fields['run_id']).startswith(f'{tag}-'):
             if fields['run_id'] not in self.foreign:  # said once a run, and never counted
                 self.foreign.add(fields['run_id'])
-                run_id = _csv_word(fields['run_id'])
+                run_id = csv_word(fields['run_id'])
                 self.get_logger().warn(f'ignoring the episodes of run {run_id}: not a run of '
                                        f'this suite (run_tag {tag})')
             return
@@ -90,7 +73,7 @@ class Monitor(SettingsNode, Node):
         for anomaly in update.anomalies():
             self.get_logger().warn(anomaly)
         tally = update.tally
-        self.write_row([_csv_word(fields[key]) for key in conversions.EPISODE_KEYS]
+        self.write_row([csv_word(fields[key]) for key in conversions.EPISODE_KEYS]
                        + [f'{tally.windowed_rate:.6g}', f'{tally.overall_rate:.6g}'])
         if tally.episodes % self.config.log_every == 0:
             self.report(tally)
@@ -128,33 +111,17 @@ class Monitor(SettingsNode, Node):
     def open_csv(self) -> None:
         """Open csv_path: a new file, or one this monitor wrote before (appended to)."""
         self.close_csv()
-        path = self.config.csv_path
-        if path:
+        if self.config.csv_path:
             try:
-                created = True
-                try:
-                    handle = open_regular(path, os.O_RDWR | os.O_CREAT | os.O_EXCL)
-                except FileExistsError:
-                    handle, created = open_regular(path, os.O_RDWR | os.O_APPEND), False
-                self.csv_file = os.fdopen(handle, 'r+', newline='', encoding='utf-8',
-                                          errors='replace')
-                first_line = '' if created else self.csv_file.readline(4096)
+                self.csv = EpisodeCsv(self.config.csv_path, CSV_COLUMNS)
             except (OSError, ValueError) as error:
-                return self.csv_failed(error)
-            if not created and first_line.rstrip('\r\n') != ','.join(CSV_COLUMNS):
-                return self.csv_failed(OSError(f'{path} is not a CSV file of this monitor (its '
-                                               'first line is not its header); it is left as '
-                                               'it is'))
-            self.csv_writer = csv.writer(self.csv_file)
-            if created:
-                self.write_row(CSV_COLUMNS)
+                self.csv_failed(error)
 
     def write_row(self, row) -> None:
-        """Write one CSV row and flush it; on failure report it and go on without CSV."""
-        if self.csv_writer is not None:
+        """Write one CSV row; on failure report it and go on without CSV."""
+        if self.csv is not None:
             try:
-                self.csv_writer.writerow(row)
-                self.csv_file.flush()
+                self.csv.write(row)
             except OSError as error:
                 self.csv_failed(error)
 
@@ -168,9 +135,9 @@ class Monitor(SettingsNode, Node):
         self.close_csv()
 
     def close_csv(self) -> None:
-        with contextlib.suppress(OSError, AttributeError):
-            self.csv_file.close()
-        self.csv_file = self.csv_writer = None
+        if self.csv is not None:
+            self.csv.close()
+            self.csv = None
 
     def settings_changed(self, previous) -> None:
         self.tracker.set_window(self.config.window)
