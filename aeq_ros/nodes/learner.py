@@ -80,10 +80,6 @@ class Learner(SettingsNode, Node):
         setattr(self, f'{what}_pose', conversions.pose_input(msg))
         self.restarts.schedule(f'a new {what}')
 
-    def plan_for(self) -> None:
-        """Train on the get_plan request that begins (the session checks its frames)."""
-        self.restart('a get_plan request')
-
     def restart(self, why: str) -> None:
         # A get_plan request's start and goal win over the topics' until it is answered.
         start, goal = self.plans.endpoints()

@@ -104,7 +104,7 @@ class PlanService:
                 return
             pending = self.requests[0]
             pending.started = True
-        self.learner.plan_for()
+        self.learner.restart('a get_plan request')  # the session checks its frames
 
     def endpoints(self):
         """Return the (start, goal) of the request that trains, or (None, None)."""
