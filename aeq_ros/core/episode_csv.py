@@ -17,8 +17,8 @@ A monitor's CSV file of episodes: one row each, flushed as it is written.
 
 A new file starts with the header; a file this monitor wrote before (its first line is the
 header) is appended to; any other file is left as it is. Every field is written so that no
-field can end a line or hide one: a run_id "\\n$(command)\\n" must not give the command a line
-of its own in a file that something reads as a script.
+field can end a line or hide one: a run_id holding a line break and a command must not give
+the command a line of its own in a file that something reads as a script.
 """
 
 import csv
