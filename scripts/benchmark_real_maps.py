@@ -40,12 +40,13 @@ import subprocess
 import sys
 import time
 
-from aeq_ros.core.config import derive_for_grid, LearnerNodeConfig
+from aeq_ros.core.config import derive_for_grid
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer, travel_costs, warm_up
-from aeq_ros.core.map_problems import (bfs_seconds, drawn_map_problem, drawn_map_values,
-                                       map_file_problem, NAV2_MAPS, preset_config)
-from aeq_ros.core.plan_measures import occupied_centres, plan_measures
+from aeq_ros.core.map_problems import (bfs_seconds, drawn_map_problem, map_file_problem,
+                                       MapProblem, NAV2_MAPS, obstacle_centres, preset_config,
+                                       SHORTEST_CHANGES)
+from aeq_ros.core.plan_measures import plan_measures
 from aeq_ros.core.planning_grid import GridGeometry
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import least_cost_path, shortest_path_length
@@ -63,10 +64,10 @@ LARGE_CELLS = 500_000
 # learner: (changes to the preset, yardstick): BFS for the 4-connected shortest path, Dijkstra
 # on the same moves and costs for the preset's 8-connected least-cost path.
 LEARNERS = {
-    'go_explore, 4 moves': ({'connectivity': 4, 'inflation_radius': 0.0}, 'BFS'),
+    'go_explore, 4 moves': (SHORTEST_CHANGES, 'BFS'),
     'go_explore (preset: 8 moves, costs)': ({}, 'Dijkstra'),
-    'prioritized_sweeping': ({'algorithm': 'prioritized_sweeping', 'planning_steps': 0,
-                              'connectivity': 4, 'inflation_radius': 0.0}, 'BFS'),
+    'prioritized_sweeping': (dict(SHORTEST_CHANGES, algorithm='prioritized_sweeping',
+                                  planning_steps=0), 'BFS'),
 }
 PRESET_LEARNER = 'go_explore (preset: 8 moves, costs)'
 LEAST_COST_TOLERANCE = 1e-3  # a plan within 0.1 % of Dijkstra's cost counts as least-cost
@@ -78,27 +79,16 @@ def problems(quick: bool):
         for name, source, planning_resolution in NAV2_MAPS:
             problem = map_file_problem(os.path.join(SHARED_MAPS, source), planning_resolution,
                                        name=source)
-            values, resolution = np.asarray(problem.data.values), problem.data.resolution
-            walls = obstacles(values, resolution, problem.data.origin)
-            yield name, problem.geometry, problem.grid, walls
+            yield name, problem.geometry, problem.grid, obstacle_centres(problem)
     else:
         print(f'{SHARED_MAPS} is absent (or --quick): the nav2 maps are skipped')
     for spec in QUICK if quick else DRAWN + GENERATED:
         if spec.startswith(('office:', 'aisles:')):
             problem = drawn_map_problem(spec)
-            values, resolution = drawn_map_values(spec)
-            walls = obstacles(values, resolution, (0.0, 0.0, 0.0))
-            yield spec, problem.geometry, problem.grid, walls
         else:
             grid = load_scene(spec)
-            geometry = GridGeometry(1.0, 0.0, 0.0, 0.0, grid.rows, grid.cols)
-            yield spec, geometry, grid, occupied_centres(grid.blocked[::-1], geometry)
-
-
-def obstacles(values: np.ndarray, resolution: float, origin) -> np.ndarray:
-    """Return the centres of a map's occupied cells, in metres."""
-    geometry = GridGeometry(resolution, origin[0], origin[1], origin[2], *values.shape)
-    return occupied_centres(values >= LearnerNodeConfig.occupied_from, geometry)
+            problem = MapProblem(grid, GridGeometry(1.0, 0.0, 0.0, 0.0, grid.rows, grid.cols))
+        yield spec, problem.geometry, problem.grid, obstacle_centres(problem)
 
 
 def config_for(learner: str, grid: Grid, seed: int, **changes):

@@ -26,11 +26,13 @@ import statistics
 import time
 from typing import Any, Optional, Tuple
 
-from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.generators import generate
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.mapfile import load_map_yaml, MapData
-from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
+from aeq_ros.core.plan_measures import occupied_centres
+from aeq_ros.core.planning_grid import (build_planning_grid, GridGeometry, occupied_cells,
+                                        PlanningGrid)
 from aeq_ros.core.search import _breadth_first, far_apart_cells
 import numpy as np
 import yaml
@@ -44,6 +46,8 @@ NAV2_MAPS = (('tb3_sandbox', 'tb3_sandbox.yaml', 0.0), ('depot', 'depot.yaml', 0
              ('depot at 0.1 m', 'depot.yaml', 0.1))
 # The metres per cell the drawn maps (core.generators) are drawn for.
 DRAWN_RESOLUTION = {'office': 0.05, 'aisles': 0.03}
+# The preset changed to plan the 4-connected shortest path: the paper's moves, no costs.
+SHORTEST_CHANGES = {'connectivity': 4, 'inflation_radius': 0.0}
 
 
 @dataclass(frozen=True)
@@ -95,15 +99,34 @@ def drawn_map_problem(spec: str, robot_radius: float = ROBOT_RADIUS,
     """
     Build the planning grid of a drawn map (``office:``, ``aisles:``) read as a map file.
 
-    Its blocked cells become occupied map cells at the resolution it is drawn for, inflated by
-    the robot's radius and costed as a map file's are, with start and goal far apart.
+    Its blocked cells become occupied map cells at the resolution it is drawn for (``data``,
+    as a map file's, origin at 0, 0), inflated by the robot's radius and costed as a map file's
+    are, with start and goal far apart.
     """
     values, resolution = drawn_map_values(spec)
+    values.flags.writeable = False  # as a loaded map's
     planning = build_planning_grid(values, resolution, (0.0, 0.0, 0.0), robot_radius,
                                    planning_resolution, inflation_radius=inflation_radius,
                                    cost_scaling_factor=COST_SCALING_FACTOR)
     return MapProblem(far_apart_grid(planning.blocked, spec, planning.costs), planning.geometry,
-                      None, planning)
+                      MapData(values, resolution, (0.0, 0.0, 0.0), spec), planning)
+
+
+def obstacle_centres(problem: MapProblem) -> np.ndarray:
+    """
+    Return the map-frame centres (metres, n x 2) of the obstacles a plan's clearance is from.
+
+    Those are the map cells the planning grid is inflated from (occupied, and unknown, as the
+    learner's defaults read them), or a scene's blocked cells when there is no map.
+    """
+    if problem.data is None:
+        return occupied_centres(problem.grid.blocked[::-1], problem.geometry)
+    values = np.asarray(problem.data.values)
+    origin = tuple(problem.data.origin) + (0.0,) * (3 - len(problem.data.origin))
+    geometry = GridGeometry(problem.data.resolution, float(origin[0]), float(origin[1]),
+                            float(origin[2]), *values.shape)
+    return occupied_centres(occupied_cells(values, LearnerConfig.unknown_is_free,
+                                           LearnerNodeConfig.occupied_from), geometry)
 
 
 def preset_config(path: str, **changes: Any) -> LearnerConfig:

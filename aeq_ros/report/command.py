@@ -35,9 +35,9 @@ from aeq_ros.core.learners import warm_up
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import shortest_path_length
 from aeq_ros.report import figures as draw
-from aeq_ros.report import real_maps
+from aeq_ros.report import real_map_plans, real_maps
 from aeq_ros.report.map_editing import moved_grid
-from aeq_ros.report.real_maps_figures import figure_real_map
+from aeq_ros.report.real_maps_figures import figure_plans, figure_real_map
 from aeq_ros.report.runs import merge_scaling, run_task
 from aeq_ros.report.tables import main_rows, qstar_text, scaling_rows
 from aeq_ros.report.text import readme_text, report_text
@@ -47,7 +47,7 @@ from aeq_ros.report.variants import (MAIN_VARIANTS, RECONVERGENCE_MAPS, RECONVER
                                      TUNING_SEEDS, TUNING_STAGES, VARIANTS, WARM_GREEDY)
 
 DEFAULT_OUT = os.path.join('docs', 'results')
-KINDS = ('main', 'tune', 'scale', 'qstar', 'reconverge', 'real')
+KINDS = ('main', 'tune', 'scale', 'qstar', 'reconverge', 'real', 'plans')
 # Scaling blocks by cost, so that the pool ends together: cells times this weight.
 SCALING_WEIGHT = {'dyna_admissible': 4, 'dyna_admissible_g99': 4, 'dyna_fast': 2}
 
@@ -70,8 +70,8 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
                         help=f'skip the tuning sweep of Dyna-AEQ (seeds {TUNING_SEEDS.start}..'
                         f'{TUNING_SEEDS.stop - 1})')
     parser.add_argument('--no-real-maps', action='store_true',
-                        help='skip the real-maps section (nav2 maps and maps of up to 10^6 '
-                        'cells)')
+                        help='skip the real-maps sections (nav2 maps and maps of up to 10^6 '
+                        'cells; both plans on nav2 and drawn maps)')
     args = parser.parse_args(argv)
     if args.seeds < 1 or args.jobs < 1:
         parser.error('--seeds and --jobs must be at least 1')
@@ -101,7 +101,8 @@ def build_tasks(args: argparse.Namespace) -> List[Tuple]:
     if not args.no_real_maps:
         # First among the pooled blocks: the 10^6-cell runs are the longest of the report.
         real = sorted(real_maps.build_tasks(), key=lambda item: -item[0])
-        tasks[len(SCENES) * len(MAIN_VARIANTS):0] = [task for _, task in real]
+        plans = [('plans', name) for name in real_map_plans.map_names()]
+        tasks[len(SCENES) * len(MAIN_VARIANTS):0] = [task for _, task in real] + plans
     return tasks
 
 
@@ -118,6 +119,8 @@ def in_fixed_order(results: Dict[str, List[Dict[str, Any]]]) -> None:
     results['reconverge'].sort(key=lambda r: (RECONVERGENCE_MAPS.index(r['scene']),
                                               RECONVERGENCE_VARIANTS.index(r['variant'])))
     results['real'] = real_maps.merge(results['real'], real_maps.map_names())
+    names = real_map_plans.map_names()
+    results['plans'].sort(key=lambda r: names.index(r['scene']))
 
 
 def describe(result: Dict[str, Any]) -> str:
@@ -141,6 +144,10 @@ def describe(result: Dict[str, Any]) -> str:
                 f'{",".join(str(run["seed"]) for run in runs)}: '
                 f'{sum(1 for run in runs if run["path_length"] == result["optimal_length"])} '
                 'optimal')
+    if kind == 'plans':
+        return f'plans {result["scene"]}: ' + ', '.join(
+            f'{row["plan"]} {row["path_length_m"]} m, mean clearance {row["mean_clearance_m"]} m'
+            for row in real_map_plans.rows([result]))
     if kind == 'qstar':
         return f'Q* {result["scene"]}: {qstar_text(result["lengths"])}'
     return f'warm/cold {result["scene"]} {result["variant"]}: {len(result["warm"])} seeds'
@@ -203,6 +210,15 @@ def write_json(path: str, results: Dict[str, List[Dict[str, Any]]], optimum) -> 
                                            seed=None),
                           'max_env_steps': result['max_env_steps'], 'scene': result['scene'],
                           'optimal_length': result['optimal_length'], 'runs': result['runs']})
+    for result in results['plans']:
+        for plan, runs in result['plans'].items():
+            documents.append({
+                'section': 'real_map_plans', 'variant': plan,
+                'settings': dict(asdict(real_map_plans.plan_config(plan)), seed=None),
+                'scene': result['scene'], 'optimal_length': result['shortest_moves'],
+                'least_cost_m': result['least_cost_m'],
+                'path_cost_on': "the preset's costs (learner_real_maps.yaml), for both plans",
+                'runs': runs})
     with open(path, 'w', encoding='utf-8') as out:
         json.dump({'format': "a list of documents in the experiment command's format "
                    '({"scene", "optimal_length", "runs"}), one per section, scene and '
@@ -256,11 +272,17 @@ def main(argv: Optional[List[str]] = None) -> int:
     if scale_rows:
         figures.append(draw.figure_scaling(scale_rows, args.out))
         figures.append(draw.figure_generated(scale_rows, args.out))
+    # A map drawn with both plans is not drawn again with the shortest alone.
+    planned = {result['scene'] for result in results['plans']}
     real_figures = [figure_real_map(result, args.out) for result in results['real']
-                    if result['variant'] == 'go_explore']
-    figures += real_figures
-    real_lines = real_maps.section_lines(results['real'], real_figures,
-                                         real_maps.nav2_present()) if results['real'] else []
+                    if result['variant'] == 'go_explore' and result['scene'] not in planned]
+    plan_figures = [figure_plans(result, args.out) for result in results['plans']]
+    figures += real_figures + plan_figures
+    nav2 = real_maps.nav2_present()
+    real_lines = real_maps.section_lines(results['real'], real_figures, nav2) \
+        if results['real'] else []
+    if results['plans']:
+        real_lines += real_map_plans.section_lines(results['plans'], plan_figures, nav2)
     print(f'[{time.perf_counter() - began:6.1f} s] figures: {", ".join(figures)}', flush=True)
     write_json(os.path.join(args.out, 'results.json'), results, optimum)
     total_s = time.perf_counter() - began

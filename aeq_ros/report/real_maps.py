@@ -28,9 +28,10 @@ import statistics
 from typing import Any, Dict, List, Sequence, Tuple
 
 from aeq_ros.core.config import LearnerConfig
+from aeq_ros.core.generators import AISLES_PREFIX, OFFICE_PREFIX
 from aeq_ros.core.learners import warm_up
-from aeq_ros.core.map_problems import (bfs_seconds, map_file_problem, MapProblem, NAV2_MAPS,
-                                       preset_config)
+from aeq_ros.core.map_problems import (bfs_seconds, drawn_map_problem, map_file_problem,
+                                       MapProblem, NAV2_MAPS, preset_config, SHORTEST_CHANGES)
 from aeq_ros.core.planning_grid import GridGeometry
 from aeq_ros.core.runs import run_once
 from aeq_ros.core.scenes import load_scene, scenes_dir
@@ -52,9 +53,11 @@ OTHER_SEEDS = 3
 ENV_STEPS_PER_CELL = 20
 BFS_REPEATS = 5
 # name: (label, preset file in msg_configs/ or None, settings)
+# go_explore plans here as the others do, on 4 moves without costs, so that every row looks for
+# the same shortest path; the preset's own plans are those of real_map_plans.
 ALGORITHMS = {
-    'go_explore': ('go_explore (learner_real_maps.yaml)', 'learner_real_maps.yaml',
-                   {'max_training_s': 0.0}),
+    'go_explore': ('go_explore on 4 moves (learner_real_maps.yaml)', 'learner_real_maps.yaml',
+                   dict(SHORTEST_CHANGES, max_training_s=0.0)),
     'prioritized_sweeping': ('prioritized sweeping', None, {
         'algorithm': 'prioritized_sweeping', 'derive_from_map': True, 'planning_steps': 0}),
     'aeq': ('AEQ', None, {'algorithm': 'aeq'}),
@@ -80,11 +83,13 @@ def map_names(maps_dir: str = SHARED_MAPS) -> List[str]:
 
 
 def load_problem(name: str, maps_dir: str = SHARED_MAPS) -> MapProblem:
-    """Build a map's planning problem: a nav2 map by its name, or a generated map's spec."""
+    """Build a map's planning problem: a nav2 map by its name, a drawn or generated map's spec."""
     for nav2_name, source, planning_resolution in NAV2_MAPS:
         if name == nav2_name:
             return map_file_problem(os.path.join(maps_dir, source), planning_resolution,
                                     name=name)
+    if name.startswith((OFFICE_PREFIX, AISLES_PREFIX)):
+        return drawn_map_problem(name)  # read as a map file, robot radius and costs included
     grid = load_scene(name)  # start top-left, goal bottom-right: as far apart as they get
     return MapProblem(grid, GridGeometry(1.0, 0.0, 0.0, 0.0, grid.rows, grid.cols))
 
@@ -249,7 +254,10 @@ def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool)
     """Compose the real-maps section of table.md."""
     lines = ['## Real robot maps', '',
              'The preset learner, go_explore with `msg_configs/learner_real_maps.yaml` '
-             '(docs/real_maps.md; its time budget set to 0, so that runs repeat exactly), and '
+             '(docs/real_maps.md; its time budget set to 0, so that runs repeat exactly) but on '
+             '4 moves without costs (`connectivity` 4, `inflation_radius` 0), so that every row '
+             "looks for the same shortest path (the preset's own cost-aware 8-connected plans "
+             'are in the next section), and '
              'prioritized sweeping (the preset before it, gamma and the episode budget derived '
              "from the size of the planning grid), against the paper's three (their defaults, "
              '300 episodes) and the Dyna presets (`learner_dyna_fast.yaml`, '

@@ -32,6 +32,7 @@ from aeq_ros.core.runs import train_run
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import shortest_path_length
 from aeq_ros.report.map_editing import moved_grid
+from aeq_ros.report.real_map_plans import task_plans
 from aeq_ros.report.real_maps import task_real_map
 from aeq_ros.report.value_iteration import reward_optimal_path
 from aeq_ros.report.variants import (ENV_STEPS_PER_CELL, scaling_episodes, STARTS, VARIANTS,
@@ -132,7 +133,7 @@ def task_reconverge(key: str, variant_name: str, seeds: Sequence[int]) -> Dict[s
 
 
 TASKS = {'main': task_main, 'tune': task_tune, 'scale': task_scale, 'qstar': task_qstar,
-         'reconverge': task_reconverge, 'real': task_real_map}
+         'reconverge': task_reconverge, 'real': task_real_map, 'plans': task_plans}
 
 
 def run_task(task: Tuple) -> Dict[str, Any]:

@@ -209,8 +209,11 @@ def readme_text(rows, figures: List[str], total_s: float, scale_rows: Optional[D
              '`--no-tuning` and `--no-real-maps` (skip the three slow parts).', '',
              f'It took {total_s:.1f} s here. [table.md](table.md) has every table, the '
              'rank tests, the verdict on each claim of the paper, the faster learner, the '
-             'scaling table, warm restarts and real robot maps (with a picture of each: '
-             '`real_map_*.png`); [results.json](results.json) has every run.', '',
+             'scaling table, warm restarts and real robot maps, and the plans a robot would '
+             "drive: the preset's cost-aware 8-connected plan beside the 4-connected shortest "
+             "one on nav2's maps and a drawn office and warehouse, with their length, cost and "
+             'clearance (a picture of each map: `real_map_*.png`); [results.json](results.json) '
+             'has every run.', '',
              '## Generated maps', '',
              'Any command that takes a scene (`experiment --scene ...`) also takes a generated '
              'map; sizes are columns x rows:', '',

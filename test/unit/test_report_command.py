@@ -19,7 +19,7 @@ import os
 import random
 
 from aeq_ros import report
-from aeq_ros.report import command
+from aeq_ros.report import command, real_map_plans
 from aeq_ros.report.variants import MAIN_VARIANTS, RECONVERGENCE_MAPS, SCENES
 
 RUN_KEYS = {'algorithm', 'seed', 'converged', 'convergence_episode', 'convergence_time_s',
@@ -66,8 +66,19 @@ def test_results_are_put_in_a_fixed_order():
     tune = [{'kind': 'tune', 'scene': scene, 'setting': setting}
             for setting in ((1, 0.5, 1), (1, 0.5, 2), (2, 0.75, 1)) for scene in SCENES]
     shuffled = {'main': main[::-1], 'reconverge': reconverge[::-1], 'tune': list(tune),
-                'scale': [], 'qstar': [], 'real': []}
+                'scale': [], 'qstar': [], 'real': [],
+                'plans': [{'kind': 'plans', 'scene': name}
+                          for name in reversed(real_map_plans.map_names())]}
     random.Random(3).shuffle(shuffled['tune'])
     command.in_fixed_order(shuffled)
     assert shuffled['main'] == main and shuffled['reconverge'] == reconverge
     assert shuffled['tune'] == tune
+    assert [r['scene'] for r in shuffled['plans']] == real_map_plans.map_names()
+
+
+def test_the_real_maps_blocks_include_both_plans_of_every_map_unless_skipped():
+    tasks = command.build_tasks(command.parse_args(['--no-scaling', '--no-tuning']))
+    assert [task for task in tasks if task[0] == 'plans'] == [
+        ('plans', name) for name in real_map_plans.map_names()]
+    skipped = command.build_tasks(command.parse_args(['--no-real-maps']))
+    assert not [task for task in skipped if task[0] in ('plans', 'real')]

@@ -56,6 +56,8 @@ def test_the_other_learners_stop_at_the_step_cap_with_their_presets():
     assert sweeping.derive_from_map and sweeping.max_training_s == 0.0
     preset = real_maps.config('go_explore', 0)
     assert preset.algorithm == 'go_explore' and preset.max_training_s == 0.0
+    # Here it looks for the shortest path, as every other row does: 4 moves, no costs.
+    assert (preset.connectivity, preset.inflation_radius) == (4, 0.0)
     assert real_maps.config('sarsa', 2).episodes == 300
 
 
@@ -132,3 +134,13 @@ def test_the_picture_of_a_map_file_and_of_a_generated_map(tmp_path):
     name = figure_real_map(generated, str(tmp_path))
     assert name == figure_name(SMALL) == 'real_map_random_20x20_0.1_1.png'
     assert (tmp_path / name).stat().st_size > 0
+
+
+def test_a_drawn_map_is_read_as_a_map_file_with_its_costs():
+    problem = real_maps.load_problem('office:300x260:4')
+    assert problem.geometry.resolution == 0.05 and problem.data is not None
+    assert problem.data.values.shape == (260, 300) and problem.grid.costs is not None
+    assert problem.grid.costs.max() > 0 and problem.grid.blocked.sum() > \
+        (problem.data.values == 100).sum()  # the robot's radius inflates the walls
+    result = real_maps.task_real_map('office:300x260:4', 'go_explore', [0])
+    assert result['runs'][0]['path_length'] == result['optimal_length']
