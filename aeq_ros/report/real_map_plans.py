@@ -73,7 +73,8 @@ def task_plans(name: str, seeds: Sequence[int] = range(SEEDS),
     Returns the block: the grid, the shortest path's moves (breadth-first search), the least
     cost in metres (Dijkstra on the preset's moves and costs) and, per plan, its runs in the
     experiment command's format with ``path_length_m``, ``path_cost`` (on the preset's costs,
-    for both plans), ``min_clearance_m`` and ``mean_clearance_m`` added.
+    for both plans), ``min_clearance_m``, ``mean_clearance_m`` and
+    ``min_clearance_between_ends_m`` (start and goal left out) added.
     """
     warm_up()
     problem = load_problem(name, maps_dir)
@@ -87,6 +88,9 @@ def task_plans(name: str, seeds: Sequence[int] = range(SEEDS),
         for seed in seeds:
             run = run_once(grid, plan_config(plan, seed), time_convergence=False)
             run.update(plan_measures(run['path'], geometry, travel, obstacles))
+            # Start and goal lie beside walls (chosen far apart): the least clearance between.
+            inner = plan_measures(run['path'] and run['path'][1:-1], geometry, travel, obstacles)
+            run['min_clearance_between_ends_m'] = inner['min_clearance_m']
             runs.append(run)
         plans[plan] = runs
     least = least_cost_path(grid, preset.connectivity, travel)
@@ -110,6 +114,7 @@ def plan_row(result: Dict[str, Any], plan: str) -> Dict[str, Any]:
     return {'map': result['scene'], 'plan': plan, 'moves': first['path_length'],
             'path_length_m': first['path_length_m'], 'path_cost': first['path_cost'],
             'min_clearance_m': first['min_clearance_m'],
+            'min_clearance_between_ends_m': first['min_clearance_between_ends_m'],
             'mean_clearance_m': first['mean_clearance_m'],
             'seconds': statistics.median(run['run_time_s'] + run['setup_s'] for run in runs),
             'optimal': optimal,
@@ -128,8 +133,8 @@ def _metres(value, digits: int) -> str:
 def table_lines(results: List[Dict[str, Any]]) -> List[str]:
     """Tabulate both plans of every map."""
     lines = ['| map | grid (cols x rows) | plan | moves | length (m) | cost (m) | min clearance '
-             '(m) | mean clearance (m) | learner seconds | optimal by its yardstick |',
-             '|---|---|---|---|---|---|---|---|---|---|']
+             '(m) | min clearance between the ends (m) | mean clearance (m) | learner seconds '
+             '| optimal by its yardstick |', '|---|---|---|---|---|---|---|---|---|---|---|']
     by_map = {result['scene']: result for result in results}
     for row in rows(results):
         result = by_map[row['map']]
@@ -143,7 +148,9 @@ def table_lines(results: List[Dict[str, Any]]) -> List[str]:
             f'| {row["map"]} | {result["cols"]} x {result["rows"]} at '
             f'{result["resolution"]:g} m | {PLANS[row["plan"]][0]} | {row["moves"]} | '
             f'{_metres(row["path_length_m"], 2)} | {_metres(row["path_cost"], 2)} | '
-            f'{_metres(row["min_clearance_m"], 3)} | {_metres(row["mean_clearance_m"], 3)} | '
+            f'{_metres(row["min_clearance_m"], 3)} | '
+            f'{_metres(row["min_clearance_between_ends_m"], 3)} | '
+            f'{_metres(row["mean_clearance_m"], 3)} | '
             f'{row["seconds"]:.4f} | {"yes" if row["optimal"] else "no"} ({yardstick}) |')
     return lines
 
@@ -169,12 +176,17 @@ def summary_sentence(results: List[Dict[str, Any]]) -> str:
                for short, aware in pairs]
     gains = [aware['mean_clearance_m'] - short['mean_clearance_m'] for short, aware in pairs]
     costs = [100.0 * (aware['path_cost'] / short['path_cost'] - 1.0) for short, aware in pairs]
+    key = 'min_clearance_between_ends_m'
+    wider = sum(1 for short, aware in pairs if None not in (short[key], aware[key]) and
+                aware[key] > short[key])
     repeated = all(short['repeats'] and aware['repeats'] for short, aware in pairs)
     return (f'The cost-aware plan costs what Dijkstra finds on {least} of {len(pairs)} maps. '
             f"Its mean clearance is above the shortest plan's on {len(clearer)} of "
             f'{len(pairs)} maps (by {_span(gains, " m")}), its length {_span(lengths, " %")} '
             'against it (diagonals shorten, '
-            f'keeping off the walls lengthens) and its cost {_span(costs, " %")}. '
+            f'keeping off the walls lengthens) and its cost {_span(costs, " %")}. Its least '
+            f"clearance between start and goal is above the shortest plan's on {wider} of "
+            f'{len(pairs)} maps. '
             + ('Every seed gave the same plans.' if repeated else
                'Some seeds gave other plans than seed 0 (the table reads seed 0).'))
 
@@ -197,12 +209,16 @@ def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool)
              '(`aeq_ros/core/plan_measures.py`, as `experiment` reports them): *length* in '
              "metres; *cost*: each move's length times 1 + 2 x cost(entered cell) / 252; "
              "*clearance*: from each pose to the nearest centre of the map's obstacle cells "
-             '(occupied or unknown), least and mean. *Learner seconds*: setup and training, '
-             f'median of {SEEDS} seeds (go_explore draws no random number: every seed gives the '
-             'same plan). The yardstick of the shortest plan is the breadth-first search, that '
-             'of the cost-aware plan the compiled Dijkstra on the same moves and costs '
-             f'(`search.least_cost_path`), equal to {COST_TOLERANCE_M:g} m. In the pictures the '
-             'costs are the faint background, the blocked planning cells orange.', '']
+             '(occupied or unknown), least, least between the ends (start and goal, chosen far '
+             'apart, lie beside walls, so the least of a whole plan is often at one of them) and '
+             f'mean. *Learner seconds*: setup and training, median of {SEEDS} seeds (go_explore '
+             'draws no random number: every seed gives the same plan), measured while the '
+             'report runs its other blocks on the same cores: they vary with the load (`make '
+             'bench` times the learners alone). The yardstick of the shortest plan is the '
+             'breadth-first search, that of the cost-aware plan the compiled Dijkstra on the '
+             'same moves and costs (`search.least_cost_path`), to within '
+             f'{COST_TOLERANCE_M:g} m. In the pictures the costs are the faint background, the '
+             'blocked planning cells orange.', '']
     lines += table_lines(results)
     lines += ['', summary_sentence(results), '']
     lines += [f'![{name}]({name})' for name in figures]

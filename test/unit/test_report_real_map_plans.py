@@ -60,6 +60,8 @@ def test_the_cost_aware_plan_keeps_off_the_walls_for_less_cost(office):
     short, aware = real_map_plans.rows([office])
     assert aware['mean_clearance_m'] > short['mean_clearance_m'] + 0.1
     assert aware['min_clearance_m'] >= short['min_clearance_m']
+    key = 'min_clearance_between_ends_m'
+    assert aware[key] > short[key] and short[key] >= short['min_clearance_m']
     # Both measured on the preset's costs: the 4-move path is one the preset could have taken.
     assert aware['path_cost'] < short['path_cost']
     assert short['path_cost'] > short['path_length_m']  # it runs through costly cells
@@ -68,6 +70,7 @@ def test_the_cost_aware_plan_keeps_off_the_walls_for_less_cost(office):
     assert sentence.startswith('The cost-aware plan costs what Dijkstra finds on 1 of 1 maps.')
     assert "above the shortest plan's on 1 of 1 maps" in sentence
     assert 'Every seed gave the same plans.' in sentence
+    assert "between start and goal is above the shortest plan's on 1 of 1 maps" in sentence
 
 
 def test_the_rows_results_json_and_table_agree(office, tmp_path):
@@ -82,7 +85,8 @@ def test_the_rows_results_json_and_table_agree(office, tmp_path):
         assert doc['scene'] == SMALL_OFFICE and doc['least_cost_m'] == office['least_cost_m']
         assert doc['settings']['connectivity'] == (4 if row['plan'] == 'shortest' else 8)
         first = doc['runs'][0]
-        for key in ('path_length_m', 'path_cost', 'min_clearance_m', 'mean_clearance_m'):
+        for key in ('path_length_m', 'path_cost', 'min_clearance_m', 'mean_clearance_m',
+                    'min_clearance_between_ends_m'):
             assert first[key] == row[key]
         assert first['path_length'] == row['moves']
     table = real_map_plans.table_lines([office])
@@ -107,8 +111,9 @@ def test_a_map_without_a_plan_is_said_so():
              'least_cost_m': None, 'plans': {plan: [{
                  'path_length': None, 'path': None, 'path_length_m': None, 'path_cost': None,
                  'min_clearance_m': None, 'mean_clearance_m': None, 'run_time_s': 0.1,
+                 'min_clearance_between_ends_m': None,
                  'setup_s': 0.0}] for plan in real_map_plans.PLANS}}
     assert [row['optimal'] for row in real_map_plans.rows([block])] == [False, False]
     assert real_map_plans.table_lines([block])[2].endswith(
-        '| - | - | - | - | 0.1000 | no (shortest: BFS no path) |')
+        '| - | - | - | - | - | 0.1000 | no (shortest: BFS no path) |')
     assert real_map_plans.summary_sentence([block]) == 'No map had both plans.'
