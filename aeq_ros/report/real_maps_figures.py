@@ -22,6 +22,7 @@ from aeq_ros.core.grid import MAX_COST
 from aeq_ros.report.real_map_plans import plan_row, PLANS
 from aeq_ros.report.real_maps import ALGORITHMS, load_problem, SHARED_MAPS
 from matplotlib.figure import Figure
+from matplotlib.transforms import offset_copy
 import numpy as np
 
 DPI = 90
@@ -44,18 +45,33 @@ def map_image(problem) -> np.ndarray:
     return np.where(values < 0, 0.7, 1.0 - np.clip(values, 0, 100) / 100.0)
 
 
+def _free_window(grid, geometry, extent):
+    """Return (x0, x1, y0, y1): the free planning cells' box and a margin, within the map."""
+    free = ~grid.blocked
+    rows, cols = np.flatnonzero(free.any(axis=1)), np.flatnonzero(free.any(axis=0))
+    size = geometry.resolution
+    x0, x1 = geometry.origin_x + cols[0] * size, geometry.origin_x + (cols[-1] + 1) * size
+    y0 = geometry.origin_y + (grid.rows - 1 - rows[-1]) * size
+    y1 = geometry.origin_y + (grid.rows - rows[0]) * size
+    margin = 0.05 * max(x1 - x0, y1 - y0)
+    return (max(extent[0], x0 - margin), min(extent[1], x1 + margin),
+            max(extent[2], y0 - margin), min(extent[3], y1 + margin))
+
+
 def _map_axes(problem, title: str, costs: bool = False):
     """Draw the map in grey, the planning grid's costs faintly (if asked) and blocked cells."""
     geometry, grid = problem.geometry, problem.grid
     left, bottom = geometry.origin_x, geometry.origin_y
-    figure = Figure(figsize=(8, 8 * min(1.6, max(0.4, grid.rows / grid.cols))))
-    axes = figure.add_subplot(1, 1, 1)
     if problem.data is not None:
         data = problem.data
         extent = (left, left + data.width * data.resolution, bottom,
                   bottom + data.height * data.resolution)
     else:
         extent = (left, left + grid.cols, bottom, bottom + grid.rows)
+    window = _free_window(grid, geometry, extent)
+    ratio = (window[3] - window[2]) / (window[1] - window[0])
+    figure = Figure(figsize=(8, 8 * min(1.6, max(0.4, ratio))))
+    axes = figure.add_subplot(1, 1, 1)
     axes.imshow(map_image(problem), cmap='gray', vmin=0.0, vmax=1.0, extent=extent,
                 interpolation='nearest')
     planned = (left, left + grid.cols * geometry.resolution, bottom,
@@ -68,6 +84,8 @@ def _map_axes(problem, title: str, costs: bool = False):
     overlay = np.zeros(grid.blocked.shape + (4,))
     overlay[grid.blocked] = BLOCKED_RGBA
     axes.imshow(overlay, extent=planned, interpolation='nearest')
+    axes.set_xlim(window[0], window[1])
+    axes.set_ylim(window[2], window[3])
     axes.set_title(title, fontsize=9)
     axes.set_xlabel('x (m)')
     axes.set_ylabel('y (m)')
@@ -125,5 +143,6 @@ def figure_plans(result: Dict[str, Any], out: str, maps_dir: str = SHARED_MAPS) 
         _draw_path(axes, geometry, result['plans'][plan][0]['path'], PLAN_COLOURS[plan],
                    f'{label}: {words}')
     _draw_ends(axes, problem)
-    axes.legend(loc='upper center', bbox_to_anchor=(0.5, -0.1), fontsize=8)  # below: off the map
+    below = offset_copy(axes.transAxes, fig=figure, y=-32, units='points')  # past the x label
+    axes.legend(loc='upper center', bbox_to_anchor=(0.5, 0.0), bbox_transform=below, fontsize=8)
     return _save(figure, result['scene'], out)
