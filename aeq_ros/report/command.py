@@ -215,7 +215,9 @@ def write_json(path: str, results: Dict[str, List[Dict[str, Any]]], optimum) -> 
             documents.append({
                 'section': 'real_map_plans', 'variant': plan,
                 'settings': dict(asdict(real_map_plans.plan_config(plan)), seed=None),
-                'scene': result['scene'], 'optimal_length': result['shortest_moves'],
+                # As experiment's: a least-cost path's moves where the plan has costs.
+                'scene': result['scene'], 'optimal_length': result[
+                    'shortest_moves' if plan == 'shortest' else 'least_cost_moves'],
                 'least_cost_m': result['least_cost_m'],
                 'path_cost_on': "the preset's costs (learner_real_maps.yaml), for both plans",
                 'runs': runs})

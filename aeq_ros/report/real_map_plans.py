@@ -71,7 +71,8 @@ def task_plans(name: str, seeds: Sequence[int] = range(SEEDS),
     Plan both ways on one map for the seeds; measure every run on the preset's costs.
 
     Returns the block: the grid, the shortest path's moves (breadth-first search), the least
-    cost in metres (Dijkstra on the preset's moves and costs) and, per plan, its runs in the
+    cost in metres and a least-cost path's moves (Dijkstra on the preset's moves and costs)
+    and, per plan, its runs in the
     experiment command's format with ``path_length_m``, ``path_cost`` (on the preset's costs,
     for both plans), ``min_clearance_m``, ``mean_clearance_m`` and
     ``min_clearance_between_ends_m`` (start and goal left out) added.
@@ -97,7 +98,7 @@ def task_plans(name: str, seeds: Sequence[int] = range(SEEDS),
     return {'kind': 'plans', 'scene': name, 'rows': grid.rows, 'cols': grid.cols,
             'resolution': geometry.resolution, 'shortest_moves': shortest_path_length(grid),
             'least_cost_m': None if least is None else round(least[0] * geometry.resolution, 6),
-            'plans': plans}
+            'least_cost_moves': None if least is None else len(least[1]) - 1, 'plans': plans}
 
 
 def plan_row(result: Dict[str, Any], plan: str) -> Dict[str, Any]:

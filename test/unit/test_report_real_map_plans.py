@@ -48,7 +48,8 @@ def test_both_plans_reach_the_goal_each_by_its_yardstick(office):
     # Dijkstra on the preset's moves and costs, here again by hand: the plan's cost is its.
     preset = real_map_plans.plan_config('cost_aware')
     assert (preset.connectivity, preset.inflation_radius) == (8, 0.55)
-    best, _ = least_cost_path(grid, 8, travel_costs(grid, preset))
+    best, path = least_cost_path(grid, 8, travel_costs(grid, preset))
+    assert office['least_cost_moves'] == len(path) - 1
     assert aware['path_cost'] == pytest.approx(best * 0.05, abs=1e-6)
     assert office['least_cost_m'] == pytest.approx(best * 0.05, abs=1e-6)
     rows = real_map_plans.rows([office])
@@ -83,6 +84,8 @@ def test_the_rows_results_json_and_table_agree(office, tmp_path):
     rows = real_map_plans.rows([office])
     for doc, row in zip(documents, rows):
         assert doc['scene'] == SMALL_OFFICE and doc['least_cost_m'] == office['least_cost_m']
+        assert doc['optimal_length'] == office[
+            'shortest_moves' if row['plan'] == 'shortest' else 'least_cost_moves']
         assert doc['settings']['connectivity'] == (4 if row['plan'] == 'shortest' else 8)
         first = doc['runs'][0]
         for key in ('path_length_m', 'path_cost', 'min_clearance_m', 'mean_clearance_m',
@@ -108,7 +111,7 @@ def test_the_maps_without_nav2_and_the_picture(office, tmp_path):
 
 def test_a_map_without_a_plan_is_said_so():
     block = {'scene': 'x', 'rows': 2, 'cols': 2, 'resolution': 1.0, 'shortest_moves': None,
-             'least_cost_m': None, 'plans': {plan: [{
+             'least_cost_m': None, 'least_cost_moves': None, 'plans': {plan: [{
                  'path_length': None, 'path': None, 'path_length_m': None, 'path_cost': None,
                  'min_clearance_m': None, 'mean_clearance_m': None, 'run_time_s': 0.1,
                  'min_clearance_between_ends_m': None,
