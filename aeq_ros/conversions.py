@@ -24,6 +24,7 @@ import math
 from typing import Dict, List, Optional, Sequence, Union
 
 from aeq_ros.core import mapfile, validation, values
+from aeq_ros.core.endpoints import endpoint_problem, frame_problem
 from aeq_ros.core.grid import Cell, Grid, MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
 from aeq_ros.core.mapfile import FREE, OCCUPIED  # the OccupancyGrid values, defined once
 from aeq_ros.core.planning_grid import GridGeometry, occupied_cells
@@ -88,14 +89,13 @@ def map_problem(msg: OccupancyGrid, max_cells: int) -> Optional[str]:
                                          orientation.w), msg.header.frame_id, max_cells)
 
 
-def pose_problem(msg, map_frame: Optional[str]) -> Optional[str]:
+def pose_problem(msg, map_frame: Optional[str], what: str = 'pose') -> Optional[str]:
     """Say what makes a start or goal pose unusable (None when it is usable)."""
     position = (msg.pose.pose if hasattr(msg.pose, 'pose') else msg.pose).position
     if not all(math.isfinite(value) for value in (position.x, position.y)):
         return f'its position ({position.x}, {position.y}) is not finite'
-    if msg.header.frame_id and map_frame and msg.header.frame_id != map_frame:
-        return f'TF_ERROR: it is in frame {msg.header.frame_id!r}; the map is in {map_frame!r}'
-    return None
+    problem = frame_problem(what, msg.header.frame_id, map_frame or '')
+    return None if problem is None else str(problem)
 
 
 # map_server's LoadMap results for each part of a map file that can fail (map_io.cpp: an empty
@@ -112,18 +112,17 @@ def load_map_result(error: mapfile.MapFileError) -> int:
     return LOAD_MAP_RESULTS.get(error.part, LoadMap.Response.RESULT_UNDEFINED_FAILURE)
 
 
-def pose_on_map_problem(pose: PoseStamped, msg: OccupancyGrid,
-                        occupied_from: int) -> Optional[str]:
+def pose_on_map_problem(pose: PoseStamped, msg: OccupancyGrid, occupied_from: int,
+                        what: str) -> Optional[str]:
     """Say why a pose is not on a free cell of a map (None when it is), as the learner sees it."""
     x, y = pose.pose.position.x, pose.pose.position.y
     cell = xy_to_cell(x, y, msg.info)
-    if cell is None:
-        return f'({x:.2f}, {y:.2f}) lies off the map'
-    value = int(msg.data[(msg.info.height - 1 - cell[0]) * msg.info.width + cell[1]])
-    if not FREE <= value < occupied_from:
-        kind = 'unknown' if value < 0 else 'occupied'
-        return f'({x:.2f}, {y:.2f}) lies on an {kind} cell (value {value})'
-    return None
+    values = occupancy_values(msg)
+    value = None if cell is None else int(values[cell])
+    kind = 'unknown' if value is not None and value < 0 else 'occupied'
+    problem = endpoint_problem(~((values >= FREE) & (values < occupied_from)), cell, what,
+                               f'({x:.2f}, {y:.2f})', f'on an {kind} cell (value {value})')
+    return None if problem is None else str(problem)
 
 
 def occupancy_summary(msg: OccupancyGrid) -> str:

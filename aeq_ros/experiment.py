@@ -35,6 +35,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from aeq_ros.core.config import (ALGORITHMS, check_value, LearnerConfig, LearnerNodeConfig,
                                  problems_of, settings)
+from aeq_ros.core.endpoints import endpoints_grid, PlanError
 from aeq_ros.core.files import open_regular, path_problem
 from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.learners import travel_costs, warm_up
@@ -43,7 +44,6 @@ from aeq_ros.core.plan_measures import occupied_centres, plan_measures
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, occupied_cells
 from aeq_ros.core.runs import run_once, summarize
 from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import shortest_path_length
 from aeq_ros.core.session import optimal_moves
 import numpy as np
 import yaml
@@ -240,7 +240,8 @@ def map_file_grid(yaml_path: str, start_xy: Tuple[float, float], goal_xy: Tuple[
     ``overrides`` are training settings; ``occupied_from`` is the node's setting of that name.
     Also returns the planning grid's description and the map's obstacle centres (metres).
 
-    Raises SceneError naming the problem (with the node's error names for start and goal).
+    Raises SceneError naming the problem (with nav2's error names for start and goal, as the
+    node says them).
     """
     config = LearnerConfig(**overrides)
     try:
@@ -251,21 +252,13 @@ def map_file_grid(yaml_path: str, start_xy: Tuple[float, float], goal_xy: Tuple[
                                    config.robot_radius, config.planning_resolution,
                                    config.unknown_is_free, occupied_from,
                                    config.inflation_radius, config.cost_scaling_factor)
-    cells = []
-    for xy, what in ((start_xy, 'START'), (goal_xy, 'GOAL')):
-        cell = planning.geometry.cell_of(*xy)
-        if cell is None:
-            raise SceneError(f'{what}_OUTSIDE_MAP: ({xy[0]:g}, {xy[1]:g}) is off the map',
-                             yaml_path)
-        if planning.blocked[cell]:
-            raise SceneError(f'{what}_OCCUPIED: ({xy[0]:g}, {xy[1]:g}) is an obstacle, unknown '
-                             'or closer than robot_radius to one', yaml_path)
-        cells.append(cell)
-    grid = Grid(planning.blocked, cells[0], cells[1], os.path.basename(yaml_path),
-                costs=planning.costs)
-    if shortest_path_length(grid) is None:
-        raise SceneError('NO_VALID_PATH: no free 4-connected path joins the start to the goal '
-                         'on the planning grid', yaml_path)
+    start, goal = (planning.geometry.cell_of(*xy) for xy in (start_xy, goal_xy))
+    try:
+        grid, _ = endpoints_grid(planning.blocked, start, goal, planning.costs,
+                                 os.path.basename(yaml_path),
+                                 [f'({x:g}, {y:g})' for x, y in (start_xy, goal_xy)])
+    except PlanError as error:
+        raise SceneError(str(error), yaml_path) from None
     values = np.asarray(data.values)
     origin = list(data.origin) + [0.0] * (3 - len(data.origin))
     map_geometry = GridGeometry(data.resolution, float(origin[0]), float(origin[1]),

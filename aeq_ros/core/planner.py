@@ -20,8 +20,8 @@ time, the newest: an older one stops at its next check (preempted), as does a go
 was requested. A goal on the map, start and goal of the last run is answered from what that run
 learned, without training; any other starts a run (or goes on with an interrupted one) and trains
 in short chunks, so that a stop is seen within one chunk. The answer names nav2's error code
-(the session's names, and TIMEOUT, UNKNOWN and INVALID_PLANNER here); the node turns each name
-into nav2's number through the action's own constants.
+(core.endpoints' names); the node turns each name into nav2's number through the action's own
+constants.
 """
 
 from dataclasses import dataclass, field, fields, make_dataclass
@@ -30,13 +30,11 @@ import time
 from typing import Callable, List, Optional, Tuple
 
 from aeq_ros.core.config import _setting, LearnerConfig
+from aeq_ros.core.endpoints import (INVALID_PLANNER, NO_VALID_PATH, PlanError, TF_ERROR, TIMEOUT,
+                                    UNKNOWN)
 from aeq_ros.core.grid import Cell
-from aeq_ros.core.session import (MapInput, NO_VALID_PATH, PlanError, PlanningSession,
-                                  PoseInput, TF_ERROR)
+from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
 
-TIMEOUT = 'TIMEOUT'
-UNKNOWN = 'UNKNOWN'
-INVALID_PLANNER = 'INVALID_PLANNER'
 CANCELED = 'canceled'
 PREEMPTED = 'preempted'
 # Longest stretch of training between two checks for a cancel or a newer goal.

@@ -21,9 +21,9 @@ Cells are ``(row, column)`` with row 0 the top row, as the file draws it.
 import os
 from typing import List, Optional
 
+from aeq_ros.core.endpoints import endpoints_grid, PlanError
 from aeq_ros.core.generators import generate, is_generated
 from aeq_ros.core.grid import Cell, Grid, SceneError
-from aeq_ros.core.search import shortest_path_length
 import numpy as np
 
 SCENE_OCCUPIED = '#'
@@ -76,16 +76,13 @@ def parse_scene(text: str, source: str = '<scene>') -> Grid:
 
 def check_endpoints(grid: Grid, source: str = '<grid>') -> None:
     """Raise :class:`SceneError` unless start and goal are free cells joined by a free path."""
-    for cell, what in ((grid.start, 'start'), (grid.goal, 'goal')):
-        if not grid.contains(cell):
-            raise SceneError(f'the {what} {describe_cell(cell)} lies outside the {grid.rows} x '
-                             f'{grid.cols} grid', source)
-        if grid.blocked[cell]:
-            raise SceneError(f'the {what} {describe_cell(cell)} is on an obstacle', source,
-                             cell[0] + 1)
-    if shortest_path_length(grid) is None:
-        raise SceneError(f'the goal {describe_cell(grid.goal)} cannot be reached from the start '
-                         f'{describe_cell(grid.start)}', source, grid.goal[0] + 1)
+    try:
+        endpoints_grid(grid.blocked, grid.start, grid.goal,
+                       places=[describe_cell(grid.start), describe_cell(grid.goal)],
+                       blocked_means='on an obstacle')
+    except PlanError as error:
+        raise SceneError(str(error), source,
+                         None if error.cell is None else error.cell[0] + 1) from None
 
 
 def describe_cell(cell: Cell) -> str:

@@ -30,6 +30,7 @@ from aeq_ros.core.algorithms import spec_of
 from aeq_ros.core.checkpoint import (CheckpointError, CheckpointLock, CheckpointPathError, resume,
                                      save_checkpoint, set_aside)
 from aeq_ros.core.config import derive_for_grid, LearnerConfig, LearnerNodeConfig
+from aeq_ros.core.endpoints import endpoints_grid, NO_VALID_PATH, PlanError, TF_ERROR, TIMEOUT
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.learners import EpisodeResult, Trainer, travel_costs
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
@@ -37,13 +38,6 @@ from aeq_ros.core.scenes import draw_path
 from aeq_ros.core.search import least_cost_path, shortest_path_length
 import numpy as np
 
-START_OUTSIDE_MAP = 'START_OUTSIDE_MAP'
-GOAL_OUTSIDE_MAP = 'GOAL_OUTSIDE_MAP'
-START_OCCUPIED = 'START_OCCUPIED'
-GOAL_OCCUPIED = 'GOAL_OCCUPIED'
-NO_VALID_PATH = 'NO_VALID_PATH'
-TF_ERROR = 'TF_ERROR'
-TIMEOUT = 'TIMEOUT'
 # The largest planning grid on which a learner node computes the least-cost optimum it logs.
 OPTIMUM_MAX_CELLS = 250_000
 DRAWN_COLUMNS = 80
@@ -65,14 +59,6 @@ class PoseInput:
     x: float
     y: float
     frame_id: str
-
-
-class PlanError(ValueError):
-    """Why no run can start: a code as nav2 names it, and a sentence."""
-
-    def __init__(self, code: str, message: str):
-        self.code = code
-        super().__init__(f'{code}: {message}')
 
 
 @dataclass
@@ -206,23 +192,8 @@ class PlanningSession:
         """Return the grid to train on; raise PlanError when start or goal cannot be used."""
         if self._frame_problem is not None:
             raise self._frame_problem
-        rows, cols = self.blocked.shape
-        for cell, what in ((self.start, 'START'), (self.goal, 'GOAL')):
-            if cell is None or not (0 <= cell[0] < rows and 0 <= cell[1] < cols):
-                raise PlanError(f'{what}_OUTSIDE_MAP', f'the {what.lower()} is not on the '
-                                f'{cols} x {rows} map')
-            if self.blocked[cell]:
-                raise PlanError(f'{what}_OCCUPIED', f'the {what.lower()} cell (row {cell[0]}, '
-                                f'column {cell[1]} from the top) is an obstacle, unknown, or '
-                                'closer than robot_radius to one')
-        grid = Grid(self.blocked, self.start, self.goal, costs=self.planning and
-                    self.planning.costs)
-        # Any 8-connected path (no corner cutting) has a 4-connected one beside it: one search
-        # says whether the goal can be reached, whatever the moves.
-        shortest = shortest_path_length(grid)
-        if shortest is None:
-            raise PlanError(NO_VALID_PATH, 'no free 4-connected path joins the start to the '
-                            'goal, so training would be hopeless')
+        grid, shortest = endpoints_grid(self.blocked, self.start, self.goal,
+                                        self.planning and self.planning.costs)
         self.optimal_length = optimal_moves(grid, self.config, shortest)
         return grid
 

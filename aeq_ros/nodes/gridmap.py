@@ -103,10 +103,11 @@ class GridMap(Node):
                 continue
             publisher.publish(pose)
             summary += f'; {what} ({pose.pose.position.x:.2f}, {pose.pose.position.y:.2f})'
-            problem = conversions.pose_on_map_problem(pose, msg, LearnerNodeConfig.occupied_from)
+            problem = conversions.pose_on_map_problem(pose, msg, LearnerNodeConfig.occupied_from,
+                                                      what)
             if problem:
-                self.get_logger().warn(f'the {what} {problem}, which the learner refuses by '
-                                       f'default: set the {what} parameter or use RViz')
+                self.get_logger().warn(f'{problem}, which the learner refuses by default: set '
+                                       f'the {what} parameter or use RViz')
         self.get_logger().info(f'published {self.config.map_yaml or self.config.scene}: '
                                f'{summary}')
 

@@ -22,8 +22,9 @@ answering parameter and topic traffic while it trains.
 
 from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
+from aeq_ros.core.endpoints import PlanError
 from aeq_ros.core.learners import warm_up
-from aeq_ros.core.session import MapInput, PlanError, PlanningSession
+from aeq_ros.core.session import MapInput, PlanningSession
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.nodes.episode_flow import EpisodeFlow
 from aeq_ros.nodes.learned_views import LearnedViews

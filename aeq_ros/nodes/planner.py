@@ -25,9 +25,10 @@ each goal's answer (docs/nav2.md).
 from aeq_ros import conversions
 from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
 from aeq_ros.core.config import LearnerNodeConfig
+from aeq_ros.core.endpoints import UNKNOWN
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.planner import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
-                                  PlannerTrainingConfig, UNKNOWN)
+                                  PlannerTrainingConfig)
 from aeq_ros.core.session import MapInput, PlanningSession
 from aeq_ros.nodes.bond_link import BondLink
 from aeq_ros.nodes.entry import main_of

@@ -118,9 +118,10 @@ def test_load_map_says_when_the_kept_start_is_not_free(graph, tmp_path):
     _, maps = start_gridmap(graph, watcher, goal=[1.8, 3.8])
     response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=room_yaml(tmp_path)))
     assert response.result == LoadMap.Response.RESULT_SUCCESS
-    watcher.wait_for(lambda: 'the start (0.50, 11.50) lies off the map' in graph.output(),
-                     what='the warning about the start')
-    assert 'the goal (1.80, 3.80) lies on an occupied cell (value 100)' in graph.output()
+    watcher.wait_for(lambda: 'START_OUTSIDE_MAP: the start (0.50, 11.50) is not on the'
+                     in graph.output(), what='the warning about the start')
+    assert 'GOAL_OCCUPIED: the goal (1.80, 3.80) is on an occupied cell (value 100)' in \
+        graph.output()
 
 
 def broken_map(tmp_path, what):

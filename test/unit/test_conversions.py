@@ -149,11 +149,13 @@ def test_pose_on_map_problem_names_off_map_occupied_and_unknown_cells():
     def problem(x, y):
         pose = PoseStamped()
         pose.pose.position.x, pose.pose.position.y = x, y
-        return conversions.pose_on_map_problem(pose, msg, 50)
+        return conversions.pose_on_map_problem(pose, msg, 50, 'goal')
 
     assert problem(-0.75, 2.25) is None
-    assert problem(-0.25, 2.25) == '(-0.25, 2.25) lies on an occupied cell (value 100)'
-    assert problem(0.25, 2.75) == '(0.25, 2.75) lies on an unknown cell (value -1)'
-    assert problem(0.75, 2.25) == '(0.75, 2.25) lies off the map'
+    assert problem(-0.25, 2.25) == ('GOAL_OCCUPIED: the goal (-0.25, 2.25) is on an occupied '
+                                    'cell (value 100)')
+    assert problem(0.25, 2.75) == ('GOAL_OCCUPIED: the goal (0.25, 2.75) is on an unknown cell '
+                                   '(value -1)')
+    assert problem(0.75, 2.25) == 'GOAL_OUTSIDE_MAP: the goal (0.75, 2.25) is not on the 3 x 2 map'
     assert conversions.occupancy_summary(msg) == (
         '3 x 2 cells at 0.5 m, 1 at 100 (occupied), 0 between 1 and 99, 1 unknown')

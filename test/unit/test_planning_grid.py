@@ -18,12 +18,13 @@
 import math
 
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
+from aeq_ros.core.endpoints import PlanError
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.planning_grid import (
     build_planning_grid, clearance, coarsen, coarsening_factor, GridGeometry, inflate,
     occupied_cells, squared_distances)
 from aeq_ros.core.search import shortest_path
-from aeq_ros.core.session import MapInput, PlanError, PlanningSession, PoseInput
+from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
 import numpy as np
 import pytest
 

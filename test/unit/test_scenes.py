@@ -29,7 +29,7 @@ import pytest
     ('S.S\n..G\n', 1, 'more than one start'),
     ('S.G\n..G\n', 2, 'more than one goal'),
     ('S.x\n..G\n', 1, "unknown character 'x'"),
-    ('S#.\n#.G\n', 2, 'cannot be reached'),
+    ('S#.\n#.G\n', 2, 'NO_VALID_PATH'),
 ])
 def test_malformed_scenes_name_the_problem_and_line(text, line, words):
     with pytest.raises(SceneError) as raised:
@@ -43,9 +43,9 @@ def test_malformed_scenes_name_the_problem_and_line(text, line, words):
 def test_endpoints_on_obstacles_are_refused():
     blocked = np.zeros((2, 2), dtype=bool)
     blocked[1, 1] = True
-    with pytest.raises(SceneError, match='goal .* is on an obstacle'):
+    with pytest.raises(SceneError, match='GOAL_OCCUPIED: the goal .* is on an obstacle'):
         check_endpoints(Grid(blocked, (0, 0), (1, 1)))
-    with pytest.raises(SceneError, match='start .* outside'):
+    with pytest.raises(SceneError, match='START_OUTSIDE_MAP: the start .* not on the 2 x 2 map'):
         check_endpoints(Grid(blocked, (5, 0), (0, 1)))
 
 
