@@ -41,6 +41,8 @@ from typing import Dict, List, Optional
 import uuid
 
 from aeq_ros.core.config import ALGORITHMS
+from aeq_ros.core.params_file import (node_parameters, ParamsFileError, read_params_file,
+                                      under_namespace)
 from aeq_ros.rosenv import ensure_local_ros_env
 import yaml
 
@@ -99,7 +101,7 @@ def check_map_source(args: argparse.Namespace) -> None:
             raise BringupError('a map file has no start and goal: give them in --params-file '
                                '(gridmap: ros__parameters: start: [x, y], goal: [x, y], in '
                                'metres in the map frame)')
-        if not node_parameters(args.params_file, 'learner').get('algorithm') and \
+        if not file_parameters(args.params_file, 'learner').get('algorithm') and \
                 not args.algorithm:
             print("bringup: warning: --map-yaml with the learner's defaults (aeq, 300 "
                   'episodes, no robot radius) rarely finds a path on a real map; put the '
@@ -114,24 +116,17 @@ def check_map_source(args: argparse.Namespace) -> None:
             raise BringupError(str(error)) from None
 
 
-def node_parameters(params_file: Optional[str], node: str) -> Dict[str, object]:
-    """Return the ros__parameters a parameters file gives a node (its name or a wildcard)."""
+def file_parameters(params_file: Optional[str], node: str) -> Dict[str, object]:
+    """Return the parameters the --params-file gives a node ({} without one); BringupError."""
     try:
-        with open(params_file or '', encoding='utf-8') as params:
-            document = yaml.safe_load(params) or {}
-    except (OSError, yaml.YAMLError):
-        return {}
-    found: Dict[str, object] = {}
-    for key, value in (document.items() if isinstance(document, dict) else []):
-        if str(key).split('/')[-1] in (node, '*', '**') and isinstance(value, dict):
-            given = value.get('ros__parameters') or {}
-            found.update(given if isinstance(given, dict) else {})
-    return found
+        return node_parameters(read_params_file(params_file), node) if params_file else {}
+    except ParamsFileError as error:
+        raise BringupError(str(error)) from None
 
 
 def gridmap_endpoints(params_file: Optional[str]) -> bool:
     """Whether a parameters file gives the gridmap node both a start and a goal."""
-    given = node_parameters(params_file, 'gridmap')
+    given = file_parameters(params_file, 'gridmap')
     return bool(given.get('start') and given.get('goal'))
 
 
@@ -153,21 +148,12 @@ def namespaced_params_file(path: str, namespace: str, folder: str) -> str:
     """
     Copy a parameters file into ``folder`` with node keys made absolute under ``namespace``.
 
-    A key ``learner`` matches only the node /learner; in /r1 it has to say /r1/learner. Keys
-    that are absolute already or hold wildcards (/**, *) are kept as they are.
+    (core.params_file.under_namespace says which keys change.)
     """
     try:
-        with open(path, encoding='utf-8') as params_file:
-            document = yaml.safe_load(params_file) or {}
-    except (OSError, yaml.YAMLError) as error:
-        raise BringupError(f'cannot read parameters file {path}: {error}') from None
-    if not isinstance(document, dict):
-        raise BringupError(f'{path} is not a parameters file: its top level is not a mapping '
-                           'of node names')
-    rewritten = {}
-    for key, value in document.items():
-        name = str(key)
-        rewritten[name if name.startswith('/') or '*' in name else f'{namespace}/{name}'] = value
+        rewritten = under_namespace(read_params_file(path), namespace)
+    except ParamsFileError as error:
+        raise BringupError(str(error)) from None
     copy = os.path.join(folder, f'{len(os.listdir(folder))}-{os.path.basename(path)}')
     with open(copy, 'w', encoding='utf-8') as copy_file:
         yaml.safe_dump(rewritten, copy_file, default_flow_style=None, sort_keys=False)

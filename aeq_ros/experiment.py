@@ -40,6 +40,7 @@ from aeq_ros.core.files import open_regular, path_problem
 from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.learners import travel_costs, warm_up
 from aeq_ros.core.mapfile import load_map_yaml, MapFileError
+from aeq_ros.core.params_file import node_parameters_of
 from aeq_ros.core.plan_measures import occupied_centres, plan_measures
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, occupied_cells
 from aeq_ros.core.runs import run_once, summarize
@@ -151,13 +152,7 @@ def training_settings(params_file: Optional[str],
     """
     known = {name: default for name, default, _ in settings(LearnerConfig)}
     found: Dict[str, Any] = {}
-    if params_file:
-        try:
-            with open(params_file, encoding='utf-8') as params:
-                document = yaml.safe_load(params)
-            found.update(document['learner']['ros__parameters'])
-        except (OSError, yaml.YAMLError, KeyError, TypeError) as error:
-            raise ValueError(f'{params_file}: not a readable learner parameters file ({error})')
+    found.update(node_parameters_of(params_file, 'learner'))  # ParamsFileError: a ValueError
     for assignment in assignments:
         name, equals, text = assignment.partition('=')
         if not equals:

@@ -30,10 +30,10 @@ from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.generators import generate
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.mapfile import load_map_yaml, MapData
+from aeq_ros.core.params_file import node_parameters_of
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
 from aeq_ros.core.search import _breadth_first, far_apart_cells
 import numpy as np
-import yaml
 
 # A TurtleBot3's radius, used on every nav2 map; nav2's inflation defaults (the preset's).
 ROBOT_RADIUS = 0.15
@@ -108,8 +108,7 @@ def drawn_map_problem(spec: str, robot_radius: float = ROBOT_RADIUS,
 
 def preset_config(path: str, **changes: Any) -> LearnerConfig:
     """Return the training settings of a learner parameters file, with changes."""
-    with open(path, encoding='utf-8') as params:
-        values = yaml.safe_load(params)['learner']['ros__parameters']
+    values = node_parameters_of(path, 'learner')
     names = set(LearnerConfig.__dataclass_fields__)
     values = {name: value for name, value in values.items() if name in names}
     values.update(changes)

@@ -21,6 +21,7 @@ from aeq_ros import conversions
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.map_saver import save_map
 from aeq_ros.core.mapfile import load_map_yaml
+from aeq_ros.core.params_file import node_parameters_of
 from aeq_ros.core.planning_grid import build_planning_grid, clearance
 from aeq_ros.core.search import shortest_path_length
 from conftest import needs_shared_maps, REPO, SHARED_MAPS
@@ -30,7 +31,6 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
 import numpy as np
 import pytest
-import yaml
 
 PRESET = os.path.join(REPO, 'msg_configs', 'learner_real_maps.yaml')
 
@@ -42,8 +42,7 @@ def preset(**changes):
     4-connected and without costs unless the changes say otherwise: these tests check the
     planning grid against the shortest 4-connected path (the costs: test_costs.py).
     """
-    with open(PRESET, encoding='utf-8') as params:
-        values = yaml.safe_load(params)['learner']['ros__parameters']
+    values = node_parameters_of(PRESET, 'learner')
     values.update({'connectivity': 4, 'inflation_radius': 0.0}, **changes)
     return values
 
