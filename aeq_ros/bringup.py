@@ -65,7 +65,8 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog='bringup', description='Start the gridmap, learner and monitor nodes, wait for the '
         'learner to finish training, then stop the others.')
-    parser.add_argument('--scene', help='a built-in scene (scene1, scene2) or a scene file')
+    parser.add_argument('--scene', help='a built-in scene (scene1, scene2), a scene file, a '
+                        'generator spec (random:, maze:, office:, aisles:) or a map YAML')
     parser.add_argument('--map-yaml', help='a map_server map YAML (wins over --scene)')
     parser.add_argument('--algorithm', choices=ALGORITHMS, help='learning algorithm')
     parser.add_argument('--episodes', type=int, help='training episodes')
@@ -91,29 +92,25 @@ def config_dir() -> str:
 
 def check_map_source(args: argparse.Namespace) -> None:
     """Fail early, with the reason, when --scene or --map-yaml cannot be loaded."""
-    if args.map_yaml:
-        from aeq_ros.core.mapfile import load_map_yaml, MapFileError
-        try:
-            load_map_yaml(args.map_yaml)
-        except MapFileError as error:
-            raise BringupError(str(error)) from None
-        if not gridmap_endpoints(args.params_file):  # else the learner would wait for ever
-            raise BringupError('a map file has no start and goal: give them in --params-file '
-                               '(gridmap: ros__parameters: start: [x, y], goal: [x, y], in '
-                               'metres in the map frame)')
-        if not file_parameters(args.params_file, 'learner').get('algorithm') and \
-                not args.algorithm:
-            print("bringup: warning: --map-yaml with the learner's defaults (aeq, 300 "
-                  'episodes, no robot radius) rarely finds a path on a real map; put the '
-                  'learner settings of msg_configs/learner_real_maps.yaml in your --params-file',
-                  file=sys.stderr, flush=True)
-    elif args.scene:
-        from aeq_ros.core.grid import SceneError
-        from aeq_ros.core.scenes import load_scene
-        try:
-            load_scene(args.scene)
-        except SceneError as error:
-            raise BringupError(str(error)) from None
+    if not (args.map_yaml or args.scene):
+        return
+    from aeq_ros.core.map_source import load_source, MAP_FILE, SOURCE_ERRORS
+    try:
+        source = load_source(args.map_yaml or args.scene, kind=MAP_FILE if args.map_yaml else None)
+    except SOURCE_ERRORS as error:
+        raise BringupError(str(error)) from None
+    if source.kind != MAP_FILE:
+        return
+    if not gridmap_endpoints(args.params_file):  # else the learner would wait for ever
+        raise BringupError('a map file has no start and goal: give them in --params-file '
+                           '(gridmap: ros__parameters: start: [x, y], goal: [x, y], in '
+                           'metres in the map frame)')
+    if not file_parameters(args.params_file, 'learner').get('algorithm') and \
+            not args.algorithm:
+        print("bringup: warning: a map file with the learner's defaults (aeq, 300 "
+              'episodes, no robot radius) rarely finds a path on a real map; put the '
+              'learner settings of msg_configs/learner_real_maps.yaml in your --params-file',
+              file=sys.stderr, flush=True)
 
 
 def file_parameters(params_file: Optional[str], node: str) -> Dict[str, object]:

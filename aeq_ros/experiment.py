@@ -39,12 +39,12 @@ from aeq_ros.core.endpoints import endpoints_grid, PlanError
 from aeq_ros.core.files import open_regular, path_problem
 from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.learners import travel_costs, warm_up
-from aeq_ros.core.mapfile import load_map_yaml, MapFileError
+from aeq_ros.core.map_source import load_source, MAP_FILE, source_kind
+from aeq_ros.core.mapfile import MapFileError
 from aeq_ros.core.params_file import node_parameters_of
 from aeq_ros.core.plan_measures import occupied_centres, plan_measures
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, occupied_cells
 from aeq_ros.core.runs import run_once, summarize
-from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.session import optimal_moves
 import numpy as np
 import yaml
@@ -67,10 +67,11 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
         prog='experiment', description='Train AEQ, Q-learning and SARSA on a scene for many '
         'seeds and print how often each finds the shortest path and how fast it converges.')
     parser.add_argument('--scene', default='scene1',
-                        help='a built-in scene (scene1, scene2) or a scene file (default scene1)')
+                        help='a built-in scene (scene1, scene2), a scene file or a generator '
+                        'spec (random:, maze:, office:, aisles:); default scene1')
     parser.add_argument('--map-yaml', metavar='FILE',
-                        help='a map_server map (YAML + image) instead of a scene; needs --start '
-                        'and --goal')
+                        help='a map_server map (YAML + image) instead of a scene (as is a '
+                        '--scene ending in .yaml); needs --start and --goal')
     parser.add_argument('--start', metavar='X,Y', help='start in metres, map frame')
     parser.add_argument('--goal', metavar='X,Y', help='goal in metres, map frame')
     parser.add_argument('--algorithms',
@@ -91,6 +92,8 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
                         help='a training setting for every run, e.g. --set gamma=0.99 '
                         '(repeatable; after --params-file)')
     args = parser.parse_args(_joined_points(sys.argv[1:] if argv is None else argv))
+    if not args.map_yaml and source_kind(args.scene) == MAP_FILE:
+        args.map_yaml = args.scene  # a map file given as --scene is planned on as one
     try:
         args.settings, args.node_settings = training_settings(args.params_file, args.set)
         args.start_xy, args.goal_xy = (_point(args.start, '--start'),
@@ -239,8 +242,8 @@ def map_file_grid(yaml_path: str, start_xy: Tuple[float, float], goal_xy: Tuple[
     node says them).
     """
     config = LearnerConfig(**overrides)
-    try:
-        data = load_map_yaml(yaml_path, LearnerNodeConfig.max_cells)  # as the learner node
+    try:  # bounded as the learner node bounds it
+        data = load_source(yaml_path, LearnerNodeConfig.max_cells, MAP_FILE).data
     except MapFileError as error:
         raise SceneError(str(error), yaml_path) from None
     planning = build_planning_grid(data.values, data.resolution, data.origin,
@@ -304,7 +307,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                 args.map_yaml, args.start_xy, args.goal_xy, args.settings,
                 **args.node_settings)
         else:
-            grid = load_scene(args.scene)
+            grid = load_source(args.scene).grid
     except SceneError as error:
         print(f'experiment: {error}', file=sys.stderr)
         return 2

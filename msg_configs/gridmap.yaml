@@ -2,7 +2,7 @@
 # Use: ros2 run aeq_ros gridmap --ros-args --params-file gridmap.yaml
 gridmap:
   ros__parameters:
-    scene: scene1             # a built-in scene (scene1, scene2) or a scene file path
+    scene: scene1             # a built-in scene, a scene file, random:/maze:/office:/aisles: or a map YAML
     map_yaml: ''              # a map_server map YAML; wins over scene when set
     frame_id: map             # frame of the map, start and goal
     resolution: 1.0           # metres per cell of a scene

@@ -292,7 +292,8 @@ class LearnerNodeConfig:
 class GridmapConfig:
     """The grid-map publisher's settings."""
 
-    scene: str = _setting('scene1', 'a built-in scene (scene1, scene2) or a scene file path')
+    scene: str = _setting('scene1', 'a built-in scene (scene1, scene2), a scene file path, a '
+                          'generator spec (random:, maze:, office:, aisles:) or a map YAML')
     map_yaml: str = _setting('', 'a map_server map YAML; wins over scene when set')
     frame_id: str = _setting('map', 'frame of the map, start and goal')
     resolution: float = _setting(1.0, 'metres per cell of a scene', 0.0, 1000.0, open_low=True)

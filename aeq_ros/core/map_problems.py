@@ -27,9 +27,9 @@ import time
 from typing import Any, Optional, Tuple
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.generators import generate
 from aeq_ros.core.grid import Grid
-from aeq_ros.core.mapfile import load_map_yaml, MapData
+from aeq_ros.core.map_source import load_source, MAP_FILE
+from aeq_ros.core.mapfile import MapData
 from aeq_ros.core.params_file import node_parameters_of
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
 from aeq_ros.core.search import _breadth_first, far_apart_cells
@@ -75,7 +75,7 @@ def map_file_problem(yaml_path: str, planning_resolution: float = 0.0,
     That is the robot's radius and nav2's inflation costs (``inflation_radius``, 0: none, with
     the preset's cost_scaling_factor).
     """
-    data = load_map_yaml(yaml_path)
+    data = load_source(yaml_path, kind=MAP_FILE).data
     planning = build_planning_grid(data.values, data.resolution, data.origin, robot_radius,
                                    planning_resolution, inflation_radius=inflation_radius,
                                    cost_scaling_factor=COST_SCALING_FACTOR)
@@ -85,7 +85,7 @@ def map_file_problem(yaml_path: str, planning_resolution: float = 0.0,
 
 def drawn_map_values(spec: str) -> Tuple[np.ndarray, float]:
     """Return a drawn map's OccupancyGrid values (bottom row first) and its resolution."""
-    values = np.where(generate(spec).blocked[::-1], 100, 0).astype(np.int8)
+    values = np.where(load_source(spec).grid.blocked[::-1], 100, 0).astype(np.int8)
     return np.ascontiguousarray(values), DRAWN_RESOLUTION[spec.split(':')[0]]
 
 

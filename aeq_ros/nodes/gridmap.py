@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The grid-map publisher: a built-in scene, a scene file or a map_server map, with start and goal.
+The grid-map publisher: a scene, a generated map or a map_server map, with start and goal.
 
 Publishes map (OccupancyGrid), aeq/start and aeq/goal (PoseStamped at cell centres), all latched
 as nav2's map_server latches its map, and again whenever its parameters change. Serves
@@ -27,8 +27,8 @@ from dataclasses import replace
 from aeq_ros import conversions
 from aeq_ros.core.config import GridmapConfig, LearnerNodeConfig
 from aeq_ros.core.grid import SceneError
-from aeq_ros.core.mapfile import load_map_yaml, MapFileError, MISSING
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.map_source import load_source, MAP_FILE
+from aeq_ros.core.mapfile import MapFileError, MISSING
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.parameters import apply_changes, declare_settings, refusal
 from aeq_ros.topics import LATCHED
@@ -59,13 +59,15 @@ class GridMap(Node):
     def load(self, config: GridmapConfig):
         """Return the map message and the start and goal poses (None where the source has none)."""
         stamp = self.get_clock().now().to_msg()
-        if config.map_yaml:
-            data = load_map_yaml(config.map_yaml, LearnerNodeConfig.max_cells)
+        source = load_source(config.map_yaml or config.scene, LearnerNodeConfig.max_cells,
+                             MAP_FILE if config.map_yaml else None)
+        if source.data is not None:
+            data = source.data
             msg = conversions.values_to_occupancy(data.values, data.resolution, data.origin,
                                                   config.frame_id, stamp)
             scene_start = scene_goal = None
         else:
-            grid = load_scene(config.scene)
+            grid = source.grid
             msg = conversions.grid_to_occupancy(grid, config.resolution, config.origin,
                                                 config.frame_id, stamp)
             scene_start, scene_goal = grid.start, grid.goal

@@ -229,3 +229,16 @@ def test_json_to_something_that_is_not_a_file_is_refused_before_the_work(tmp_pat
     done = experiment('--scene', 'scene1', '--seeds', '1', '--json', str(fifo))
     assert done.returncode == 2 and 'is a FIFO, not a regular file' in done.stderr
     assert '| aeq |' not in done.stdout
+
+
+def test_a_map_file_given_as_the_scene_is_planned_on_as_a_map_file(tmp_path, experiment):
+    values = np.zeros((6, 6), dtype=np.int8)
+    values[:5, 3] = 100  # a wall with a gap in the top row (OccupancyGrid order)
+    yaml_path = str(tmp_path / 'gap.yaml')
+    save_map(values, 1.0, [0.0, 0.0, 0.0], yaml_path, mode='raw')
+    done = experiment('--scene', yaml_path, '--algorithms', 'go_explore', '--seeds', '1')
+    assert done.returncode == 2 and 'needs --start X,Y and --goal X,Y' in done.stderr
+    done = experiment('--scene', yaml_path, '--start=0.5,0.5', '--goal=5.5,0.5',
+                      '--algorithms', 'go_explore', '--seeds', '1', *FOUR_MOVES)
+    assert done.returncode == 0, done.stderr
+    assert 'shortest path 15 moves' in done.stdout

@@ -1,0 +1,69 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Where a map comes from, by its name: a scene, a generator spec or a map_server map file.
+
+The one place that tells them apart: the gridmap node, bringup and the experiment command load
+what they are given with :func:`load_source`. A name ending in ``.yaml`` or ``.yml`` is a map
+file; ``random:``, ``maze:``, ``office:`` and ``aisles:`` are generator specs
+(core.generators); anything else is a built-in scene (``scene1``) or a scene file's path.
+"""
+
+from dataclasses import dataclass
+from typing import Optional
+
+from aeq_ros.core.generators import is_generated
+from aeq_ros.core.grid import Grid, SceneError
+from aeq_ros.core.mapfile import load_map_yaml, MapData, MapFileError
+from aeq_ros.core.scenes import load_scene
+
+SCENE = 'scene'
+GENERATED = 'generated'
+MAP_FILE = 'map file'
+MAP_FILE_SUFFIXES = ('.yaml', '.yml')
+# What load_source raises: a scene's problem or a map file's, each naming it.
+SOURCE_ERRORS = (SceneError, MapFileError)
+
+
+@dataclass(frozen=True)
+class MapSource:
+    """A loaded map: a scene's or generated map's cells, or a map file's values."""
+
+    name: str
+    kind: str
+    grid: Optional[Grid] = None  # SCENE and GENERATED: cells top row first, with S and G
+    data: Optional[MapData] = None  # MAP_FILE: values bottom row first, resolution, origin
+
+
+def source_kind(name: str) -> str:
+    """Say what a map's name is: SCENE, GENERATED or MAP_FILE."""
+    if is_generated(name):
+        return GENERATED
+    if name.lower().endswith(MAP_FILE_SUFFIXES):
+        return MAP_FILE
+    return SCENE
+
+
+def load_source(name: str, max_cells: Optional[int] = None,
+                kind: Optional[str] = None) -> MapSource:
+    """
+    Load a map by its name; ``kind`` (MAP_FILE for a map_yaml setting) overrides the name's.
+
+    ``max_cells`` bounds a map file as the nodes bound it. Raises one of SOURCE_ERRORS.
+    """
+    kind = kind or source_kind(name)
+    if kind == MAP_FILE:
+        return MapSource(name, kind, data=load_map_yaml(name, max_cells))
+    return MapSource(name, kind, grid=load_scene(name))
