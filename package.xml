@@ -41,7 +41,7 @@
   <test_depend>ament_xmllint</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
-  <!-- test/test_recorder.py also reads bags with the mcap package (pip install mcap): rosdep
+  <!-- test/system/test_bag_recorder.py also reads bags with the mcap package (pip install mcap): rosdep
        has no key for it -->
 
   <export>

@@ -22,7 +22,7 @@ Each node reads its parameter file from msg_configs/, then the --params-file, th
 The learner trains once and exits; the monitor ends by itself once the run's last episode has
 arrived (code 1, saying how many, if any never did); bringup then stops the others with SIGINT
 (SIGTERM, then SIGKILL, if they linger) and exits 0 only if every node ended cleanly. Ctrl-C and
-SIGTERM are passed on to every node. With --record, a recorder node (aeq_ros/nodes/recorder.py)
+SIGTERM are passed on to every node. With --record, a recorder node (aeq_ros/nodes/bag_recorder.py)
 starts first and writes every topic of the suite to a rosbag2 bag in DIR until the other nodes
 have gone.
 """

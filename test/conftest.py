@@ -266,7 +266,8 @@ class Graph:
     def start(self, name, parameters=None, namespace=None):
         """Build the node ``name``; return a handle that answers as NodeProcess does."""
         import importlib
-        module = importlib.import_module(f'aeq_ros.nodes.{name}')
+        from aeq_ros.nodes.console import NODE_MODULES
+        module = importlib.import_module(f'aeq_ros.nodes.{NODE_MODULES[name]}')
         node_class = {'gridmap': 'GridMap', 'learner': 'Learner', 'monitor': 'Monitor',
                       'recorder': 'Recorder'}[name]
         node = self.add(getattr(module, node_class), parameters, namespace)

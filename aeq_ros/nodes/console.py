@@ -28,7 +28,10 @@ import signal
 import sys
 from typing import List, Optional
 
-NODES = ('gridmap', 'learner', 'planner', 'monitor', 'recorder')
+# Each node's name (its console script's too) and the module of aeq_ros.nodes that holds it.
+NODE_MODULES = {'gridmap': 'gridmap', 'learner': 'learner', 'planner': 'planner',
+                'monitor': 'monitor', 'recorder': 'bag_recorder'}
+NODES = tuple(NODE_MODULES)
 
 
 def _stop_while_importing(signum, frame):
@@ -46,9 +49,9 @@ def stop_quietly_while_importing() -> None:
 
 
 def run(name: str) -> None:
-    """Run the node of ``aeq_ros.nodes.NAME`` as its console script does."""
+    """Run the node ``name`` (one of NODES) as its console script does."""
     stop_quietly_while_importing()
-    importlib.import_module(f'aeq_ros.nodes.{name}').main()
+    importlib.import_module(f'aeq_ros.nodes.{NODE_MODULES[name]}').main()
 
 
 def gridmap() -> None:

@@ -50,7 +50,7 @@ from nav2_msgs.action import ComputePathToPose  # noqa: E402
 Result = ComputePathToPose.Result
 NAME = 'planner_server'
 # The tests' own namespace: their latched maps stay off /map, where a later test's recorder
-# (test_recorder, in the same domain) would otherwise record them.
+# (test_bag_recorder, in the same domain) would otherwise record them.
 NAMESPACE = '/planner_test'
 # The test's bond timeout: nav2's default is 4 s; shorter keeps the broken-bond test short.
 BOND_TIMEOUT = 2.0

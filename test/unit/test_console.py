@@ -15,6 +15,7 @@
 """The nodes' console scripts: quiet signals during start-up, set by them alone."""
 
 import importlib
+import importlib.util
 import signal
 
 import aeq_ros.nodes
@@ -58,3 +59,9 @@ def test_python_m_aeq_ros_nodes_names_the_nodes():
     with pytest.raises(SystemExit) as ended:
         console.main(['navigator'])
     assert 'gridmap,learner,planner,monitor,recorder' in str(ended.value)
+
+
+def test_every_node_name_has_its_module():
+    for name, module in console.NODE_MODULES.items():
+        assert importlib.util.find_spec(f'aeq_ros.nodes.{module}') is not None, name
+    assert console.NODE_MODULES['recorder'] == 'bag_recorder'  # the node; bag_writer: the bag

@@ -26,9 +26,9 @@ from functools import partial
 import signal
 import time
 
+from aeq_ros.bag_writer import Bag, BagError
 from aeq_ros.core.config import RecorderConfig
 from aeq_ros.parameters import declare_settings, refusal, SettingsError
-from aeq_ros.recorder import Bag, BagError
 from aeq_ros.topics import SUITE_TOPICS
 import rclpy
 from rclpy.executors import SingleThreadedExecutor

@@ -19,10 +19,10 @@ import subprocess
 import sys
 
 from aeq_ros import conversions
+from aeq_ros.bag_writer import bag_qos, type_name
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
-from aeq_ros.recorder import bag_qos, type_name
 from aeq_ros.topics import EPISODES, LATCHED, SUITE_TOPICS
 from conftest import REPO
 from mcap.reader import make_reader
@@ -131,7 +131,7 @@ def test_a_bag_that_cannot_be_finished_is_removed_not_left_unreadable(tmp_path, 
 
     bag, log_path = tmp_path / 'bag', tmp_path / 'recorder.log'
     with open(log_path, 'w') as log_file:
-        recorder = subprocess.Popen([sys.executable, '-P', '-m', 'aeq_ros.nodes.recorder',
+        recorder = subprocess.Popen([sys.executable, '-P', '-m', 'aeq_ros.nodes.bag_recorder',
                                      '--ros-args', '-p', f'bag_path:={bag}'],
                                     preexec_fn=full_disk, stdout=log_file,
                                     stderr=subprocess.STDOUT)
