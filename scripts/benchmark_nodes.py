@@ -36,10 +36,11 @@ from aeq_ros.rosenv import ensure_local_ros_env
 
 ensure_local_ros_env()
 
-from aeq_ros import conversions  # noqa: E402,I100 (ROS loads after the environment is set)
-from aeq_ros.core.config import LearnerConfig  # noqa: E402
+from aeq_ros.core.config import LearnerConfig  # noqa: E402,I100 (ROS after the environment)
 from aeq_ros.core.learners import Trainer, warm_up  # noqa: E402
 from aeq_ros.core.scenes import load_scene  # noqa: E402
+from aeq_ros.messages.geometry import cell_pose  # noqa: E402
+from aeq_ros.messages.maps import grid_to_occupancy  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import PoseStamped  # noqa: E402
 from nav_msgs.msg import OccupancyGrid, Path  # noqa: E402
@@ -90,12 +91,12 @@ def map_to_plan_times(repeats: int) -> list:
     try:
         spin_until(node, lambda: map_pub.get_subscription_count() >= 1)
         stamp = node.get_clock().now().to_msg()
-        msg = conversions.grid_to_occupancy(grid, 1.0, [0.0, 0.0, 0.0], 'map', stamp)
-        other_msg = conversions.grid_to_occupancy(
+        msg = grid_to_occupancy(grid, 1.0, [0.0, 0.0, 0.0], 'map', stamp)
+        other_msg = grid_to_occupancy(
             grid.__class__(other, grid.start, grid.goal), 1.0, [0.0, 0.0, 0.0], 'map', stamp)
         map_pub.publish(other_msg)
-        start_pub.publish(conversions.cell_pose(grid.start, msg.info, 'map', stamp))
-        goal_pub.publish(conversions.cell_pose(grid.goal, msg.info, 'map', stamp))
+        start_pub.publish(cell_pose(grid.start, msg.info, 'map', stamp))
+        goal_pub.publish(cell_pose(grid.goal, msg.info, 'map', stamp))
         spin_until(node, lambda: len(state['finished']) >= 1)  # the first run, on the other map
         for _ in range(repeats):
             done = len(state['finished'])

@@ -35,10 +35,10 @@ import sys
 import time
 
 from action_msgs.msg import GoalStatus, GoalStatusArray
-from aeq_ros import conversions
 from aeq_ros.core.generators import maze, random_map
 from aeq_ros.core.planning_grid import GridGeometry
 from aeq_ros.core.search import far_apart_cells
+from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped
 from lifecycle_msgs.msg import Transition
@@ -91,7 +91,7 @@ class Bench:
     def publish(self, blocked: np.ndarray) -> GridGeometry:
         values = (np.flipud(blocked) * 100).astype(np.int8)
         self.until(lambda: self.map_pub.get_subscription_count() > 0)
-        self.map_pub.publish(conversions.values_to_occupancy(
+        self.map_pub.publish(values_to_occupancy(
             values, 1.0, (0.0, 0.0, 0.0), 'map', self.node.get_clock().now().to_msg()))
         return GridGeometry(1.0, 0.0, 0.0, 0.0, *blocked.shape)
 

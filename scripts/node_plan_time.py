@@ -34,13 +34,13 @@ import subprocess
 import sys
 import time
 
-from aeq_ros import conversions
 from aeq_ros.core.map_problems import (drawn_map_problem, drawn_map_values, DRAWN_RESOLUTION,
                                        ROBOT_RADIUS)
 from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import far_apart_cells
+from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.topics import LATCHED
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
@@ -112,8 +112,8 @@ def once(node, executor, values, resolution, origin, start, goal, radius, servic
             executor.spin_once(timeout_sec=0.05)
         stamp = node.get_clock().now().to_msg()
         if service:
-            map_pub.publish(conversions.values_to_occupancy(values, resolution, origin, 'map',
-                                                            stamp))
+            map_pub.publish(values_to_occupancy(values, resolution, origin, 'map',
+                                                stamp))
             while not any(state.startswith('waiting for start') for state in states):
                 executor.spin_once(timeout_sec=0.01)
             request = GetPlan.Request(start=pose_at(start, stamp), goal=pose_at(goal, stamp))
@@ -127,7 +127,7 @@ def once(node, executor, values, resolution, origin, start, goal, radius, servic
             return took, own_time(states)
         for pub, xy in ((start_pub, start), (goal_pub, goal)):
             pub.publish(pose_at(xy, stamp))
-        message = conversions.values_to_occupancy(values, resolution, origin, 'map', stamp)
+        message = values_to_occupancy(values, resolution, origin, 'map', stamp)
         began = time.perf_counter()
         map_pub.publish(message)
         while not any(state.startswith('finished') for state in states):

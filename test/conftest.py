@@ -20,7 +20,7 @@ localhost, before anything initialises ROS, so that no test can forget it.
 
 The folder of a test is its layer, and its marker (``-m unit`` and so on):
 
-- ``unit/``: no processes, no spin: the core, conversions, parameters, the session, the
+- ``unit/``: no processes, no spin: the core, messages, parameters, the session, the
   commands through ``main(argv)``; ``make test-fast`` runs it.
 - ``node/``: nodes built in this process (``graph``: one context, one executor), for their
   logic: refusals, error codes, parameters refused at run time.

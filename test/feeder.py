@@ -19,10 +19,12 @@ Shared by the node layer (the learner in-process) and the system layer (in its o
 the tests talk to it only through its topics, services and parameters, as another node would.
 """
 
-from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
+from aeq_ros.messages.episodes import episode_fields
+from aeq_ros.messages.geometry import path_cells
+from aeq_ros.messages.maps import grid_to_occupancy
 from conftest import SCENE1
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
@@ -58,8 +60,8 @@ def finished_runs(client):
 
 def map_msg(grid, client, resolution=1.0):
     """Return an OccupancyGrid of a core grid, stamped now."""
-    return conversions.grid_to_occupancy(grid, resolution, [0.0, 0.0, 0.0], 'map',
-                                         client.node.get_clock().now().to_msg())
+    return grid_to_occupancy(grid, resolution, [0.0, 0.0, 0.0], 'map',
+                             client.node.get_clock().now().to_msg())
 
 
 def pose_at(cell, client, rows):
@@ -89,11 +91,11 @@ class Feeder:
         """Return the cells of the latest plan on a 1 m grid like ``grid``, or None."""
         if not self.plans:
             return None
-        return conversions.path_cells(self.plans[-1], map_msg(grid, self.client).info)
+        return path_cells(self.plans[-1], map_msg(grid, self.client).info)
 
     def run_ids(self):
         """Return the run ids of the episodes received so far."""
-        return {conversions.episode_fields(status)['run_id'] for status in self.episodes}
+        return {episode_fields(status)['run_id'] for status in self.episodes}
 
     def connect(self):
         """Wait until the learner listens to the map and this client sees its episodes topic."""

@@ -37,7 +37,7 @@ import sys
 import threading
 from typing import Callable, Optional
 
-from aeq_ros import conversions
+from aeq_ros.messages.diagnostics import state_array
 from aeq_ros.parameters import SettingsError, undeclared_parameters
 from aeq_ros.topics import publish_while_up
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -185,7 +185,7 @@ def say_start_up_mistakes(node: Node) -> None:
         if node.get_clock().now().nanoseconds:
             return watch.cancel()  # the time has come
         node.get_logger().warn(message, once=True)
-        publish_while_up(node, publisher, conversions.state_array(
+        publish_while_up(node, publisher, state_array(
             node.get_name(), DiagnosticStatus.WARN, message, {},
             Clock(clock_type=ClockType.SYSTEM_TIME).now().to_msg()))
 

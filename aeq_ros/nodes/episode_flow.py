@@ -22,7 +22,7 @@ instead of losing episodes. A scripted learner (exit_when_done) waits at the end
 episode is acknowledged, or says that some were not.
 """
 
-from aeq_ros import conversions
+from aeq_ros.messages.episodes import episode_status
 from aeq_ros.topics import EPISODES, EPISODES_IN_FLIGHT, publish_while_up
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.duration import Duration
@@ -64,7 +64,7 @@ class EpisodeFlow:
         budget = trainer.episode if finished else trainer.config.episodes
         self.in_flight += len(results)
         for result in results:
-            if not publish_while_up(self.node, self.publisher, conversions.episode_status(
+            if not publish_while_up(self.node, self.publisher, episode_status(
                     self.node.get_name(), session.run_id, result, session.optimal_length,
                     algorithm, self.first_episode, budget)):
                 return False

@@ -24,11 +24,14 @@ parameters stay in force; on any failure the old map stays.
 
 from dataclasses import replace
 
-from aeq_ros import conversions
 from aeq_ros.core.config import GridmapConfig, LearnerNodeConfig
 from aeq_ros.core.grid import SceneError
 from aeq_ros.core.map_source import load_source, MAP_FILE
 from aeq_ros.core.mapfile import MapFileError, MISSING
+from aeq_ros.messages.geometry import cell_pose
+from aeq_ros.messages.load_map import load_map_result
+from aeq_ros.messages.maps import grid_to_occupancy, occupancy_summary, values_to_occupancy
+from aeq_ros.messages.pose_checks import pose_on_map_problem
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.parameters import apply_changes, declare_settings, refusal
 from aeq_ros.topics import LATCHED
@@ -63,13 +66,13 @@ class GridMap(Node):
                              MAP_FILE if config.map_yaml else None)
         if source.data is not None:
             data = source.data
-            msg = conversions.values_to_occupancy(data.values, data.resolution, data.origin,
-                                                  config.frame_id, stamp)
+            msg = values_to_occupancy(data.values, data.resolution, data.origin,
+                                      config.frame_id, stamp)
             scene_start = scene_goal = None
         else:
             grid = source.grid
-            msg = conversions.grid_to_occupancy(grid, config.resolution, config.origin,
-                                                config.frame_id, stamp)
+            msg = grid_to_occupancy(grid, config.resolution, config.origin,
+                                    config.frame_id, stamp)
             scene_start, scene_goal = grid.start, grid.goal
         poses = []
         for xy, cell in ((config.start, scene_start), (config.goal, scene_goal)):
@@ -80,7 +83,7 @@ class GridMap(Node):
                 pose.pose.orientation.w = 1.0
                 poses.append(pose)
             else:
-                poses.append(None if cell is None else conversions.cell_pose(
+                poses.append(None if cell is None else cell_pose(
                     cell, msg.info, config.frame_id, stamp))
         return msg, poses[0], poses[1]
 
@@ -97,7 +100,7 @@ class GridMap(Node):
             self.loaded = None
         self.map_pub.publish(msg)
         self.map_msg = msg
-        summary = conversions.occupancy_summary(msg)
+        summary = occupancy_summary(msg)
         for pose, publisher, what in ((start, self.start_pub, 'start'),
                                       (goal, self.goal_pub, 'goal')):
             if pose is None:
@@ -105,8 +108,8 @@ class GridMap(Node):
                 continue
             publisher.publish(pose)
             summary += f'; {what} ({pose.pose.position.x:.2f}, {pose.pose.position.y:.2f})'
-            problem = conversions.pose_on_map_problem(pose, msg, LearnerNodeConfig.occupied_from,
-                                                      what)
+            problem = pose_on_map_problem(pose, msg, LearnerNodeConfig.occupied_from,
+                                          what)
             if problem:
                 self.get_logger().warn(f'{problem}, which the learner refuses by default: set '
                                        f'the {what} parameter or use RViz')
@@ -139,7 +142,7 @@ class GridMap(Node):
             outcome = self.set_parameters([Parameter('map_yaml', value=url)])[0]
             problem = None if outcome.successful else outcome.reason
         except MapFileError as error:
-            response.result, problem = conversions.load_map_result(error), str(error)
+            response.result, problem = load_map_result(error), str(error)
         except Exception as error:  # anything else is map_server's UNDEFINED_FAILURE too
             problem = f'{type(error).__name__}: {error}'
         finally:

@@ -24,12 +24,13 @@ once a run ends, after its plan (and get_plan answer), and in a paced run (episo
 at most every ``visual_period_s`` while it trains; only while someone subscribes to either,
 since on a large map they cost more than the training (a later subscriber gets the last run's
 within PENDING_CHECK_S). ``aeq/costmap`` goes with them when the run plans on inflation costs:
-the planning grid's costs as nav2's costmap publishes them (``view_messages``).
+the planning grid's costs as nav2's costmap publishes them (``aeq_ros.messages.views``).
 """
 
-from aeq_ros import conversions
+from aeq_ros.messages.geometry import info_of
+from aeq_ros.messages.policy_arrows import policy_markers
+from aeq_ros.messages.views import costmap_grid, value_grid
 from aeq_ros.topics import LATCHED, publish_while_up
-from aeq_ros.view_messages import costmap_grid
 from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import MarkerArray
 
@@ -76,12 +77,12 @@ class LearnedViews:
             return
         self.sent_at = now
         stamp = now.to_msg()
-        info = conversions.info_of(session.geometry, stamp)
+        info = info_of(session.geometry, stamp)
         learned = trainer.learned_cells()
         values = trainer.value_table()
-        if publish_while_up(self.node, self.value_pub, conversions.value_grid(
+        if publish_while_up(self.node, self.value_pub, value_grid(
                 values, learned, info, session.frame_id, stamp)):
-            publish_while_up(self.node, self.policy_pub, conversions.policy_markers(
+            publish_while_up(self.node, self.policy_pub, policy_markers(
                 values, learned, info, session.frame_id, stamp))
         costs = trainer.grid.costs
         if costs is not None and trainer.travel.shape[0] > 1:  # planned on costs: show them

@@ -20,11 +20,13 @@ diagnostics (relative names). Training runs in time-boxed chunks on a timer, so 
 answering parameter and topic traffic while it trains.
 """
 
-from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
 from aeq_ros.core.endpoints import PlanError
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.session import MapInput, PlanningSession
+from aeq_ros.messages.geometry import geometry_of, path_to_msg, pose_input
+from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
+from aeq_ros.messages.pose_checks import pose_problem
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.nodes.episode_flow import EpisodeFlow
 from aeq_ros.nodes.learned_views import LearnedViews
@@ -73,21 +75,21 @@ class Learner(Node):
         self.state.say('waiting for a map, a start and a goal')
 
     def on_map(self, msg: OccupancyGrid) -> None:
-        problem = conversions.map_problem(msg, self.node_config.max_cells)
+        problem = map_problem(msg, self.node_config.max_cells)
         if problem:  # the last good map, run and plan stay
             return self.state.refuse(f'map refused: {problem}')
-        self.map_input = MapInput(conversions.occupancy_values_bottom_up(msg),
-                                  conversions.geometry_of(msg.info), msg.header.frame_id)
+        self.map_input = MapInput(occupancy_values_bottom_up(msg),
+                                  geometry_of(msg.info), msg.header.frame_id)
         self.restarts.schedule('a new map')
 
     def on_start(self, msg) -> None:
         if self.accept_pose(msg, 'start'):
-            self.start_pose = conversions.pose_input(msg)
+            self.start_pose = pose_input(msg)
             self.restarts.schedule('a new start')
 
     def on_goal(self, msg: PoseStamped) -> None:
         if self.accept_pose(msg, 'goal'):
-            self.goal_pose = conversions.pose_input(msg)
+            self.goal_pose = pose_input(msg)
             self.restarts.schedule('a new goal')
 
     def plan_for(self) -> None:
@@ -95,7 +97,7 @@ class Learner(Node):
         self.start_run('a get_plan request')
 
     def accept_pose(self, msg, what: str) -> bool:
-        problem = conversions.pose_problem(msg, self.map_input and self.map_input.frame_id)
+        problem = pose_problem(msg, self.map_input and self.map_input.frame_id)
         if problem:
             self.state.refuse(f'{what} refused: {problem}')
         return not problem
@@ -171,8 +173,8 @@ class Learner(Node):
             self.finish()
 
     def plan_msg(self, path) -> Path:
-        return conversions.path_to_msg(path or [], self.session.geometry, self.session.frame_id,
-                                       self.get_clock().now().to_msg())
+        return path_to_msg(path or [], self.session.geometry, self.session.frame_id,
+                           self.get_clock().now().to_msg())
 
     def plan_due(self) -> bool:
         # A long path costs a message of thousands of poses: at most every plan_period_s,

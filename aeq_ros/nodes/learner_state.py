@@ -20,7 +20,7 @@ The state is one of: waiting for (map, start, goal), training, converged, finish
 path), or an ERROR with the reason; its values name the algorithm, the run and the episode.
 """
 
-from aeq_ros import conversions
+from aeq_ros.messages.diagnostics import state_array
 from aeq_ros.topics import publish_while_up
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
@@ -49,7 +49,7 @@ class LearnerState:
 
     def publish(self) -> None:
         node, trainer = self.node, self.node.session.trainer
-        publish_while_up(node, self.publisher, conversions.state_array(
+        publish_while_up(node, self.publisher, state_array(
             node.get_name(), self.level, self.message,
             {'algorithm': node.config.algorithm, 'run_id': node.session.run_id,
              'episode': trainer.episode if trainer else 0}, node.get_clock().now().to_msg()))

@@ -24,10 +24,11 @@ import csv
 import os
 import re
 
-from aeq_ros import conversions
 from aeq_ros.core.config import MonitorConfig
 from aeq_ros.core.files import open_regular
 from aeq_ros.core.success import RunTally, SuccessTracker
+from aeq_ros.messages.diagnostics import state_array
+from aeq_ros.messages.episodes import episode_fields, EPISODE_KEYS
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.parameters import apply_changes, declare_settings, refusal
 from aeq_ros.topics import EPISODES_KEPT, publish_while_up, SUCCESS_RATES
@@ -37,7 +38,7 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from std_msgs.msg import Float32
 
-CSV_COLUMNS = conversions.EPISODE_KEYS + ('windowed_success_rate', 'overall_success_rate')
+CSV_COLUMNS = EPISODE_KEYS + ('windowed_success_rate', 'overall_success_rate')
 
 
 # Characters that could end a line or hide one (a run_id "\n$(command)\n" must not give the
@@ -71,7 +72,7 @@ class Monitor(Node):
 
     def on_episode(self, msg: DiagnosticStatus) -> None:
         try:
-            fields = conversions.episode_fields(msg)
+            fields = episode_fields(msg)
         except ValueError as error:
             self.get_logger().warn(f'ignoring a malformed aeq/episode message: {error}')
             return
@@ -92,7 +93,7 @@ class Monitor(Node):
         for anomaly in update.anomalies():
             self.get_logger().warn(anomaly)
         tally = update.tally
-        self.write_row([_csv_word(fields[key]) for key in conversions.EPISODE_KEYS]
+        self.write_row([_csv_word(fields[key]) for key in EPISODE_KEYS]
                        + [f'{tally.windowed_rate:.6g}', f'{tally.overall_rate:.6g}'])
         if tally.episodes % self.config.log_every == 0:
             self.report(tally)
@@ -118,7 +119,7 @@ class Monitor(Node):
         """Log the run's rates and path, and publish the same on diagnostics."""
         line = tally.progress()
         self.get_logger().info(line)
-        publish_while_up(self, self.diagnostics_pub, conversions.state_array(
+        publish_while_up(self, self.diagnostics_pub, state_array(
             self.get_name(), DiagnosticStatus.OK, line, tally.values(),
             self.get_clock().now().to_msg()))
 
@@ -164,7 +165,7 @@ class Monitor(Node):
         message = (f'cannot write {self.config.csv_path!r}, going on without CSV: '
                    f'{getattr(error, "strerror", None) or error}')
         self.get_logger().error(message)
-        publish_while_up(self, self.diagnostics_pub, conversions.state_array(
+        publish_while_up(self, self.diagnostics_pub, state_array(
             self.get_name(), DiagnosticStatus.ERROR, message, {},
             self.get_clock().now().to_msg()))
         self.close_csv()

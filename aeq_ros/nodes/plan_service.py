@@ -35,7 +35,7 @@ from collections import deque
 import threading
 from typing import Optional
 
-from aeq_ros import conversions
+from aeq_ros.messages.geometry import pose_input
 from nav_msgs.msg import Path
 from nav_msgs.srv import GetPlan
 from rclpy.callback_groups import ReentrantCallbackGroup
@@ -53,9 +53,9 @@ class PendingRequest:
 
     def __init__(self, request: GetPlan.Request):
         self.request = request
-        self.start = conversions.pose_input(request.start) if request.start.header.frame_id \
+        self.start = pose_input(request.start) if request.start.header.frame_id \
             else None
-        self.goal = conversions.pose_input(request.goal)
+        self.goal = pose_input(request.goal)
         self.started = False
         self.plan: Optional[Path] = None
         self.answered = threading.Event()

@@ -22,7 +22,6 @@ that plans and breaks the bond; cleanup and shutdown remove it all. aeq_ros.core
 each goal's answer (docs/nav2.md).
 """
 
-from aeq_ros import conversions
 from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
 from aeq_ros.core.config import LearnerNodeConfig
 from aeq_ros.core.endpoints import UNKNOWN
@@ -30,6 +29,8 @@ from aeq_ros.core.learners import warm_up
 from aeq_ros.core.planner import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
                                   PlannerTrainingConfig)
 from aeq_ros.core.session import MapInput, PlanningSession
+from aeq_ros.messages.geometry import geometry_of, path_to_msg, pose_input
+from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
 from aeq_ros.nodes.bond_link import BondLink
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.nodes.robot_pose import RobotPose
@@ -111,11 +112,11 @@ class Planner(LifecycleNode):
         return self.on_cleanup(state)
 
     def on_map(self, msg: OccupancyGrid) -> None:
-        problem = conversions.map_problem(msg, self.node_config.max_cells)
+        problem = map_problem(msg, self.node_config.max_cells)
         if problem:  # the last good map stays
             return self.get_logger().error(f'map refused: {problem}')
-        self.map_input = MapInput(conversions.occupancy_values_bottom_up(msg),
-                                  conversions.geometry_of(msg.info), msg.header.frame_id)
+        self.map_input = MapInput(occupancy_values_bottom_up(msg),
+                                  geometry_of(msg.info), msg.header.frame_id)
 
     def on_goal(self, request) -> GoalResponse:
         if not self.active:
@@ -160,17 +161,17 @@ class Planner(LifecycleNode):
         stamp = self.get_clock().now().to_msg()
         key = (cells, self.session.geometry, self.session.frame_id)
         if self.last_path is None or self.last_path[0] != key:
-            self.last_path = (key, conversions.path_to_msg(
+            self.last_path = (key, path_to_msg(
                 cells, self.session.geometry, self.session.frame_id, stamp))
             publish_while_up(self, self.plan_pub, self.last_path[1])  # as nav2, for RViz
         self.last_path[1].header.stamp = stamp
         return self.last_path[1]
 
     def answer(self, goal_handle, goal) -> PlanAnswer:
-        map_input, start, why = self.map_input, conversions.pose_input(goal.start), ''
+        map_input, start, why = self.map_input, pose_input(goal.start), ''
         if not goal.use_start:  # the robot's pose
             start, why = self.robot.pose(map_input.frame_id if map_input else 'map')
-        return plan_goal(self.session, map_input, start, conversions.pose_input(goal.goal),
+        return plan_goal(self.session, map_input, start, pose_input(goal.goal),
                          lambda: self.order.stop_reason(goal_handle,
                                                         goal_handle.is_cancel_requested),
                          (goal.planner_id, self.settings.planner_id), why)

@@ -23,8 +23,8 @@ and whenever TF has no such transform, the last geometry_msgs/PoseWithCovariance
 
 from typing import Optional, Tuple
 
-from aeq_ros import conversions
 from aeq_ros.core.session import PoseInput
+from aeq_ros.messages.geometry import pose_input
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from rclpy.time import Time
@@ -54,7 +54,7 @@ class RobotPose:
             self.listener.unregister()
 
     def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
-        self.last = conversions.pose_input(msg)
+        self.last = pose_input(msg)
 
     def pose(self, map_frame: str) -> Tuple[Optional[PoseInput], str]:
         """Return where the robot is (None if unknown) and why that is unknown."""

@@ -15,8 +15,8 @@
 
 """aeq/value and aeq/policy from a real learner over DDS, built in-process."""
 
-from aeq_ros import conversions
 from aeq_ros.core.scenes import load_scene
+from aeq_ros.messages.geometry import cell_to_xy, path_cells
 from diagnostic_msgs.msg import DiagnosticArray
 from feeder import LATCHED, RELIABLE
 from nav_msgs.msg import OccupancyGrid, Path
@@ -53,7 +53,7 @@ def test_value_and_policy_show_what_the_learner_learned(start_node, client):
     grid = np.flipud(np.asarray(value.data, dtype=np.int8).reshape(scene.rows, scene.cols))
     assert (grid[scene.blocked] == -1).all() and grid[scene.goal] == -1
     assert grid.min() == -1 and grid.max() == 100
-    path = conversions.path_cells(plans[-1], maps[-1].info)
+    path = path_cells(plans[-1], maps[-1].info)
     assert all(grid[cell] >= 0 for cell in path[:-1])
     marker = policies[-1].markers[0]
     assert (marker.type, marker.action) == (Marker.LINE_LIST, Marker.ADD)
@@ -61,8 +61,8 @@ def test_value_and_policy_show_what_the_learner_learned(start_node, client):
     learned = int((grid >= 0).sum())
     assert len(marker.points) == 6 * learned  # three segments an arrow
     # The arrow of the start cell points to the plan's second cell.
-    start_x, start_y = conversions.cell_to_xy(path[0], maps[-1].info)
-    second_x, second_y = conversions.cell_to_xy(path[1], maps[-1].info)
+    start_x, start_y = cell_to_xy(path[0], maps[-1].info)
+    second_x, second_y = cell_to_xy(path[1], maps[-1].info)
     shafts = [(marker.points[i], marker.points[i + 1]) for i in range(0, len(marker.points), 6)]
     shaft = next(pair for pair in shafts if abs(pair[0].x - start_x) < 1e-9
                  and abs(pair[0].y - start_y) < 1e-9)

@@ -17,13 +17,14 @@
 
 import os
 
-from aeq_ros import conversions
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.map_saver import save_map
 from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.params_file import node_parameters_of
 from aeq_ros.core.planning_grid import build_planning_grid, clearance
 from aeq_ros.core.search import shortest_path_length
+from aeq_ros.messages.geometry import path_cells
+from aeq_ros.messages.maps import values_to_occupancy
 from conftest import needs_shared_maps, REPO, SHARED_MAPS
 from diagnostic_msgs.msg import DiagnosticArray
 from feeder import LATCHED, node_pose, RELIABLE
@@ -76,7 +77,7 @@ def occupied_xy(values, resolution, origin):
 def check_plan(plan, values, resolution, origin, radius, planning_resolution, start, goal):
     """Assert that a plan is a shortest path on the planning grid, clear of obstacles."""
     grid = build_planning_grid(values, resolution, origin, radius, planning_resolution)
-    cells = conversions.path_cells(plan, grid.geometry)
+    cells = path_cells(plan, grid.geometry)
     start_cell, goal_cell = grid.geometry.cell_of(*start), grid.geometry.cell_of(*goal)
     assert cells[0] == start_cell and cells[-1] == goal_cell
     assert all(abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1 for a, b in zip(cells, cells[1:]))
@@ -130,8 +131,8 @@ def test_the_same_cells_at_another_origin_give_a_plan_at_the_new_place(start_nod
 
     def send(origin_x, frame='map'):
         stamp = watcher.node.get_clock().now().to_msg()
-        publisher.publish(conversions.values_to_occupancy(values, 1.0, [origin_x, 0.0, 0.0],
-                                                          frame, stamp))
+        publisher.publish(values_to_occupancy(values, 1.0, [origin_x, 0.0, 0.0],
+                                              frame, stamp))
         for pub, (x, y) in ((start_pub, (0.5, 5.5)), (goal_pub, (11.5, 5.5))):
             pose = PoseStamped()
             pose.header.frame_id, pose.header.stamp = 'map', stamp
@@ -204,7 +205,7 @@ def test_a_start_in_another_frame_is_refused_though_it_came_before_the_map(start
     watcher.wait_for(lambda: states(watcher) and states(watcher)[-1] == 'waiting for map',
                      what='the learner to hold a start and a goal')
     values = np.zeros((4, 10), dtype=np.int8)
-    map_pub.publish(conversions.values_to_occupancy(
+    map_pub.publish(values_to_occupancy(
         values, 1.0, [0.0, 0.0, 0.0], 'map', watcher.node.get_clock().now().to_msg()))
     watcher.wait_for(lambda: any('TF_ERROR' in state for state in states(watcher)),
                      what='TF_ERROR')
@@ -212,7 +213,7 @@ def test_a_start_in_another_frame_is_refused_though_it_came_before_the_map(start
     start_pub.publish(node_pose(0.5, 0.5, 'map'))
     watcher.wait_for(lambda: plans and len(plans[-1].poses) == 10, what='the plan')
     # The same cells in another frame: a new run, and its plan in that frame.
-    map_pub.publish(conversions.values_to_occupancy(
+    map_pub.publish(values_to_occupancy(
         values, 1.0, [0.0, 0.0, 0.0], 'world', watcher.node.get_clock().now().to_msg()))
     for pub, x in ((start_pub, 0.5), (goal_pub, 9.5)):
         pub.publish(node_pose(x, 0.5, 'world'))

@@ -17,14 +17,17 @@
 import math
 import os
 
-from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.map_saver import save_map
 from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.paths import is_valid_path
+from aeq_ros.core.planning_grid import occupied_cells
 from aeq_ros.core.scenes import load_scene
+from aeq_ros.messages.episodes import episode_fields
+from aeq_ros.messages.geometry import cell_pose, path_cells, quaternion_to_yaw
+from aeq_ros.messages.maps import occupancy_values
 from conftest import needs_shared_maps, SHARED_MAPS, TEST_DATA
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from feeder import EVERY, LATCHED, RELIABLE
@@ -57,12 +60,12 @@ def plan_cells(client):
     """Return the cells of the latest plan in the latest map (None before both came)."""
     if not client.received.get('plan') or not client.received.get('map'):
         return None
-    return conversions.path_cells(client.received['plan'][-1], client.received['map'][-1].info)
+    return path_cells(client.received['plan'][-1], client.received['map'][-1].info)
 
 
 def grid_of(grid_map, start, goal):
     """Return the core grid of a received map."""
-    blocked = conversions.blocked_cells(conversions.occupancy_values(grid_map), False, 50)
+    blocked = occupied_cells(occupancy_values(grid_map), False, 50)
     return Grid(blocked, start, goal)
 
 
@@ -95,9 +98,9 @@ def test_suite_plans_the_core_greedy_path_and_reports_every_episode(start_node, 
     for pose, after in zip(plan.poses, plan.poses[1:]):
         heading = math.atan2(after.pose.position.y - pose.pose.position.y,
                              after.pose.position.x - pose.pose.position.x)
-        assert conversions.quaternion_to_yaw(pose.pose.orientation) == pytest.approx(heading)
+        assert quaternion_to_yaw(pose.pose.orientation) == pytest.approx(heading)
 
-    fields = [conversions.episode_fields(status) for status in episodes]
+    fields = [episode_fields(status) for status in episodes]
     assert [each['episode'] for each in fields] == list(range(300))
     assert len({each['run_id'] for each in fields}) == 1
     assert all(status.name == 'learner' and status.message for status in episodes)
@@ -136,11 +139,11 @@ def test_rviz_goal_and_pose_estimate_give_new_plans(start_node, client):
     new_goal = (4, 12)  # free, on the right edge, row 4 from the top
     publisher = watcher.node.create_publisher(PoseStamped, 'goal_pose', 10)
     watcher.wait_for(lambda: publisher.get_subscription_count() >= 1, what='the learner')
-    publisher.publish(conversions.cell_pose(new_goal, maps[-1].info, 'map',
-                                            watcher.node.get_clock().now().to_msg()))
+    publisher.publish(cell_pose(new_goal, maps[-1].info, 'map',
+                                watcher.node.get_clock().now().to_msg()))
 
     def run_ids():
-        return {conversions.episode_fields(status)['run_id'] for status in episodes}
+        return {episode_fields(status)['run_id'] for status in episodes}
 
     watcher.wait_for(lambda: (plan_cells(watcher) or [])[-1:] == [new_goal]
                      and len(run_ids()) == 2, what='a new run and a plan to the new goal')
@@ -151,8 +154,8 @@ def test_rviz_goal_and_pose_estimate_give_new_plans(start_node, client):
     watcher.wait_for(lambda: estimate.get_subscription_count() >= 1, what='the learner')
     pose = PoseWithCovarianceStamped()
     pose.header.frame_id = 'map'
-    pose.pose.pose = conversions.cell_pose(new_start, maps[-1].info, 'map',
-                                           watcher.node.get_clock().now().to_msg()).pose
+    pose.pose.pose = cell_pose(new_start, maps[-1].info, 'map',
+                               watcher.node.get_clock().now().to_msg()).pose
     estimate.publish(pose)
     watcher.wait_for(lambda: (plan_cells(watcher) or [None])[0] == new_start
                      and len(run_ids()) == 3, what='a plan from the new start')

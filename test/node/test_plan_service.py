@@ -15,10 +15,11 @@
 
 """The learner's get_plan service (nav_msgs/GetPlan) over real DDS, the nodes in-process."""
 
-from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
+from aeq_ros.messages.geometry import geometry_of, path_cells
+from aeq_ros.messages.maps import grid_to_occupancy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from feeder import EVERY, LATCHED, RELIABLE
 from geometry_msgs.msg import PoseStamped
@@ -53,8 +54,8 @@ def request(goal, start=None):
 
 def cells(plan):
     """Return the scene1 cells of a plan's poses."""
-    return conversions.path_cells(plan, conversions.geometry_of(
-        conversions.grid_to_occupancy(SCENE1, 1.0, [0.0, 0.0, 0.0], 'map', None).info))
+    return path_cells(plan, geometry_of(
+        grid_to_occupancy(SCENE1, 1.0, [0.0, 0.0, 0.0], 'map', None).info))
 
 
 def core_path(start, goal, **settings):
@@ -135,7 +136,7 @@ def test_an_empty_start_before_any_start_is_answered_at_once(start_node, client)
     learner = start_node('learner', {'seed': 1})
     maps = watcher.node.create_publisher(OccupancyGrid, 'map', LATCHED)
     stamp = watcher.node.get_clock().now().to_msg()
-    maps.publish(conversions.grid_to_occupancy(SCENE1, 1.0, [0.0, 0.0, 0.0], 'map', stamp))
+    maps.publish(grid_to_occupancy(SCENE1, 1.0, [0.0, 0.0, 0.0], 'map', stamp))
     service = ready_service(watcher)
     watcher.wait_for(lambda: maps.get_subscription_count() >= 1, what='the learner on map')
     future = service.call_async(request((11, 11)))  # the README's own example

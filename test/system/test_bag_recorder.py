@@ -18,11 +18,12 @@ import os
 import subprocess
 import sys
 
-from aeq_ros import conversions
 from aeq_ros.bag_writer import bag_qos, type_name
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
+from aeq_ros.messages.episodes import episode_fields
+from aeq_ros.messages.geometry import path_cells
 from aeq_ros.topics import EPISODES, LATCHED, SUITE_TOPICS
 from conftest import REPO
 from mcap.reader import make_reader
@@ -75,14 +76,14 @@ def test_bringup_records_every_topic_of_the_run(tmp_path):
         if '/' + topic in channels:
             assert channels['/' + topic] == (type_name(msg_type), 'ros2msg', 'cdr')
 
-    episodes = [conversions.episode_fields(status) for status in messages['/aeq/episode']]
+    episodes = [episode_fields(status) for status in messages['/aeq/episode']]
     assert [episode['episode'] for episode in episodes] == list(range(300))
     assert len({episode['run_id'] for episode in episodes}) == 1
     assert [len(messages[topic]) for topic in ('/map', '/aeq/start', '/aeq/goal')] == [1, 1, 1]
     trainer = Trainer(load_scene('scene1'), LearnerConfig(seed=4))
     trainer.train()
     plan = messages['/plan'][-1]
-    assert conversions.path_cells(plan, messages['/map'][-1].info) == trainer.greedy_path()
+    assert path_cells(plan, messages['/map'][-1].info) == trainer.greedy_path()
     states = [status.message for array in messages['/diagnostics'] for status in array.status
               if status.name == 'learner']
     assert states[-1].startswith('finished')

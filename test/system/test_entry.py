@@ -26,8 +26,8 @@ import subprocess
 import sys
 import time
 
-from aeq_ros import conversions
 from aeq_ros.core.learners import EpisodeResult
+from aeq_ros.messages.episodes import episode_status
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 from feeder import EVERY, Feeder, latest_state, SCENE1, states
@@ -73,7 +73,7 @@ def test_sigterm_at_any_moment_of_start_up(start_node, name):
 def episode(run_id, number):
     """Return one aeq/episode message."""
     result = EpisodeResult(number, number % 2 == 0, 20, -1.0, 0.5, 0.2, 22, False, 0.0)
-    return conversions.episode_status('tester', run_id, result, 22, 'aeq')
+    return episode_status('tester', run_id, result, 22, 'aeq')
 
 
 def test_sigterm_under_load(start_node, client):

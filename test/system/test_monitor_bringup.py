@@ -28,11 +28,11 @@ import sys
 import time
 from types import SimpleNamespace
 
-from aeq_ros import conversions
 from aeq_ros.bringup import config_dir, namespaced_params_file
 from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig, MonitorConfig,
                                  settings)
 from aeq_ros.core.success import MAX_RUNS, SuccessTracker
+from aeq_ros.messages.episodes import episode_fields, EPISODE_KEYS, episode_status
 from aeq_ros.rosenv import ensure_local_ros_env
 from conftest import REPO as ROOT
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -89,11 +89,11 @@ def hand_made_episodes():
 
 
 def episode_message(run_id, number, success, path_length, converged):
-    """Make an aeq/episode message through conversions, from a stand-in EpisodeResult."""
+    """Make an aeq/episode message as the learner does, from a stand-in EpisodeResult."""
     result = SimpleNamespace(episode=number, success=success, steps=30 + number,
                              episode_return=1.0 if success else -1.0, epsilon=0.5, alpha=0.3,
                              path_length=path_length, converged=converged)
-    return conversions.episode_status('learner', run_id, result, 22, 'aeq')
+    return episode_status('learner', run_id, result, 22, 'aeq')
 
 
 # --- the pure arithmetic --------------------------------------------------------------------
@@ -349,8 +349,8 @@ def test_monitor_rates_gap_new_run_and_csv(client, processes, tmp_path):
 
     with open(csv_path, newline='', encoding='utf-8') as file:
         rows = list(csv.DictReader(file))
-    assert list(rows[0]) == list(conversions.EPISODE_KEYS) + ['windowed_success_rate',
-                                                              'overall_success_rate']
+    assert list(rows[0]) == list(EPISODE_KEYS) + ['windowed_success_rate',
+                                                  'overall_success_rate']
     assert [(row['run_id'], int(row['episode']), row['success'] == 'true') for row in rows] == \
         [episode[:3] for episode in episodes]
     assert [float(row['windowed_success_rate']) for row in rows] == pytest.approx(WINDOWED,
@@ -490,7 +490,7 @@ def test_a_slow_subscriber_gets_every_episode(client, processes):
     numbers = []
     client.node.create_subscription(
         DiagnosticStatus, '/slow/aeq/episode',
-        lambda msg: numbers.append(conversions.episode_fields(msg)['episode']), kept)
+        lambda msg: numbers.append(episode_fields(msg)['episode']), kept)
     processes.start('gridmap', '-m', 'aeq_ros.nodes.gridmap', '--ros-args', '-r', '__ns:=/slow')
     learner = processes.start('learner', '-m', 'aeq_ros.nodes.learner', '--ros-args',
                               '-r', '__ns:=/slow', '-p', 'episodes:=12000',

@@ -27,9 +27,9 @@ import signal
 import time
 
 from action_msgs.msg import GoalStatus
-from aeq_ros import conversions
 from aeq_ros.core.bond import BondTimes
 from aeq_ros.core.generators import maze
+from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from lifecycle_msgs.msg import State, Transition
@@ -123,13 +123,13 @@ def future_late(future, seconds=2.0):
 
 def room_map(stamp):
     """Return the room as an OccupancyGrid (row 0 at the origin)."""
-    return conversions.values_to_occupancy(ROOM, 1.0, (0.0, 0.0, 0.0), 'map', stamp)
+    return values_to_occupancy(ROOM, 1.0, (0.0, 0.0, 0.0), 'map', stamp)
 
 
 def maze_map(stamp, size=101):
     """Return a maze (long to learn) as an OccupancyGrid."""
     values = np.flipud(maze(size, size, 3).blocked).astype(np.int8) * 100
-    return conversions.values_to_occupancy(values, 1.0, (0.0, 0.0, 0.0), 'map', stamp)
+    return values_to_occupancy(values, 1.0, (0.0, 0.0, 0.0), 'map', stamp)
 
 
 def pose(x, y, frame='map'):

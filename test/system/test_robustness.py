@@ -25,12 +25,12 @@ import signal
 import subprocess
 import sys
 
-from aeq_ros import conversions
 from aeq_ros.core.checkpoint import save_checkpoint
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.paths import is_valid_path
+from aeq_ros.messages.episodes import episode_fields
 from diagnostic_msgs.msg import DiagnosticStatus
 from feeder import core_run, EVERY, Feeder, finished_runs, latest_state, map_msg, SCENE1
 from nav_msgs.srv import GetPlan
@@ -97,7 +97,7 @@ def test_sigkill_then_resume_from_the_checkpoint(start_node, client, tmp_path):
     resumed = start_node('learner', dict(paced, episode_period_s=0.0))
     feeder.wait_state('finished', 'the resumed run to finish')
     assert f'resumed from checkpoint at episode {saved_episode}' in resumed.output()
-    first = conversions.episode_fields(feeder.episodes[0])
+    first = episode_fields(feeder.episodes[0])
     assert first['episode'] == first['first_episode'] == saved_episode  # a resume, not a gap
     reference = core_run('scene1', seed=6)
     feeder.client.wait_for(lambda: feeder.plan() == reference.greedy_path(),
@@ -125,7 +125,7 @@ def test_a_truncated_checkpoint_is_set_aside(start_node, client, tmp_path):
     assert 'checkpoint not used' in learner.output()
     assert 'not a readable checkpoint' in learner.output()
     assert os.path.exists(str(checkpoint) + '.rejected')
-    assert conversions.episode_fields(feeder.episodes[0])['episode'] == 0
+    assert episode_fields(feeder.episodes[0])['episode'] == 0
 
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])

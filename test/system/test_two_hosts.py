@@ -31,10 +31,11 @@ import subprocess
 import sys
 import time
 
-from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
+from aeq_ros.messages.episodes import episode_fields
+from aeq_ros.messages.geometry import path_cells
 from conftest import REPO
 from diagnostic_msgs.msg import DiagnosticStatus
 from mcap.reader import make_reader
@@ -205,7 +206,7 @@ def test_two_hosts_lose_nothing_over_a_link_outage(hosts, tmp_path):
     assert robot.stop(recorder) == 0, output(recorder)
 
     recorded = read_bag(bag)
-    fields = [conversions.episode_fields(status) for _, status in recorded['/aeq/episode']]
+    fields = [episode_fields(status) for _, status in recorded['/aeq/episode']]
     assert [each['episode'] for each in fields] == list(range(EPISODES))
     assert len({each['run_id'] for each in fields}) == 1
     times = [stamp for stamp, _ in recorded['/aeq/episode']]
@@ -214,4 +215,4 @@ def test_two_hosts_lose_nothing_over_a_link_outage(hosts, tmp_path):
     trainer = Trainer(load_scene('scene1'), LearnerConfig(seed=SEED, episodes=EPISODES))
     trainer.train()
     plan, grid_map = recorded['/plan'][-1][1], recorded['/map'][-1][1]
-    assert conversions.path_cells(plan, grid_map.info) == trainer.greedy_path()
+    assert path_cells(plan, grid_map.info) == trainer.greedy_path()

@@ -26,10 +26,10 @@ from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import least_cost_path
 from aeq_ros.core.session import optimal_moves
-from aeq_ros.view_messages import costmap_grid, TRANSLATION
+from aeq_ros.messages.views import costmap_grid, TRANSLATION
 import numpy as np
 import pytest
-from test_conversions import info_of  # noqa: I100 (the tests' own helpers)
+from test_messages_views import info_of  # noqa: I100 (the tests' own helpers)
 
 COSTS = {'inflation_radius': 0.55, 'cost_scaling_factor': 3.0, 'robot_radius': 0.15}
 

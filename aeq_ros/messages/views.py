@@ -12,9 +12,10 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""``aeq/costmap``: the costs a learner plans on, as nav2's costmap publishes them."""
+"""aeq/value and aeq/costmap: OccupancyGrid views of what a learner learned and plans on."""
 
 from aeq_ros.core.grid import MAX_COST
+from aeq_ros.core.values import greedy_values, scaled_values
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 import numpy as np
 
@@ -34,10 +35,30 @@ def costmap_grid(costs: np.ndarray, blocked: np.ndarray, info: MapMetaData, fram
     ``info`` places the planning grid (learned_views' ``info_of``); rows go out bottom first,
     as an OccupancyGrid's do. RViz shows it with the Map display's "costmap" colour scheme.
     """
-    values = np.where(blocked, BLOCKED, TRANSLATION[np.minimum(costs, MAX_COST)])
+    return _view(np.where(blocked, BLOCKED, TRANSLATION[np.minimum(costs, MAX_COST)]), info,
+                 frame_id, stamp)
+
+
+def value_grid(q: np.ndarray, learned: np.ndarray, info: MapMetaData, frame_id: str,
+               stamp) -> OccupancyGrid:
+    """
+    aeq/value: each learned cell's greedy value max_a Q scaled to 0..100, -1 elsewhere.
+
+    ``q`` is the Q-table of the grid ``info`` describes (one row per cell, top row first);
+    ``learned`` says which cells the agent learned in (``Trainer.learned_cells``); the others
+    (blocked, the goal, unexplored) are -1, so RViz's Map display with the "costmap" colour
+    scheme shows only what was learned.
+    """
+    shape = (info.height, info.width)
+    return _view(scaled_values(greedy_values(q, shape), np.asarray(learned).reshape(shape)),
+                 info, frame_id, stamp)
+
+
+def _view(top_first: np.ndarray, info: MapMetaData, frame_id: str, stamp) -> OccupancyGrid:
+    """Return an OccupancyGrid of cell values drawn top row first, placed as ``info`` says."""
     msg = OccupancyGrid()
     msg.header.frame_id, msg.header.stamp = frame_id, stamp
     msg.info = MapMetaData(map_load_time=stamp, resolution=info.resolution, width=info.width,
                            height=info.height, origin=info.origin)
-    msg.data = np.flipud(values).astype(np.int8).ravel().tolist()
+    msg.data = np.flipud(top_first).astype(np.int8).ravel().tolist()
     return msg
