@@ -27,8 +27,8 @@ from typing import List, Optional
 import uuid
 
 from aeq_ros.core.algorithms import spec_of
-from aeq_ros.core.checkpoint import (CheckpointError, CheckpointLock, CheckpointPathError, resume,
-                                     save_checkpoint, set_aside)
+from aeq_ros.core.checkpoint import CheckpointError, resume, save_checkpoint, set_aside
+from aeq_ros.core.checkpoint_lock import CheckpointLock, CheckpointPathError
 from aeq_ros.core.config import derive_for_grid, LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.endpoints import endpoints_grid, NO_VALID_PATH, PlanError, TF_ERROR, TIMEOUT
 from aeq_ros.core.grid import Cell, Grid

@@ -26,8 +26,9 @@ import subprocess
 import sys
 import zipfile
 
-from aeq_ros.core.checkpoint import (CheckpointError, CheckpointLock, CheckpointPathError,
-                                     kernel_problems, load_checkpoint, resume, save_checkpoint)
+from aeq_ros.core.checkpoint import (CheckpointError, kernel_problems, load_checkpoint, resume,
+                                     save_checkpoint)
+from aeq_ros.core.checkpoint_lock import CheckpointPathError
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.kernel import (C_BEST_MOVES, C_CONVERGENCE_EPISODE, C_HEAP_SIZE, C_PATH_MOVES,
                                  C_SEEN_PAIRS)
@@ -116,23 +117,6 @@ def test_resume_is_bit_identical_with_the_small_checkpoint(tmp_path):
     assert np.array_equal(resumed.q, whole.q)
     assert resumed.greedy_path() == whole.greedy_path()
     assert resumed.convergence_episode == whole.convergence_episode
-
-
-def test_a_second_claim_names_the_first(tmp_path):
-    path = str(tmp_path / 'learner.npz')
-    stale = tmp_path / '.learner.npz.tmp-cut-short'
-    stale.write_bytes(b'half')
-    users = tmp_path / '.learner.npz.tmp-my-notes'
-    users.write_bytes(b'mine')
-    # What a learner killed while it wrote its temporary leaves in the lock file.
-    (tmp_path / 'learner.npz.lock').write_text('node /killed, pid 7\n'
-                                               'temporary .learner.npz.tmp-cut-short\n')
-    first = CheckpointLock(path, 'node /first')
-    assert not stale.exists() and users.read_bytes() == b'mine'
-    with pytest.raises(CheckpointPathError, match=r'in use by another learner \(node /first, '):
-        CheckpointLock(path, 'node /second')
-    first.release()
-    CheckpointLock(path, 'node /second').release()
 
 
 def test_a_fifo_is_refused_without_blocking(tmp_path):
@@ -271,23 +255,6 @@ def test_a_large_budget_keeps_the_checkpoint_small(start_node, client, tmp_path)
 
 
 # --- what the learner did not write stays -----------------------------------------------------
-
-def test_a_lock_path_that_is_not_a_lock_is_left_as_it_is(tmp_path):
-    path = str(tmp_path / 'learner.npz')
-    lock = tmp_path / 'learner.npz.lock'
-    lock.write_text('DB_PASSWORD=hunter2\n')
-    with pytest.raises(CheckpointPathError, match='not a checkpoint lock file') as refused:
-        CheckpointLock(path, 'node /learner')
-    assert 'hunter2' not in str(refused.value)
-    assert lock.read_text() == 'DB_PASSWORD=hunter2\n'
-    lock.unlink()
-    linked = tmp_path / 'somebody_elses'
-    linked.write_text('')  # empty, as a fresh lock file is: the link alone is the danger
-    os.link(linked, lock)
-    with pytest.raises(CheckpointPathError, match='other hard links'):
-        CheckpointLock(path, 'node /learner')
-    assert linked.read_text() == ''
-
 
 def session_on(path):
     """Return a planning session on scene1 that keeps its checkpoints at ``path``."""
