@@ -85,8 +85,8 @@ class Host:
 
     def start(self, name, parameters):
         """Start a node in the namespace, with SUBNET discovery and UDP only."""
-        command = ['ip', 'netns', 'exec', self.name, sys.executable, '-m',
-                   f'aeq_ros.nodes.{name}', '--ros-args']
+        command = ['ip', 'netns', 'exec', self.name, sys.executable, '-m', 'aeq_ros.nodes',
+                   name, '--ros-args']
         for key, value in parameters.items():
             command += ['-p', f'{key}:={value}']
         env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET',

@@ -34,8 +34,8 @@ def test_importing_the_nodes_leaves_ctrl_c_alone():
         signal.signal(signal.SIGINT, defaults[0])
         signal.signal(signal.SIGTERM, defaults[1])
         importlib.reload(aeq_ros.nodes)
-        for name in console.NODES:
-            importlib.import_module(f'aeq_ros.nodes.{name}')
+        for module in console.NODE_MODULES.values():
+            importlib.import_module(f'aeq_ros.nodes.{module}')
         assert handlers() == defaults  # Ctrl-C still raises KeyboardInterrupt: pytest reports
     finally:
         signal.signal(signal.SIGINT, before[0])
