@@ -33,7 +33,7 @@ from aeq_ros.messages.load_map import load_map_result
 from aeq_ros.messages.maps import grid_to_occupancy, occupancy_summary, values_to_occupancy
 from aeq_ros.messages.pose_checks import pose_on_map_problem
 from aeq_ros.nodes.entry import main_of
-from aeq_ros.parameters import apply_changes, declare_settings, refusal
+from aeq_ros.parameters import SettingsNode
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
@@ -42,12 +42,12 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 
-class GridMap(Node):
+class GridMap(SettingsNode, Node):
     """Publish one grid map with its start and goal; serve it and load others on request."""
 
     def __init__(self, **kwargs):
         super().__init__('gridmap', **kwargs)
-        self.config = declare_settings(self, GridmapConfig)
+        self.declare_all_settings(config=GridmapConfig)
         self.map_msg = OccupancyGrid()  # the last map published (none yet: empty)
         self.loaded = None  # (settings, what load gave) checked by on_set_parameters
         self.map_pub = self.create_publisher(OccupancyGrid, 'map', LATCHED)
@@ -55,8 +55,6 @@ class GridMap(Node):
         self.goal_pub = self.create_publisher(PoseStamped, 'aeq/goal', LATCHED)
         self.create_service(GetMap, '~/map', self.on_get_map)
         self.create_service(LoadMap, '~/load_map', self.on_load_map)
-        self.add_on_set_parameters_callback(self.on_set_parameters)
-        self.add_post_set_parameters_callback(lambda parameters: self.publish())
         self.publish()
 
     def load(self, config: GridmapConfig):
@@ -116,16 +114,17 @@ class GridMap(Node):
         self.get_logger().info(f'published {self.config.map_yaml or self.config.scene}: '
                                f'{summary}')
 
-    def on_set_parameters(self, parameters):
-        candidate, problems = apply_changes(self.config, parameters)
-        if not problems and (self.loaded is None or self.loaded[0] != candidate):
+    def check_settings(self, candidates) -> list:
+        candidate = candidates['config']
+        if self.loaded is None or self.loaded[0] != candidate:
             try:  # refuse a scene or map file that cannot be loaded, keeping the old one
                 self.loaded = (candidate, self.load(candidate))
             except (SceneError, MapFileError) as error:
-                problems = [str(error)]
-        if not problems:
-            self.config = candidate
-        return refusal(problems)
+                return [str(error)]
+        return []
+
+    def settings_changed(self, previous) -> None:
+        self.publish()
 
     def on_get_map(self, request, response):
         response.map = self.map_msg
