@@ -22,7 +22,7 @@ Each node reads its parameter file from msg_configs/, then the --params-file, th
 The learner trains once and exits; the monitor ends by itself once the run's last episode has
 arrived (code 1, saying how many, if any never did); bringup then stops the others with SIGINT
 (SIGTERM, then SIGKILL, if they linger) and exits 0 only if every node ended cleanly. Ctrl-C and
-SIGTERM are passed on to every node. With --record, a recorder node (aeq_ros/nodes/recorder.py)
+SIGTERM are passed on to every node. With --record, a recorder node (aeq_ros/nodes/bag_recorder.py)
 starts first and writes every topic of the suite to a rosbag2 bag in DIR until the other nodes
 have gone.
 """
@@ -41,6 +41,8 @@ from typing import Dict, List, Optional
 import uuid
 
 from aeq_ros.core.config import ALGORITHMS
+from aeq_ros.core.params_file import (node_parameters, ParamsFileError, read_params_file,
+                                      under_namespace)
 from aeq_ros.rosenv import ensure_local_ros_env
 import yaml
 
@@ -63,7 +65,8 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog='bringup', description='Start the gridmap, learner and monitor nodes, wait for the '
         'learner to finish training, then stop the others.')
-    parser.add_argument('--scene', help='a built-in scene (scene1, scene2) or a scene file')
+    parser.add_argument('--scene', help='a built-in scene (scene1, scene2), a scene file, a '
+                        'generator spec (random:, maze:, office:, aisles:) or a map YAML')
     parser.add_argument('--map-yaml', help='a map_server map YAML (wins over --scene)')
     parser.add_argument('--algorithm', choices=ALGORITHMS, help='learning algorithm')
     parser.add_argument('--episodes', type=int, help='training episodes')
@@ -89,49 +92,38 @@ def config_dir() -> str:
 
 def check_map_source(args: argparse.Namespace) -> None:
     """Fail early, with the reason, when --scene or --map-yaml cannot be loaded."""
-    if args.map_yaml:
-        from aeq_ros.core.mapfile import load_map_yaml, MapFileError
-        try:
-            load_map_yaml(args.map_yaml)
-        except MapFileError as error:
-            raise BringupError(str(error)) from None
-        if not gridmap_endpoints(args.params_file):  # else the learner would wait for ever
-            raise BringupError('a map file has no start and goal: give them in --params-file '
-                               '(gridmap: ros__parameters: start: [x, y], goal: [x, y], in '
-                               'metres in the map frame)')
-        if not node_parameters(args.params_file, 'learner').get('algorithm') and \
-                not args.algorithm:
-            print("bringup: warning: --map-yaml with the learner's defaults (aeq, 300 "
-                  'episodes, no robot radius) rarely finds a path on a real map; put the '
-                  'learner settings of msg_configs/learner_real_maps.yaml in your --params-file',
-                  file=sys.stderr, flush=True)
-    elif args.scene:
-        from aeq_ros.core.grid import SceneError
-        from aeq_ros.core.scenes import load_scene
-        try:
-            load_scene(args.scene)
-        except SceneError as error:
-            raise BringupError(str(error)) from None
-
-
-def node_parameters(params_file: Optional[str], node: str) -> Dict[str, object]:
-    """Return the ros__parameters a parameters file gives a node (its name or a wildcard)."""
+    if not (args.map_yaml or args.scene):
+        return
+    from aeq_ros.core.map_source import load_source, MAP_FILE, SOURCE_ERRORS
     try:
-        with open(params_file or '', encoding='utf-8') as params:
-            document = yaml.safe_load(params) or {}
-    except (OSError, yaml.YAMLError):
-        return {}
-    found: Dict[str, object] = {}
-    for key, value in (document.items() if isinstance(document, dict) else []):
-        if str(key).split('/')[-1] in (node, '*', '**') and isinstance(value, dict):
-            given = value.get('ros__parameters') or {}
-            found.update(given if isinstance(given, dict) else {})
-    return found
+        source = load_source(args.map_yaml or args.scene, kind=MAP_FILE if args.map_yaml else None)
+    except SOURCE_ERRORS as error:
+        raise BringupError(str(error)) from None
+    if source.kind != MAP_FILE:
+        return
+    if not gridmap_endpoints(args.params_file):  # else the learner would wait for ever
+        raise BringupError('a map file has no start and goal: give them in --params-file '
+                           '(gridmap: ros__parameters: start: [x, y], goal: [x, y], in '
+                           'metres in the map frame)')
+    if not file_parameters(args.params_file, 'learner').get('algorithm') and \
+            not args.algorithm:
+        print("bringup: warning: a map file with the learner's defaults (aeq, 300 "
+              'episodes, no robot radius) rarely finds a path on a real map; put the '
+              'learner settings of msg_configs/learner_real_maps.yaml in your --params-file',
+              file=sys.stderr, flush=True)
+
+
+def file_parameters(params_file: Optional[str], node: str) -> Dict[str, object]:
+    """Return the parameters the --params-file gives a node ({} without one); BringupError."""
+    try:
+        return node_parameters(read_params_file(params_file), node) if params_file else {}
+    except ParamsFileError as error:
+        raise BringupError(str(error)) from None
 
 
 def gridmap_endpoints(params_file: Optional[str]) -> bool:
     """Whether a parameters file gives the gridmap node both a start and a goal."""
-    given = node_parameters(params_file, 'gridmap')
+    given = file_parameters(params_file, 'gridmap')
     return bool(given.get('start') and given.get('goal'))
 
 
@@ -153,21 +145,12 @@ def namespaced_params_file(path: str, namespace: str, folder: str) -> str:
     """
     Copy a parameters file into ``folder`` with node keys made absolute under ``namespace``.
 
-    A key ``learner`` matches only the node /learner; in /r1 it has to say /r1/learner. Keys
-    that are absolute already or hold wildcards (/**, *) are kept as they are.
+    (core.params_file.under_namespace says which keys change.)
     """
     try:
-        with open(path, encoding='utf-8') as params_file:
-            document = yaml.safe_load(params_file) or {}
-    except (OSError, yaml.YAMLError) as error:
-        raise BringupError(f'cannot read parameters file {path}: {error}') from None
-    if not isinstance(document, dict):
-        raise BringupError(f'{path} is not a parameters file: its top level is not a mapping '
-                           'of node names')
-    rewritten = {}
-    for key, value in document.items():
-        name = str(key)
-        rewritten[name if name.startswith('/') or '*' in name else f'{namespace}/{name}'] = value
+        rewritten = under_namespace(read_params_file(path), namespace)
+    except ParamsFileError as error:
+        raise BringupError(str(error)) from None
     copy = os.path.join(folder, f'{len(os.listdir(folder))}-{os.path.basename(path)}')
     with open(copy, 'w', encoding='utf-8') as copy_file:
         yaml.safe_dump(rewritten, copy_file, default_flow_style=None, sort_keys=False)

@@ -20,7 +20,7 @@ localhost, before anything initialises ROS, so that no test can forget it.
 
 The folder of a test is its layer, and its marker (``-m unit`` and so on):
 
-- ``unit/``: no processes, no spin: the core, conversions, parameters, the session, the
+- ``unit/``: no processes, no spin: the core, messages, parameters, the session, the
   commands through ``main(argv)``; ``make test-fast`` runs it.
 - ``node/``: nodes built in this process (``graph``: one context, one executor), for their
   logic: refusals, error codes, parameters refused at run time.
@@ -266,7 +266,8 @@ class Graph:
     def start(self, name, parameters=None, namespace=None):
         """Build the node ``name``; return a handle that answers as NodeProcess does."""
         import importlib
-        module = importlib.import_module(f'aeq_ros.nodes.{name}')
+        from aeq_ros.nodes.console import NODE_MODULES
+        module = importlib.import_module(f'aeq_ros.nodes.{NODE_MODULES[name]}')
         node_class = {'gridmap': 'GridMap', 'learner': 'Learner', 'monitor': 'Monitor',
                       'recorder': 'Recorder'}[name]
         node = self.add(getattr(module, node_class), parameters, namespace)

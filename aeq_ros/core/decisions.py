@@ -24,8 +24,9 @@ from dataclasses import dataclass
 import enum
 from typing import List, Optional, Tuple
 
+from aeq_ros.core.endpoints import PlanError
 from aeq_ros.core.grid import Cell
-from aeq_ros.core.session import MapInput, PlanError, PlanningSession, PoseInput
+from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
 
 REAL_MAPS_HINT = ('on a real map the settings of msg_configs/learner_real_maps.yaml find one')
 

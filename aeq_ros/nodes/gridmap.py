@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The grid-map publisher: a built-in scene, a scene file or a map_server map, with start and goal.
+The grid-map publisher: a scene, a generated map or a map_server map, with start and goal.
 
 Publishes map (OccupancyGrid), aeq/start and aeq/goal (PoseStamped at cell centres), all latched
 as nav2's map_server latches its map, and again whenever its parameters change. Serves
@@ -24,11 +24,14 @@ parameters stay in force; on any failure the old map stays.
 
 from dataclasses import replace
 
-from aeq_ros import conversions
 from aeq_ros.core.config import GridmapConfig, LearnerNodeConfig
 from aeq_ros.core.grid import SceneError
-from aeq_ros.core.mapfile import load_map_yaml, MapFileError, MISSING
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.map_source import load_source, MAP_FILE
+from aeq_ros.core.mapfile import MapFileError, MISSING
+from aeq_ros.messages.geometry import cell_pose
+from aeq_ros.messages.load_map import load_map_result
+from aeq_ros.messages.maps import grid_to_occupancy, occupancy_summary, values_to_occupancy
+from aeq_ros.messages.pose_checks import pose_on_map_problem
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.parameters import SettingsNode
 from aeq_ros.topics import LATCHED
@@ -57,15 +60,17 @@ class GridMap(SettingsNode, Node):
     def load(self, config: GridmapConfig):
         """Return the map message and the start and goal poses (None where the source has none)."""
         stamp = self.get_clock().now().to_msg()
-        if config.map_yaml:
-            data = load_map_yaml(config.map_yaml, LearnerNodeConfig.max_cells)
-            msg = conversions.values_to_occupancy(data.values, data.resolution, data.origin,
-                                                  config.frame_id, stamp)
+        source = load_source(config.map_yaml or config.scene, LearnerNodeConfig.max_cells,
+                             MAP_FILE if config.map_yaml else None)
+        if source.data is not None:
+            data = source.data
+            msg = values_to_occupancy(data.values, data.resolution, data.origin,
+                                      config.frame_id, stamp)
             scene_start = scene_goal = None
         else:
-            grid = load_scene(config.scene)
-            msg = conversions.grid_to_occupancy(grid, config.resolution, config.origin,
-                                                config.frame_id, stamp)
+            grid = source.grid
+            msg = grid_to_occupancy(grid, config.resolution, config.origin,
+                                    config.frame_id, stamp)
             scene_start, scene_goal = grid.start, grid.goal
         poses = []
         for xy, cell in ((config.start, scene_start), (config.goal, scene_goal)):
@@ -76,7 +81,7 @@ class GridMap(SettingsNode, Node):
                 pose.pose.orientation.w = 1.0
                 poses.append(pose)
             else:
-                poses.append(None if cell is None else conversions.cell_pose(
+                poses.append(None if cell is None else cell_pose(
                     cell, msg.info, config.frame_id, stamp))
         return msg, poses[0], poses[1]
 
@@ -93,7 +98,7 @@ class GridMap(SettingsNode, Node):
             self.loaded = None
         self.map_pub.publish(msg)
         self.map_msg = msg
-        summary = conversions.occupancy_summary(msg)
+        summary = occupancy_summary(msg)
         for pose, publisher, what in ((start, self.start_pub, 'start'),
                                       (goal, self.goal_pub, 'goal')):
             if pose is None:
@@ -101,10 +106,11 @@ class GridMap(SettingsNode, Node):
                 continue
             publisher.publish(pose)
             summary += f'; {what} ({pose.pose.position.x:.2f}, {pose.pose.position.y:.2f})'
-            problem = conversions.pose_on_map_problem(pose, msg, LearnerNodeConfig.occupied_from)
+            problem = pose_on_map_problem(pose, msg, LearnerNodeConfig.occupied_from,
+                                          what)
             if problem:
-                self.get_logger().warn(f'the {what} {problem}, which the learner refuses by '
-                                       f'default: set the {what} parameter or use RViz')
+                self.get_logger().warn(f'{problem}, which the learner refuses by default: set '
+                                       f'the {what} parameter or use RViz')
         self.get_logger().info(f'published {self.config.map_yaml or self.config.scene}: '
                                f'{summary}')
 
@@ -135,7 +141,7 @@ class GridMap(SettingsNode, Node):
             outcome = self.set_parameters([Parameter('map_yaml', value=url)])[0]
             problem = None if outcome.successful else outcome.reason
         except MapFileError as error:
-            response.result, problem = conversions.load_map_result(error), str(error)
+            response.result, problem = load_map_result(error), str(error)
         except Exception as error:  # anything else is map_server's UNDEFINED_FAILURE too
             problem = f'{type(error).__name__}: {error}'
         finally:

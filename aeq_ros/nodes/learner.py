@@ -22,11 +22,13 @@ answering parameter and topic traffic while it trains.
 
 from functools import partial
 
-from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
 from aeq_ros.core.decisions import Action, decide_end, decide_run, Decision
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.session import MapInput, PlanningSession
+from aeq_ros.messages.geometry import geometry_of, pose_input
+from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
+from aeq_ros.messages.pose_checks import pose_problem
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.nodes.learner_outputs import LearnerOutputs
 from aeq_ros.nodes.plan_service import EXECUTOR_THREADS, PlanService
@@ -66,18 +68,18 @@ class Learner(SettingsNode, Node):
         self.outputs.state.say('waiting for a map, a start and a goal')
 
     def on_map(self, msg: OccupancyGrid) -> None:
-        problem = conversions.map_problem(msg, self.node_config.max_cells)
+        problem = map_problem(msg, self.node_config.max_cells)
         if problem:  # the last good map, run and plan stay
             return self.outputs.state.refuse(f'map refused: {problem}')
-        self.map_input = MapInput(conversions.occupancy_values_bottom_up(msg),
-                                  conversions.geometry_of(msg.info), msg.header.frame_id)
+        self.map_input = MapInput(occupancy_values_bottom_up(msg),
+                                  geometry_of(msg.info), msg.header.frame_id)
         self.restarts.schedule('a new map')
 
     def on_pose(self, what: str, msg) -> None:
-        problem = conversions.pose_problem(msg, self.map_input and self.map_input.frame_id)
+        problem = pose_problem(msg, self.map_input and self.map_input.frame_id)
         if problem:
             return self.outputs.state.refuse(f'{what} refused: {problem}')
-        setattr(self, f'{what}_pose', conversions.pose_input(msg))
+        setattr(self, f'{what}_pose', pose_input(msg))
         self.restarts.schedule(f'a new {what}')
 
     def restart(self, why: str) -> None:

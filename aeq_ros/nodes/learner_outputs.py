@@ -25,10 +25,10 @@ pace their subscribers acknowledge (:mod:`episode_flow`), the views for RViz
 
 from typing import List, Optional
 
-from aeq_ros import conversions
 from aeq_ros.core.decisions import Ending
 from aeq_ros.core.grid import Cell
 from aeq_ros.core.session import Chunk, PlanningSession
+from aeq_ros.messages.geometry import path_to_msg
 from aeq_ros.nodes.episode_flow import EpisodeFlow
 from aeq_ros.nodes.learned_views import LearnedViews
 from aeq_ros.nodes.learner_state import LearnerState
@@ -54,8 +54,8 @@ class LearnerOutputs:
 
     def plan_msg(self, cells: Optional[List[Cell]]) -> Path:
         """Build the plan of ``cells`` (None or []: empty) in the session's frame."""
-        return conversions.path_to_msg(cells or [], self.session.geometry,
-                                       self.session.frame_id, self.node.get_clock().now().to_msg())
+        return path_to_msg(cells or [], self.session.geometry, self.session.frame_id,
+                           self.node.get_clock().now().to_msg())
 
     def publish_plan(self, cells: Optional[List[Cell]]) -> None:
         """Publish the plan of ``cells``, which becomes ``last_plan``."""

@@ -14,10 +14,11 @@
 
 """The learner's outputs (nodes/learner_outputs.py) on a node of this process: plan pacing."""
 
-from aeq_ros import conversions
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.decisions import decide_run
 from aeq_ros.core.session import Chunk, MapInput, PlanningSession
+from aeq_ros.messages.geometry import geometry_of, pose_input
+from aeq_ros.messages.maps import occupancy_values_bottom_up
 from aeq_ros.nodes.learner_outputs import LearnerOutputs
 from feeder import map_msg, pose_at, SCENE1
 import pytest
@@ -30,10 +31,10 @@ def plans_sent(graph, chunks, **node_settings):
     node = graph.add(Node, node_name='outputs_test')
     client = graph.client()
     msg = map_msg(SCENE1, client)
-    start, goal = (conversions.pose_input(pose_at(cell, client, SCENE1.rows))
+    start, goal = (pose_input(pose_at(cell, client, SCENE1.rows))
                    for cell in (SCENE1.start, SCENE1.goal))
-    map_input = MapInput(conversions.occupancy_values_bottom_up(msg),
-                         conversions.geometry_of(msg.info), 'map')
+    map_input = MapInput(occupancy_values_bottom_up(msg),
+                         geometry_of(msg.info), 'map')
     decide_run(session, map_input, start, goal, 'a test', answering=False)
     session.trainer.train()  # a greedy path to publish
     outputs = LearnerOutputs(node, session)

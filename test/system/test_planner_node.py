@@ -27,9 +27,9 @@ import signal
 import time
 
 from action_msgs.msg import GoalStatus
-from aeq_ros import conversions
 from aeq_ros.core.bond import BondTimes
 from aeq_ros.core.generators import maze
+from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from lifecycle_msgs.msg import State, Transition
@@ -50,7 +50,7 @@ from nav2_msgs.action import ComputePathToPose  # noqa: E402
 Result = ComputePathToPose.Result
 NAME = 'planner_server'
 # The tests' own namespace: their latched maps stay off /map, where a later test's recorder
-# (test_recorder, in the same domain) would otherwise record them.
+# (test_bag_recorder, in the same domain) would otherwise record them.
 NAMESPACE = '/planner_test'
 # The test's bond timeout: nav2's default is 4 s; shorter keeps the broken-bond test short.
 BOND_TIMEOUT = 2.0
@@ -123,13 +123,13 @@ def future_late(future, seconds=2.0):
 
 def room_map(stamp):
     """Return the room as an OccupancyGrid (row 0 at the origin)."""
-    return conversions.values_to_occupancy(ROOM, 1.0, (0.0, 0.0, 0.0), 'map', stamp)
+    return values_to_occupancy(ROOM, 1.0, (0.0, 0.0, 0.0), 'map', stamp)
 
 
 def maze_map(stamp, size=101):
     """Return a maze (long to learn) as an OccupancyGrid."""
     values = np.flipud(maze(size, size, 3).blocked).astype(np.int8) * 100
-    return conversions.values_to_occupancy(values, 1.0, (0.0, 0.0, 0.0), 'map', stamp)
+    return values_to_occupancy(values, 1.0, (0.0, 0.0, 0.0), 'map', stamp)
 
 
 def pose(x, y, frame='map'):

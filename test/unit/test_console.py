@@ -15,6 +15,7 @@
 """The nodes' console scripts: quiet signals during start-up, set by them alone."""
 
 import importlib
+import importlib.util
 import signal
 
 import aeq_ros.nodes
@@ -33,8 +34,8 @@ def test_importing_the_nodes_leaves_ctrl_c_alone():
         signal.signal(signal.SIGINT, defaults[0])
         signal.signal(signal.SIGTERM, defaults[1])
         importlib.reload(aeq_ros.nodes)
-        for name in console.NODES:
-            importlib.import_module(f'aeq_ros.nodes.{name}')
+        for module in console.NODE_MODULES.values():
+            importlib.import_module(f'aeq_ros.nodes.{module}')
         assert handlers() == defaults  # Ctrl-C still raises KeyboardInterrupt: pytest reports
     finally:
         signal.signal(signal.SIGINT, before[0])
@@ -58,3 +59,9 @@ def test_python_m_aeq_ros_nodes_names_the_nodes():
     with pytest.raises(SystemExit) as ended:
         console.main(['navigator'])
     assert 'gridmap,learner,planner,monitor,recorder' in str(ended.value)
+
+
+def test_every_node_name_has_its_module():
+    for name, module in console.NODE_MODULES.items():
+        assert importlib.util.find_spec(f'aeq_ros.nodes.{module}') is not None, name
+    assert console.NODE_MODULES['recorder'] == 'bag_recorder'  # the node; bag_writer: the bag

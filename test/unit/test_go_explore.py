@@ -17,6 +17,7 @@
 import os
 
 from aeq_ros.core.config import derive_for_grid
+from aeq_ros.core.endpoints import TIMEOUT
 from aeq_ros.core.go_explore import EXPLORED, NOT_QUEUED, UNKNOWN
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
 from aeq_ros.core.learners import HISTORY_ROOM, Trainer, warm_up
@@ -24,7 +25,7 @@ from aeq_ros.core.map_problems import drawn_map_problem, preset_config
 from aeq_ros.core.paths import greedy_path, is_valid_path
 from aeq_ros.core.scenes import load_scene, scenes_dir
 from aeq_ros.core.search import shortest_path_length
-from aeq_ros.core.session import PlanningSession, TIMEOUT
+from aeq_ros.core.session import PlanningSession
 import numpy as np
 import pytest
 
