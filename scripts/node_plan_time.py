@@ -88,7 +88,7 @@ def pose_at(xy, stamp) -> PoseStamped:
     return pose
 
 
-# The learner's own times, in the first line of its 'finished' state (session.summary).
+# The learner's own times, in the first line of its 'finished' state (decisions.summary_line).
 OWN_TIMES = re.compile(r'after ([0-9.]+) s of training and ([0-9.]+) s of setup')
 
 

@@ -14,9 +14,11 @@
 
 """flake8 with the configuration of ament_flake8 (the ament_python package template's test)."""
 
+import multiprocessing
 import os
 
 from ament_flake8.main import main_with_errors
+import flake8.checker
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -27,8 +29,20 @@ EXCLUDES = [os.path.join(ROOT, name) for name in ('build', 'install', 'log', 'fr
 
 @pytest.mark.flake8
 @pytest.mark.linter
+def in_fresh_processes(jobs, argv):
+    """
+    Return flake8's pool of workers started by a fresh server, not forked from this process.
+
+    After the node and system tests this process runs DDS threads, and a child forked from it
+    can crash in any of them (a segfault in a worker, seen once).
+    """
+    return multiprocessing.get_context('forkserver').Pool(jobs, flake8.checker._mp_init,
+                                                          initargs=(argv,))
+
+
 def test_flake8(monkeypatch):
     monkeypatch.chdir(ROOT)
+    monkeypatch.setattr(flake8.checker, '_try_initialize_processpool', in_fresh_processes)
     rc, errors = main_with_errors(argv=['.', '--exclude', *EXCLUDES])
     assert rc == 0, \
         'Found %d code style errors / warnings:\n' % len(errors) + \

@@ -17,7 +17,8 @@ What a learner does with what it has received, decided without ROS; the node onl
 
 Two decisions: :func:`decide_run` when a map, start, goal, setting or get_plan request comes
 (wait, keep the run, refuse, done at once, or train), and :func:`decide_end` when a run ends
-(the state to say, and the exit code of a scripted run). docs/layout.md draws the flow.
+(the state to say, and the exit code of a scripted run); and the lines that say them
+(:func:`run_line`, :func:`progress_line`, :func:`summary_line`). docs/layout.md draws the flow.
 """
 
 from dataclasses import dataclass
@@ -26,9 +27,11 @@ from typing import List, Optional, Tuple
 
 from aeq_ros.core.endpoints import PlanError
 from aeq_ros.core.grid import Cell
-from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
+from aeq_ros.core.scenes import draw_path
+from aeq_ros.core.session import MapInput, PlanningSession, PoseInput, RunStart
 
-REAL_MAPS_HINT = ('on a real map the settings of msg_configs/learner_real_maps.yaml find one')
+REAL_MAPS_HINT = 'on a real map the settings of msg_configs/learner_real_maps.yaml find one'
+DRAWN_COLUMNS = 80  # a summary draws the path on grids at most this wide (a terminal's)
 
 
 class Action(enum.Enum):
@@ -78,7 +81,7 @@ def decide_run(session: PlanningSession, map_input: Optional[MapInput],
         return Decision(Action.REFUSE, f'cannot plan after {why}: {error}')
     warnings = (f'checkpoint not used: {run.checkpoint_note}',) if run.checkpoint_note else ()
     errors = (f'checkpoint not used: {run.checkpoint_error}',) if run.checkpoint_error else ()
-    message = session.describe(run, why)
+    message = run_line(session, run, why)
     if run.trivial:
         return Decision(Action.DONE, message, [session.start], warnings=warnings, errors=errors)
     if not session.training:  # resumed from a checkpoint of a finished run
@@ -99,8 +102,60 @@ class Ending:
 
 def decide_end(session: PlanningSession) -> Ending:
     """Say how the session's run ended; a scripted learner exits with ``exit_code``."""
-    summary = session.summary()
+    summary = summary_line(session)
     failure = session.failure()
     if failure:  # e.g. TIMEOUT: the time budget ran out before any path
         return Ending(summary, f'finished without a plan: {failure}; {REAL_MAPS_HINT}', 1)
     return Ending(summary, None, 0)
+
+
+def run_line(session: PlanningSession, run: RunStart, why: str) -> str:
+    """Describe in one line how a run starts: how, after what, from where to where."""
+    config, planning = session.config, session.planning
+    how = (f'resumed from checkpoint at episode {run.resumed_from}'
+           if run.resumed_from is not None else
+           f'warm, from the last Q-table, greedy with probability {config.epsilon}'
+           if run.warm else 'fresh')
+    optimum = 'optimum not computed on a map this large' if session.optimal_length is None \
+        else f'shortest path {session.optimal_length} moves'
+    text = (f'{config.algorithm} run {run.run_id} starts {how} after {why}: '
+            f'{session.start} -> {session.goal} (row, column from the top), {optimum}')
+    if planning is not None and (planning.factor > 1 or planning.radius_cells > 0):
+        text += f'; {planning.describe()}'
+    if session.derived_note:
+        text += f'; {session.derived_note}'
+    return text
+
+
+def progress_line(session: PlanningSession) -> str:
+    """Describe a long run's progress in one line."""
+    trainer = session.trainer
+    done = trainer.results(range(max(0, trainer.episode - session.config.success_window),
+                                 trainer.episode))
+    rate = sum(result.success for result in done) / len(done) if done else 0.0
+    best = trainer.best_greedy_path()
+    budget = trainer.config.max_training_s
+    left = f', {max(0.0, budget - trainer.elapsed_s):.1f} s of the time budget left' \
+        if budget > 0 else ''
+    return (f'run {session.run_id}: episode {trainer.episode} of at most '
+            f'{trainer.config.episodes}, success rate {rate:.2f} over the last '
+            f'{len(done)}, best path so far '
+            f'{"none" if best is None else f"{len(best) - 1} moves"} (optimum '
+            f'{session.optimal_length}){left}')
+
+
+def summary_line(session: PlanningSession) -> str:
+    """Describe a finished run: episodes, greedy path against the optimum, convergence."""
+    trainer = session.trainer
+    if trainer is None:
+        return f'run {session.run_id}: the start is the goal, the plan is one pose'
+    path = trainer.final_path()
+    length = 'no path to the goal' if path is None else \
+        f'{len(path) - 1} moves from {path[0]} to {path[-1]}'
+    text = (f'run {session.run_id} finished {trainer.episode} episodes: greedy path {length} '
+            f'(optimum {session.optimal_length}), converged at episode '
+            f'{trainer.convergence_episode}; {trainer.stop_reason} after '
+            f'{trainer.elapsed_s:.3f} s of training and {trainer.setup_s:.3f} s of setup')
+    if trainer.grid.cols <= DRAWN_COLUMNS:  # small enough to read in a terminal
+        text += '\n' + draw_path(trainer.grid, path)
+    return text

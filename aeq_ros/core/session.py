@@ -30,17 +30,16 @@ from aeq_ros.core.algorithms import spec_of
 from aeq_ros.core.checkpoint import CheckpointError, resume, save_checkpoint, set_aside
 from aeq_ros.core.checkpoint_lock import CheckpointLock, CheckpointPathError
 from aeq_ros.core.config import derive_for_grid, LearnerConfig, LearnerNodeConfig
-from aeq_ros.core.endpoints import endpoints_grid, NO_VALID_PATH, PlanError, TF_ERROR, TIMEOUT
+from aeq_ros.core.endpoints import (endpoints_grid, frame_problem, NO_VALID_PATH, PlanError,
+                                    TIMEOUT)
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.learners import EpisodeResult, Trainer, travel_costs
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
-from aeq_ros.core.scenes import draw_path
 from aeq_ros.core.search import least_cost_path, shortest_path_length
 import numpy as np
 
 # The largest planning grid on which a learner node computes the least-cost optimum it logs.
 OPTIMUM_MAX_CELLS = 250_000
-DRAWN_COLUMNS = 80
 
 
 @dataclass(frozen=True)
@@ -179,11 +178,8 @@ class PlanningSession:
             if pose is None:
                 cells.append(None)
                 continue
-            if pose.frame_id and pose.frame_id != map_input.frame_id:
-                self._frame_problem = PlanError(TF_ERROR, (
-                    f'the {what} is in frame {pose.frame_id!r} and the map in '
-                    f'{map_input.frame_id!r}; poses are not transformed, send it in the '
-                    "map's frame"))
+            self._frame_problem = frame_problem(what, pose.frame_id, map_input.frame_id) or \
+                self._frame_problem
             cell = self.geometry.cell_of(pose.x, pose.y)
             cells.append(cell if cell is not None else (-1, -1))
         self.start, self.goal = cells
@@ -355,39 +351,6 @@ class PlanningSession:
                               f'{error.strerror or error}')
         return None
 
-    def describe(self, run: RunStart, why: str) -> str:
-        """Describe in one line how a run starts."""
-        how = (f'resumed from checkpoint at episode {run.resumed_from}'
-               if run.resumed_from is not None else
-               f'warm, from the last Q-table, greedy with probability {self.config.epsilon}'
-               if run.warm else 'fresh')
-        optimum = 'optimum not computed on a map this large' if self.optimal_length is None \
-            else f'shortest path {self.optimal_length} moves'
-        text = (f'{self.config.algorithm} run {run.run_id} starts {how} after {why}: '
-                f'{self.start} -> {self.goal} (row, column from the top), {optimum}')
-        if self.planning is not None and (self.planning.factor > 1 or
-                                          self.planning.radius_cells > 0):
-            text += f'; {self.planning.describe()}'
-        if self.derived_note:
-            text += f'; {self.derived_note}'
-        return text
-
-    def progress(self) -> str:
-        """Describe a long run's progress in one line."""
-        trainer = self.trainer
-        done = trainer.results(range(max(0, trainer.episode - self.config.success_window),
-                                     trainer.episode))
-        rate = sum(result.success for result in done) / len(done) if done else 0.0
-        best = trainer.best_greedy_path()
-        budget = trainer.config.max_training_s
-        left = f', {max(0.0, budget - trainer.elapsed_s):.1f} s of the time budget left' \
-            if budget > 0 else ''
-        return (f'run {self.run_id}: episode {trainer.episode} of at most '
-                f'{trainer.config.episodes}, success rate {rate:.2f} over the last '
-                f'{len(done)}, best path so far '
-                f'{"none" if best is None else f"{len(best) - 1} moves"} (optimum '
-                f'{self.optimal_length}){left}')
-
     def failure(self) -> Optional[PlanError]:
         """Why a finished run has no plan, as nav2 names it (TIMEOUT, NO_VALID_PATH), or None."""
         trainer = self.trainer
@@ -405,19 +368,3 @@ class PlanningSession:
         if self.trainer is None:
             return [self.start] if self.optimal_length == 0 else None
         return self.trainer.final_path()
-
-    def summary(self) -> str:
-        """Describe the run in one line: episodes, greedy path against the optimum, convergence."""
-        trainer = self.trainer
-        if trainer is None:
-            return f'run {self.run_id}: the start is the goal, the plan is one pose'
-        path = trainer.final_path()
-        length = 'no path to the goal' if path is None else \
-            f'{len(path) - 1} moves from {path[0]} to {path[-1]}'
-        text = (f'run {self.run_id} finished {trainer.episode} episodes: greedy path {length} '
-                f'(optimum {self.optimal_length}), converged at episode '
-                f'{trainer.convergence_episode}; {trainer.stop_reason} after '
-                f'{trainer.elapsed_s:.3f} s of training and {trainer.setup_s:.3f} s of setup')
-        if trainer.grid.cols <= DRAWN_COLUMNS:  # small enough to read in a terminal
-            text += '\n' + draw_path(trainer.grid, path)
-        return text

@@ -20,6 +20,7 @@ The state is one of: waiting for (map, start, goal), training, converged, finish
 path), or an ERROR with the reason; its values name the algorithm, the run and the episode.
 """
 
+from aeq_ros.core.decisions import progress_line
 from aeq_ros.messages.diagnostics import state_array
 from aeq_ros.topics import publish_while_up
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -65,4 +66,4 @@ class LearnerState:
         now = self.node.get_clock().now()
         if (now - self.progress_at).nanoseconds >= period_s * 1e9:
             self.progress_at = now
-            self.node.get_logger().info(self.session.progress())
+            self.node.get_logger().info(progress_line(self.session))
