@@ -32,6 +32,8 @@ within ``LAYER_WIDTH`` moves, so a run has about (optimum - straight-line distan
 episodes, not one per return. The learner is deterministic: every seed gives the same run.
 """
 
+from typing import NamedTuple
+
 from aeq_ros.core.environment import DIAGONAL, OUTCOME_COLLISION, OUTCOME_GOAL, step_cost
 from aeq_ros.core.grid import MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
 from aeq_ros.core.kernel import (
@@ -70,40 +72,53 @@ def heuristic(row: int, col: int, goal_row: int, goal_col: int, moves: int) -> f
     return float(max(d_row, d_col)) + (DIAGONAL - 1.0) * float(min(d_row, d_col))
 
 
+class Search(NamedTuple):
+    """go_explore's own arrays: what it knows of the returns to the cells it reached."""
+
+    cost_to_come: np.ndarray  # the least known cost from the start, per reached cell
+    parent: np.ndarray  # the cell that least-cost return came from
+    progress: np.ndarray  # N_PROGRESS floats, indexed by the P_* constants
+
+
 @njit(cache=True)
-def begin_run(start: int, cols: int, goal_row: int, goal_col: int, moves: int,
-              cost_to_come: np.ndarray, heap: np.ndarray, position: np.ndarray,
-              key: np.ndarray, progress: np.ndarray) -> int:
+def begin_run(problem, search: Search, heap, moves: int) -> int:
     """Put the start in the queue of returns; return the queue's size (1)."""
-    cost_to_come[start] = 0.0
-    key[start] = heuristic(start // cols, start % cols, goal_row, goal_col, moves)
-    heap[0] = start
-    position[start] = 0
-    progress[P_RETURN] = 0.0
-    progress[P_LAYER_END] = key[start] + LAYER_WIDTH
-    progress[P_GOAL_COST] = np.inf
+    cols = problem.blocked.shape[1]
+    start = problem.start_row * cols + problem.start_col
+    search.cost_to_come[start] = 0.0
+    heap.priority[start] = heuristic(problem.start_row, problem.start_col, problem.goal_row,
+                                     problem.goal_col, moves)
+    heap.cells[0] = start
+    heap.position[start] = 0
+    search.progress[P_RETURN] = 0.0
+    search.progress[P_LAYER_END] = heap.priority[start] + LAYER_WIDTH
+    search.progress[P_GOAL_COST] = np.inf
     return 1
 
 
 @njit(cache=True)
-def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row: int,
-                  goal_col: int, cost_to_come: np.ndarray, parent: np.ndarray,
-                  model_next: np.ndarray, model_reward: np.ndarray, model_terminal: np.ndarray,
-                  heap: np.ndarray, position: np.ndarray, key: np.ndarray,
-                  progress: np.ndarray, counters: np.ndarray, first_episode: int,
-                  max_episodes: int,
-                  max_returns: int, out_steps: np.ndarray, out_return: np.ndarray,
-                  out_success: np.ndarray, out_path_moves: np.ndarray) -> int:
+def explore_chunk(problem, search: Search, learning, model, heap, first_episode: int,
+                  max_episodes: int, max_returns: int, out) -> int:
     """
     Return and explore until ``max_episodes`` episodes end or ``max_returns`` returns are made.
 
-    All state lives in the arrays, so a call may stop in the middle of an episode and the next
-    one goes on from there. Episode k's environment steps, return and success go to
-    ``out_*[k]``; ``counters[C_ENV_STEPS]`` counts every step. Returns the episodes ended; the
-    last of a finished run is the one in which the goal was chosen (``heap`` then holds it
-    first).
+    The arguments are the episodes kernel's groups (``kernel.Problem``, ``Learning``, ``Model``,
+    ``Heap``, ``Outputs``) and go_explore's ``Search``; of ``Learning`` it uses the counters
+    and the successes. All state lives in the arrays, so a call may stop in the middle of an
+    episode and the next one goes on from there. Episode k's environment steps, return and
+    greedy path go to ``out.*[k]`` (always greedy, every backup complete: epsilon and alpha 1),
+    its success to ``learning.success[first_episode + k]``; ``counters[C_ENV_STEPS]`` counts
+    every step. Returns the episodes ended; the last of a finished run is the one in which the
+    goal was chosen (``heap.cells`` then holds it first).
     """
-    rows, cols = blocked.shape
+    blocked, travel, goal_row, goal_col = (problem.blocked, problem.travel, problem.goal_row,
+                                           problem.goal_col)
+    cost_to_come, parent, progress = search.cost_to_come, search.parent, search.progress
+    counters, success = learning.counters, learning.success
+    heap_cells, position, key = heap.cells, heap.position, heap.priority
+    cols = blocked.shape[1]
+    start = problem.start_row * cols + problem.start_col
+    model_next, model_reward, model_terminal = model.next_cell, model.reward, model.terminal
     moves = model_terminal.shape[1]  # 4 or 8
     goal = goal_row * cols + goal_col
     ended = 0
@@ -111,20 +126,20 @@ def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row:
     episode_steps = 0
     size = counters[C_HEAP_SIZE]
     while ended < max_episodes and size > 0:
-        cell = heap[0]
+        cell = heap_cells[0]
         if cell == goal or key[cell] >= progress[P_LAYER_END]:
             # The band is over: the episode ends (with the goal chosen, the run ends).
-            out_steps[ended] = counters[C_EPISODE_STEPS] + episode_steps
-            out_return[ended] = progress[P_RETURN]
+            _end_episode(out, ended, counters[C_EPISODE_STEPS] + episode_steps,
+                         progress[P_RETURN], cell == goal)
             known = position[goal] != NOT_QUEUED
-            out_success[ended] = 1 if known else 0
+            success[first_episode + ended] = 1 if known else 0
             if known and cost_to_come[goal] < progress[P_GOAL_COST]:
                 progress[P_GOAL_COST] = cost_to_come[goal]
                 counters[C_PATH_MOVES] = counters[C_BEST_MOVES] = _moves_to(goal, start, parent)
                 counters[C_STABLE_EPISODES] = 0
             elif counters[C_PATH_MOVES] >= 0:
                 counters[C_STABLE_EPISODES] += 1
-            out_path_moves[ended] = counters[C_PATH_MOVES]
+            out.path_moves[ended] = counters[C_PATH_MOVES]
             ended += 1
             counters[C_EPISODE_STEPS] = 0
             episode_steps = 0
@@ -140,7 +155,7 @@ def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row:
             continue
         if returns >= max_returns:
             break
-        pop_first(heap, position, key, cost_to_come, size)
+        pop_first(heap_cells, position, key, cost_to_come, size)
         size -= 1
         position[cell] = EXPLORED
         returns += 1
@@ -168,22 +183,30 @@ def explore_chunk(blocked: np.ndarray, travel: np.ndarray, start: int, goal_row:
             parent[reached] = cell
             key[reached] = through + heuristic(next_row, next_col, goal_row, goal_col, moves)
             if position[reached] == NOT_QUEUED:
-                heap[size] = reached
+                heap_cells[size] = reached
                 position[reached] = size
                 size += 1
-            sift_up(heap, position, key, cost_to_come, position[reached])
+            sift_up(heap_cells, position, key, cost_to_come, position[reached])
     counters[C_HEAP_SIZE] = size
     counters[C_EPISODE_STEPS] += episode_steps
     if size == 0 and ended < max_episodes and counters[C_STOPPED] == 0:
         # Every reachable cell explored without reaching the goal: the last episode ends.
-        out_steps[ended] = counters[C_EPISODE_STEPS]
-        out_return[ended] = progress[P_RETURN]
-        out_success[ended] = 0
-        out_path_moves[ended] = -1
+        _end_episode(out, ended, counters[C_EPISODE_STEPS], progress[P_RETURN], False)
+        success[first_episode + ended] = 0
+        out.path_moves[ended] = -1
         counters[C_EPISODE_STEPS] = 0
         counters[C_STOPPED] = UNREACHABLE
         ended += 1
     return ended
+
+
+@njit(cache=True)
+def _end_episode(out, ended: int, steps: int, episode_return: float, converged: bool) -> None:
+    out.steps[ended] = steps
+    out.returns[ended] = episode_return
+    out.epsilon[ended] = 1.0  # always greedy (READING 1)
+    out.alpha[ended] = 1.0  # every backup complete
+    out.converged[ended] = 1 if converged else 0
 
 
 @njit(cache=True)

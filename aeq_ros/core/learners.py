@@ -28,21 +28,25 @@ from aeq_ros.core.algorithms import ALGORITHMS, KERNEL_RETURNS, spec_of
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import REWARD_GOAL
 from aeq_ros.core.go_explore import (
-    begin_run, explore_chunk, model_values, N_PROGRESS, P_GOAL_COST, path_to, UNREACHABLE)
-from aeq_ros.core.grid import Cell, Grid, MAX_COST
+    begin_run, explore_chunk, model_values, P_GOAL_COST, path_to, Search, UNREACHABLE)
+from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.kernel import (
     C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENCE_EPISODE, C_ENV_STEPS, C_HEAP_SIZE,
-    C_PATH_MOVES, C_PLANNING_UPDATES, C_STOPPED, N_ACTIONS, N_COUNTERS, train_chunk)
+    C_PATH_MOVES, C_PLANNING_UPDATES, C_STOPPED, Heap, Learning, Model, Outputs, Problem,
+    train_chunk)
 from aeq_ros.core.paths import count_turns
 from aeq_ros.core.planning_grid import squared_distances
-from aeq_ros.core.schedules import Schedule
 from aeq_ros.core.search import shortest_path_length
-from aeq_ros.core.sweeping import optimistic_q, UNKNOWN
+from aeq_ros.core.sweeping import UNKNOWN
+from aeq_ros.core.trainer_arrays import (
+    checked_saved_state, grow_history, heap_arrays, HISTORY_ROOM, initial_values,
+    kernel_settings, model_arrays, new_counters, new_history, path_arrays, saved_whole_number,
+    search_arrays, travel_costs)
+from aeq_ros.core.updates import N_ACTIONS
 import numpy as np
 
 # go_explore's first chunk under a time limit, in returns; later ones follow the measured pace.
 FIRST_RETURNS = 256
-HISTORY_ROOM = 4096  # episodes of history made at the start
 ALL_RETURNS = 2**62
 
 
@@ -78,70 +82,22 @@ class Trainer:
         self.config = config
         self.spec = spec_of(config.algorithm)
         self.rng = rng if rng is not None else np.random.default_rng(config.seed)
-        cells = grid.rows * grid.cols
-        spec = self.spec
-        if spec.optimistic:  # the values of an obstacle-free grid of this size
-            self.q = optimistic_q(grid.rows, grid.cols, grid.goal[0], grid.goal[1],
-                                  config.gamma)
-        elif spec.search:  # derived from the model when asked for (value_table)
-            self.q = np.zeros((0, N_ACTIONS), dtype=np.float64)
-        else:
-            self.q = np.full((cells, N_ACTIONS), config.q_init, dtype=np.float64)
-        if initial_q is not None:  # a warm start: what an earlier run on this shape learned
-            if initial_q.shape != self.q.shape:
-                raise ValueError(f'a warm start needs a Q-table of shape {self.q.shape}, got '
-                                 f'{initial_q.shape}')
-            self.q[:] = initial_q
-        self.float_settings = np.array([
-            config.gamma, config.alpha_start, config.alpha_end, config.step1, config.step2,
-            config.step3, config.rate, config.epsilon], dtype=np.float64)
-        self.int_settings = np.array([
-            int(spec.algorithm), int(Schedule[config.schedule_name.upper()]),
-            config.episodes, config.T1, config.T2, config.T3, config.success_window,
-            config.max_steps or cells, config.convergence_window, config.planning_steps,
-            int(config.collision_ends_episode)], dtype=np.int64)
-        # Per-episode history; 'success' doubles as the kernel's record for sRate. It grows with
-        # the episodes trained (a derived budget of millions costs nothing until used).
-        room = min(config.episodes, HISTORY_ROOM)
-        self.history = {
-            'success': np.zeros(room, dtype=np.int8), 'steps': np.zeros(room, np.int64),
-            'return': np.zeros(room), 'epsilon': np.zeros(room), 'alpha': np.zeros(room),
-            'path_moves': np.zeros(room, np.int64),
-            'converged': np.zeros(room, np.int8), 'elapsed_s': np.zeros(room)}
-        self.counters = np.zeros(N_COUNTERS, dtype=np.int64)
-        for unset in (C_PATH_MOVES, C_CONVERGENCE_EPISODE, C_BEST_MOVES, C_CERTIFIED_EPISODE):
-            self.counters[unset] = -1
-        # go_explore writes every array before it reads it, except the queue positions and the
-        # tried flags: only those are filled, so its setup costs little on a large map.
-        search = spec.search
+        cells, spec = grid.rows * grid.cols, self.spec
+        self.q = initial_values(grid, config, spec, initial_q)
+        self._settings = kernel_settings(config, spec, cells)
+        self.history = new_history(config.episodes)
+        self.counters = new_counters()
+        self.path, self.best_path, self._scratch_path, self._visited = path_arrays(cells, spec)
         moves = config.connectivity if spec.costs else N_ACTIONS
-        paths = 1 if search else cells  # go_explore's paths are sized to the path found
-        self.path = np.zeros((paths, 2), dtype=np.int64)
-        self.best_path = np.zeros((paths, 2), dtype=np.int64)
-        self._scratch_path = np.zeros((paths, 2), dtype=np.int64)
-        self._visited = np.zeros(paths, dtype=np.bool_)
-        # Each learner's own arrays exist only for it (one element for the others).
-        model_cells = cells if spec.model else 1
-        allocate = np.empty if search else np.zeros
-        self.model_next = allocate((model_cells, moves), dtype=np.int64)
-        self.model_reward = allocate((model_cells, moves), dtype=np.float64)
-        self.model_terminal = np.full((model_cells, moves), UNKNOWN, dtype=np.int8)
-        self.seen_pairs = np.zeros((cells if spec.pairs else 1) * N_ACTIONS, dtype=np.int64)
-        heap_cells = cells if spec.heap else 1
-        self.heap = allocate(heap_cells, dtype=np.int64)
-        self.heap_position = np.full(heap_cells, -1, dtype=np.int64)
-        self.heap_priority = allocate(heap_cells, dtype=np.float64)
-        search_cells = cells if search else 1
-        self.cost_to_come = allocate(search_cells, dtype=np.float64)
-        self.parent = allocate(search_cells, dtype=np.int64)
-        self.progress = np.zeros(N_PROGRESS, dtype=np.float64)
+        self.model_next, self.model_reward, self.model_terminal, self.seen_pairs = \
+            model_arrays(cells, moves, spec)
+        self.heap, self.heap_position, self.heap_priority = heap_arrays(cells, spec)
+        self.cost_to_come, self.parent, self.progress = search_arrays(cells, spec)
         # The cost of entering each cell beyond its length, from the costmap; (1, 1): none.
         self.travel = travel_costs(grid, config) if spec.costs else np.zeros((1, 1))
-        if search:
-            self.counters[C_HEAP_SIZE] = begin_run(
-                grid.start[0] * grid.cols + grid.start[1], grid.cols, grid.goal[0],
-                grid.goal[1], moves, self.cost_to_come, self.heap, self.heap_position,
-                self.heap_priority, self.progress)
+        if spec.search:
+            self.counters[C_HEAP_SIZE] = begin_run(self._problem(), self._search(),
+                                                   self._heap(), moves)
         self._values_at = -1  # the episode value_table last derived the values at
         self._path_cost = np.inf  # go_explore: the cost of the path in self.path
         self.episode = 0
@@ -183,34 +139,17 @@ class Trainer:
         (aeq_ros.core.checkpoint) on the loaded trainer.
         """
         targets = {name: getattr(self, name) for name in self.LEARNED_STATE}
-        episode = _whole_number(arrays.get('episode'), 'episode')
+        episode = saved_whole_number(arrays.get('episode'), 'episode')
         if not 0 <= episode <= self.config.episodes:
             raise ValueError(f'saved episode {episode} is outside the budget of this run')
         recent = self._recent_episodes(episode)
         targets['recent_success'] = self.history['success'][recent]
-        for name, target in targets.items():
-            saved = arrays.get(name)
-            if not isinstance(saved, np.ndarray) or saved.shape != target.shape or \
-                    saved.dtype != target.dtype:
-                found = 'nothing' if saved is None else f'{getattr(saved, "dtype", "?")} ' \
-                    f'{getattr(saved, "shape", "?")}'
-                raise ValueError(f'saved {name} is {found}, this run needs {target.dtype} '
-                                 f'{target.shape}')
-        elapsed = arrays.get('elapsed_s')
-        if not isinstance(elapsed, np.ndarray) or elapsed.shape != () or \
-                elapsed.dtype != np.float64 or not 0.0 <= float(elapsed) < float('inf'):
-            raise ValueError('saved elapsed_s is not one finite number of seconds')
-        try:
-            state = json.loads(str(arrays['rng_state']))
-            probe = np.random.Generator(type(self.rng.bit_generator)())
-            probe.bit_generator.state = state  # raises on a state of another kind or shape
-        except (KeyError, TypeError, ValueError, AttributeError) as error:
-            raise ValueError(f'saved random state is unusable ({error})') from None
+        state, elapsed = checked_saved_state(arrays, targets, self.rng.bit_generator)
         for name, target in targets.items():
             target[...] = arrays[name]
         self.rng.bit_generator.state = state
         self.episode = episode
-        self.elapsed_s = float(elapsed)
+        self.elapsed_s = elapsed
 
     @property
     def finished(self) -> bool:
@@ -363,7 +302,8 @@ class Trainer:
         returns_left = ALL_RETURNS if max_returns is None else max_returns
         while count > 0 and not self.finished and returns_left > 0:
             first = self.episode
-            room = self._history_room(first + min(count, max(HISTORY_ROOM, first)))
+            room = grow_history(self.history, first + min(count, max(HISTORY_ROOM, first)),
+                                self.config.episodes)
             piece = min(count, room - first)
             if self.spec.kernel == KERNEL_RETURNS:
                 before = self.planning_updates
@@ -379,53 +319,50 @@ class Trainer:
             if done < piece and self.spec.kernel != KERNEL_RETURNS:
                 break  # the kernel stopped early: the run is over
 
+    def _problem(self) -> Problem:
+        grid = self.grid
+        return Problem(grid.blocked, self.travel, grid.start[0], grid.start[1], grid.goal[0],
+                       grid.goal[1])
+
+    def _learning(self) -> Learning:
+        return Learning(self.q, self.counters, self.history['success'], self.path,
+                        self.best_path, self._scratch_path, self._visited)
+
+    def _model(self) -> Model:
+        return Model(self.model_next, self.model_reward, self.model_terminal, self.seen_pairs)
+
+    def _heap(self) -> Heap:
+        return Heap(self.heap, self.heap_position, self.heap_priority)
+
+    def _search(self) -> Search:
+        return Search(self.cost_to_come, self.parent, self.progress)
+
+    def _outputs(self, first: int, last: int) -> Outputs:
+        history = self.history
+        return Outputs(history['steps'][first:last], history['return'][first:last],
+                       history['epsilon'][first:last], history['alpha'][first:last],
+                       history['path_moves'][first:last], history['converged'][first:last])
+
     def _episodes(self, first: int, count: int) -> int:
         """Train episodes from the start (the paper's learners, prioritized_sweeping)."""
-        history, last = self.history, first + count
-        return train_chunk(
-            self.q, self.grid.blocked, self.grid.start[0], self.grid.start[1],
-            self.grid.goal[0], self.grid.goal[1], self.float_settings, self.int_settings,
-            first, count, history['success'], self.counters, self.path, self._scratch_path,
-            self.best_path, self._visited, self.model_next, self.model_reward,
-            self.model_terminal, self.seen_pairs, self.heap, self.heap_position,
-            self.heap_priority, self.rng, history['steps'][first:last],
-            history['return'][first:last], history['epsilon'][first:last],
-            history['alpha'][first:last], history['path_moves'][first:last],
-            history['converged'][first:last])
+        return train_chunk(self._problem(), self._settings, self._learning(), self._model(),
+                           self._heap(), self.rng, first, count,
+                           self._outputs(first, first + count))
 
     def _explore(self, first: int, count: int, max_returns: int) -> int:
         """Return and explore (go_explore); keep the best known path in ``path``."""
-        grid, history, last = self.grid, self.history, first + count
-        start = grid.start[0] * grid.cols + grid.start[1]
-        done = explore_chunk(
-            grid.blocked, self.travel, start, grid.goal[0], grid.goal[1], self.cost_to_come,
-            self.parent, self.model_next, self.model_reward, self.model_terminal, self.heap,
-            self.heap_position, self.heap_priority, self.progress, self.counters, first,
-            count, max_returns, history['steps'][first:last], history['return'][first:last],
-            history['success'][first:last], history['path_moves'][first:last])
-        history['epsilon'][first:first + done] = 1.0  # always greedy (READING 1)
-        history['alpha'][first:first + done] = 1.0  # every backup complete
-        if done and self.counters[C_STOPPED] == 1:  # converged in its last episode
-            history['converged'][first + done - 1] = 1
+        done = explore_chunk(self._problem(), self._search(), self._learning(), self._model(),
+                             self._heap(), first, count, max_returns,
+                             self._outputs(first, first + count))
         moves = int(self.counters[C_PATH_MOVES])
         if moves >= 0 and self.progress[P_GOAL_COST] < self._path_cost:  # a better path
+            grid = self.grid
             self._path_cost = float(self.progress[P_GOAL_COST])
             self.path = np.empty((moves + 1, 2), dtype=np.int64)
-            path_to(grid.goal[0] * grid.cols + grid.goal[1], start, grid.cols, self.parent,
-                    self.path)
+            path_to(grid.goal[0] * grid.cols + grid.goal[1],
+                    grid.start[0] * grid.cols + grid.start[1], grid.cols, self.parent, self.path)
             self.best_path = self.path.copy()
         return done
-
-    def _history_room(self, episodes: int) -> int:
-        """Grow the history (doubling, up to the budget) so that it holds ``episodes``."""
-        room = self.history['success'].size
-        if episodes > room:
-            room = min(self.config.episodes, max(episodes, 2 * room))
-            for name, values in self.history.items():
-                grown = np.zeros(room, dtype=values.dtype)
-                grown[:values.size] = values
-                self.history[name] = grown
-        return room
 
     def results(self, episodes: Optional[range] = None) -> List[EpisodeResult]:
         """Describe trained episodes (all of them by default)."""
@@ -440,25 +377,6 @@ class Trainer:
                          if history['path_moves'][episode] >= 0 else None),
             converged=bool(history['converged'][episode]),
             elapsed_s=float(history['elapsed_s'][episode])) for episode in chosen]
-
-
-def travel_costs(grid: Grid, config: LearnerConfig) -> np.ndarray:
-    """
-    Return what entering each cell costs beyond its length: multiplier x cost / MAX_COST.
-
-    A 1 x 1 array when the grid has no costs, the settings ask for none (``inflation_radius``
-    or the multiplier 0), or none is above 0: the kernel then skips it.
-    """
-    if grid.costs is None or config.inflation_radius <= 0 or \
-            config.cost_travel_multiplier == 0 or not grid.costs.any():
-        return np.zeros((1, 1))
-    return config.cost_travel_multiplier * grid.costs.astype(np.float64) / MAX_COST
-
-
-def _whole_number(saved, name: str) -> int:
-    if not isinstance(saved, np.ndarray) or saved.shape != () or saved.dtype.kind not in 'iu':
-        raise ValueError(f'saved {name} is not one whole number')
-    return int(saved)
 
 
 def warm_up() -> None:

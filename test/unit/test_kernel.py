@@ -15,13 +15,12 @@
 """
 The kernel, pinned to hand-computed values.
 
-One update of each rule, termination and truncation (READING 3), and action selection
-(READING 1).
+One update of each rule through a whole episode, termination and truncation (READING 3); the
+rules alone and action selection (READING 1) are in test_updates.
 """
 
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.grid import Grid
-from aeq_ros.core.kernel import _choose_action
 from aeq_ros.core.learners import Trainer
 from conftest import corridor, DOWN, RIGHT
 import numpy as np
@@ -88,23 +87,3 @@ def test_truncation_bootstraps():
     trainer.train()
     assert trainer.q[0, RIGHT] == pytest.approx(0.5 + 0.5 * (0.2 + 0.9 * 0.3 - 0.5))
     assert trainer.q[1, RIGHT] == pytest.approx(0.3)  # never reached
-
-
-def test_greedy_ties_are_broken_uniformly():
-    rng = np.random.default_rng(0)
-    picks = np.array([_choose_action(np.zeros(4), 1.0, rng) for _ in range(40_000)])
-    assert np.allclose(np.bincount(picks, minlength=4) / picks.size, 0.25, atol=0.01)
-    picks = np.array([_choose_action(np.array([1.0, 0.0, 1.0, 0.0]), 1.0, rng)
-                      for _ in range(20_000)])
-    counts = np.bincount(picks, minlength=4) / picks.size
-    assert counts[1] == counts[3] == 0 and counts[0] == pytest.approx(0.5, abs=0.015)
-
-
-def test_epsilon_is_the_greedy_probability():
-    rng = np.random.default_rng(1)
-    q_row = np.array([0.0, 1.0, 0.0, 0.0])
-    picks = np.array([_choose_action(q_row, 0.8, rng) for _ in range(40_000)])
-    # greedy with 0.8, plus a quarter of the 0.2 of random actions
-    assert np.mean(picks == RIGHT) == pytest.approx(0.8 + 0.2 / 4, abs=0.01)
-    picks = np.array([_choose_action(q_row, 0.0, rng) for _ in range(40_000)])
-    assert np.allclose(np.bincount(picks, minlength=4) / picks.size, 0.25, atol=0.01)

@@ -21,10 +21,10 @@ And Dyna-AEQ's model, which holds only the transitions the agent experienced.
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.generators import random_map
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
-from aeq_ros.core.kernel import N_ACTIONS
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.paths import is_valid_path
 from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.updates import N_ACTIONS
 from aeq_ros.report.variants import FAST
 import numpy as np
 import pytest
