@@ -38,7 +38,8 @@ from aeq_ros.core.environment import DIAGONAL, OUTCOME_COLLISION, OUTCOME_GOAL, 
 from aeq_ros.core.grid import MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
 from aeq_ros.core.kernel import (
     C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENCE_EPISODE, C_ENV_STEPS, C_EPISODE_STEPS,
-    C_HEAP_SIZE, C_PATH_MOVES, C_PLANNING_UPDATES, C_STABLE_EPISODES, C_STOPPED)
+    C_HEAP_SIZE, C_PATH_MOVES, C_PLANNING_UPDATES, C_STABLE_EPISODES, C_STOPPED, Heap, Learning,
+    Model, Outputs, Problem)
 from aeq_ros.core.min_heap import pop_first, sift_up
 from numba import njit
 import numpy as np
@@ -81,7 +82,7 @@ class Search(NamedTuple):
 
 
 @njit(cache=True)
-def begin_run(problem, search: Search, heap, moves: int) -> int:
+def begin_run(problem: Problem, search: Search, heap: Heap, moves: int) -> int:
     """Put the start in the queue of returns; return the queue's size (1)."""
     cols = problem.blocked.shape[1]
     start = problem.start_row * cols + problem.start_col
@@ -97,8 +98,9 @@ def begin_run(problem, search: Search, heap, moves: int) -> int:
 
 
 @njit(cache=True)
-def explore_chunk(problem, search: Search, learning, model, heap, first_episode: int,
-                  max_episodes: int, max_returns: int, out) -> int:
+def explore_chunk(problem: Problem, search: Search, learning: Learning, model: Model,
+                  heap: Heap, first_episode: int, max_episodes: int, max_returns: int,
+                  out: Outputs) -> int:
     """
     Return and explore until ``max_episodes`` episodes end or ``max_returns`` returns are made.
 
@@ -201,7 +203,16 @@ def explore_chunk(problem, search: Search, learning, model, heap, first_episode:
 
 
 @njit(cache=True)
-def _end_episode(out, ended: int, steps: int, episode_return: float, converged: bool) -> None:
+def explore_fields(problem: tuple, search: tuple, learning: tuple, model: tuple, heap: tuple,
+                   first_episode: int, max_episodes: int, max_returns: int, out: tuple) -> int:
+    """Call :func:`explore_chunk` with each group a plain tuple (see kernel.train_fields)."""
+    return explore_chunk(Problem(*problem), Search(*search), Learning(*learning), Model(*model),
+                         Heap(*heap), first_episode, max_episodes, max_returns, Outputs(*out))
+
+
+@njit(cache=True)
+def _end_episode(out: Outputs, ended: int, steps: int, episode_return: float,
+                 converged: bool) -> None:
     out.steps[ended] = steps
     out.returns[ended] = episode_return
     out.epsilon[ended] = 1.0  # always greedy (READING 1)

@@ -121,7 +121,7 @@ class Outputs(NamedTuple):
     converged: np.ndarray
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _success_rate(success: np.ndarray, episode: int, window: int) -> float:  # READING 2
     """Return sRate: the share of the last ``window`` episodes that reached the goal."""
     recent = 0
@@ -147,9 +147,9 @@ def _certified(model_terminal: np.ndarray, path: np.ndarray, moves: int, cols: i
     return True
 
 
-@njit(cache=True)
-def _follow_greedy_path(problem, learning, episode: int, policy_changed: bool,
-                        convergence_window: int) -> int:
+@njit(cache=True, inline='always')
+def _follow_greedy_path(problem: Problem, learning: Learning, episode: int,
+                        policy_changed: bool, convergence_window: int) -> int:
     """
     Extract the greedy path after an episode, keep the shortest, track convergence (READING 8).
 
@@ -275,3 +275,17 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
                 counters[C_STOPPED] = 1
                 return k + 1
     return n_episodes
+
+
+@njit(cache=True)
+def train_fields(problem: tuple, settings: tuple, learning: tuple, model: tuple, heap: tuple,
+                 rng, first_episode: int, n_episodes: int, out: tuple) -> int:
+    """
+    Call :func:`train_chunk` with each group given as a plain tuple of its fields, in order.
+
+    numba's dispatcher types a namedtuple argument some microseconds slower than a plain tuple,
+    which a run of a millisecond notices: the Trainer calls this one.
+    """
+    return train_chunk(Problem(*problem), Settings(*settings), Learning(*learning),
+                       Model(*model), Heap(*heap), rng, first_episode, n_episodes,
+                       Outputs(*out))

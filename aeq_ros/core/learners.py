@@ -28,12 +28,12 @@ from aeq_ros.core.algorithms import ALGORITHMS, KERNEL_RETURNS, spec_of
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import REWARD_GOAL
 from aeq_ros.core.go_explore import (
-    begin_run, explore_chunk, model_values, P_GOAL_COST, path_to, Search, UNREACHABLE)
+    begin_run, explore_fields, model_values, P_GOAL_COST, path_to, Search, UNREACHABLE)
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.kernel import (
     C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENCE_EPISODE, C_ENV_STEPS, C_HEAP_SIZE,
     C_PATH_MOVES, C_PLANNING_UPDATES, C_STOPPED, Heap, Learning, Model, Outputs, Problem,
-    train_chunk)
+    train_fields)
 from aeq_ros.core.paths import count_turns
 from aeq_ros.core.planning_grid import squared_distances
 from aeq_ros.core.search import shortest_path_length
@@ -84,7 +84,7 @@ class Trainer:
         self.rng = rng if rng is not None else np.random.default_rng(config.seed)
         cells, spec = grid.rows * grid.cols, self.spec
         self.q = initial_values(grid, config, spec, initial_q)
-        self._settings = kernel_settings(config, spec, cells)
+        self._settings_fields = tuple(kernel_settings(config, spec, cells))
         self.history = new_history(config.episodes)
         self.counters = new_counters()
         self.path, self.best_path, self._scratch_path, self._visited = path_arrays(cells, spec)
@@ -321,8 +321,8 @@ class Trainer:
 
     def _problem(self) -> Problem:
         grid = self.grid
-        return Problem(grid.blocked, self.travel, grid.start[0], grid.start[1], grid.goal[0],
-                       grid.goal[1])
+        return Problem(grid.blocked, self.travel, int(grid.start[0]), int(grid.start[1]),
+                       int(grid.goal[0]), int(grid.goal[1]))
 
     def _learning(self) -> Learning:
         return Learning(self.q, self.counters, self.history['success'], self.path,
@@ -345,15 +345,16 @@ class Trainer:
 
     def _episodes(self, first: int, count: int) -> int:
         """Train episodes from the start (the paper's learners, prioritized_sweeping)."""
-        return train_chunk(self._problem(), self._settings, self._learning(), self._model(),
-                           self._heap(), self.rng, first, count,
-                           self._outputs(first, first + count))
+        return train_fields(tuple(self._problem()), self._settings_fields,
+                            tuple(self._learning()), tuple(self._model()), tuple(self._heap()),
+                            self.rng, first, count, tuple(self._outputs(first, first + count)))
 
     def _explore(self, first: int, count: int, max_returns: int) -> int:
         """Return and explore (go_explore); keep the best known path in ``path``."""
-        done = explore_chunk(self._problem(), self._search(), self._learning(), self._model(),
-                             self._heap(), first, count, max_returns,
-                             self._outputs(first, first + count))
+        done = explore_fields(
+            tuple(self._problem()), tuple(self._search()), tuple(self._learning()),
+            tuple(self._model()), tuple(self._heap()), first, count, max_returns,
+            tuple(self._outputs(first, first + count)))
         moves = int(self.counters[C_PATH_MOVES])
         if moves >= 0 and self.progress[P_GOAL_COST] < self._path_cost:  # a better path
             grid = self.grid

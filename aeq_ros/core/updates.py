@@ -23,10 +23,15 @@ policy they share, epsilon-greedy with epsilon the greedy probability (READING 1
 A new algorithm adds its rule here and one branch in the kernel that calls it (docs/layout.md).
 """
 
+from typing import Tuple, TYPE_CHECKING
+
 from aeq_ros.core.paths import first_best_action
 from aeq_ros.core.sweeping import base_reward, sweep
 from numba import njit
 import numpy as np
+
+if TYPE_CHECKING:  # the kernel's argument groups (the kernel imports this module)
+    from aeq_ros.core.kernel import Heap, Model
 
 N_ACTIONS = 4
 
@@ -70,7 +75,7 @@ def max_value(q_row: np.ndarray) -> float:
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _move_towards(q: np.ndarray, state: int, action: int, target: float, alpha: float,
                   policy_changed: bool) -> bool:
     """
@@ -87,7 +92,7 @@ def _move_towards(q: np.ndarray, state: int, action: int, target: float, alpha: 
     return first_best_action(q[state]) != greedy_before
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def q_learning_update(q: np.ndarray, state: int, action: int, reward: float, next_state: int,
                       terminal: bool, gamma: float, alpha: float, policy_changed: bool) -> bool:
     """
@@ -102,10 +107,10 @@ def q_learning_update(q: np.ndarray, state: int, action: int, reward: float, nex
     return _move_towards(q, state, action, target, alpha, policy_changed)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def sarsa_update(q: np.ndarray, state: int, action: int, reward: float, next_state: int,
                  terminal: bool, gamma: float, alpha: float, epsilon: float, rng,
-                 policy_changed: bool):
+                 policy_changed: bool) -> Tuple[int, bool]:
     """
     Update as SARSA does: choose the next action first, then bootstrap on its value.
 
@@ -120,10 +125,10 @@ def sarsa_update(q: np.ndarray, state: int, action: int, reward: float, next_sta
     return next_action, _move_towards(q, state, action, target, alpha, policy_changed)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def dyna_update(q: np.ndarray, gamma: float, alpha: float, planning_steps: int, state: int,
-                action: int, reward: float, next_state: int, terminal: bool, model,
-                n_seen: int, rng) -> int:
+                action: int, reward: float, next_state: int, terminal: bool,
+                model: 'Model', n_seen: int, rng) -> int:
     """
     Dyna-Q after the real update: remember the transition, then plan on remembered ones.
 
@@ -149,10 +154,11 @@ def dyna_update(q: np.ndarray, gamma: float, alpha: float, planning_steps: int, 
     return n_seen
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def sweeping_update(q: np.ndarray, cols: int, gamma: float, max_updates: int, state: int,
                     action: int, reward: float, outcome: int, next_state: int, terminal: bool,
-                    model, heap, counters: np.ndarray, size_index: int) -> int:
+                    model: 'Model', heap: 'Heap', counters: np.ndarray,
+                    size_index: int) -> int:
     """
     Prioritized sweeping's update: remember the move, back it up fully, then sweep.
 
