@@ -121,7 +121,7 @@ class Outputs(NamedTuple):
     converged: np.ndarray
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _success_rate(success: np.ndarray, episode: int, window: int) -> float:  # READING 2
     """Return sRate: the share of the last ``window`` episodes that reached the goal."""
     recent = 0
@@ -147,7 +147,7 @@ def _certified(model_terminal: np.ndarray, path: np.ndarray, moves: int, cols: i
     return True
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _follow_greedy_path(problem: Problem, learning: Learning, episode: int,
                         policy_changed: bool, convergence_window: int) -> int:
     """
@@ -200,6 +200,7 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
     q, counters = learning.q, learning.counters
     algorithm = settings.algorithm
     gamma = settings.gamma
+    max_steps, collision_ends = settings.max_steps, settings.collision_ends
     planning_steps = settings.planning_steps if algorithm == DYNA_AEQ else 0
     sweeping = algorithm == PRIORITIZED_SWEEPING
     for k in range(n_episodes):
@@ -229,7 +230,7 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
             # READING 3: goal and collision terminate (no bootstrap); the step cap truncates.
             # Without collision_ends_episode the agent stays, learns the wall and goes on.
             terminal = outcome == OUTCOME_GOAL or (outcome == OUTCOME_COLLISION and
-                                                   settings.collision_ends)
+                                                   collision_ends)
             next_action = 0
             if sweeping:
                 counters[C_PLANNING_UPDATES] += sweeping_update(
@@ -250,7 +251,7 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
             if terminal:
                 reached = outcome == OUTCOME_GOAL
                 break
-            if steps >= settings.max_steps:
+            if steps >= max_steps:
                 break
             row, col, state = next_row, next_col, next_state
             if algorithm == SARSA:

@@ -75,7 +75,7 @@ def max_value(q_row: np.ndarray) -> float:
     return best
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _move_towards(q: np.ndarray, state: int, action: int, target: float, alpha: float,
                   policy_changed: bool) -> bool:
     """
@@ -92,7 +92,7 @@ def _move_towards(q: np.ndarray, state: int, action: int, target: float, alpha: 
     return first_best_action(q[state]) != greedy_before
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def q_learning_update(q: np.ndarray, state: int, action: int, reward: float, next_state: int,
                       terminal: bool, gamma: float, alpha: float, policy_changed: bool) -> bool:
     """
@@ -107,7 +107,7 @@ def q_learning_update(q: np.ndarray, state: int, action: int, reward: float, nex
     return _move_towards(q, state, action, target, alpha, policy_changed)
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def sarsa_update(q: np.ndarray, state: int, action: int, reward: float, next_state: int,
                  terminal: bool, gamma: float, alpha: float, epsilon: float, rng,
                  policy_changed: bool) -> Tuple[int, bool]:
@@ -125,7 +125,7 @@ def sarsa_update(q: np.ndarray, state: int, action: int, reward: float, next_sta
     return next_action, _move_towards(q, state, action, target, alpha, policy_changed)
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def dyna_update(q: np.ndarray, gamma: float, alpha: float, planning_steps: int, state: int,
                 action: int, reward: float, next_state: int, terminal: bool,
                 model: 'Model', n_seen: int, rng) -> int:
@@ -154,7 +154,7 @@ def dyna_update(q: np.ndarray, gamma: float, alpha: float, planning_steps: int, 
     return n_seen
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def sweeping_update(q: np.ndarray, cols: int, gamma: float, max_updates: int, state: int,
                     action: int, reward: float, outcome: int, next_state: int, terminal: bool,
                     model: 'Model', heap: 'Heap', counters: np.ndarray,
