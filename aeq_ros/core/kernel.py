@@ -237,9 +237,10 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
                     q, cols, gamma, settings.planning_steps, state, action, reward, outcome,
                     next_state, terminal, model, heap, counters, C_HEAP_SIZE)
             elif algorithm == SARSA:
-                next_action, policy_changed = sarsa_update(
-                    q, state, action, reward, next_state, terminal, gamma, alpha, epsilon, rng,
-                    policy_changed)
+                if not terminal:  # the action SARSA bootstraps on, taken next
+                    next_action = choose_action(q[next_state], epsilon, rng)
+                policy_changed = sarsa_update(q, state, action, reward, next_state, next_action,
+                                              terminal, gamma, alpha, policy_changed)
             else:
                 policy_changed = q_learning_update(q, state, action, reward, next_state,
                                                    terminal, gamma, alpha, policy_changed)

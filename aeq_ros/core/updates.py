@@ -16,14 +16,14 @@
 The update rules of the episodes kernel (``kernel.train_chunk``), one function each.
 
 Each is called once per real step with the transition just made. Q-learning's (eq. 1) serves
-AEQ, Q-learning and dyna_aeq; SARSA's bootstraps on the action it will take next; Dyna's adds
+AEQ, Q-learning and dyna_aeq; SARSA's bootstraps on the action it takes next; Dyna's adds
 planning updates on remembered transitions after the real one; prioritized sweeping's records
 the move in its model and backs it up through that model (``sweeping.sweep``). The behaviour
 policy they share, epsilon-greedy with epsilon the greedy probability (READING 1), is here too.
 A new algorithm adds its rule here and one branch in the kernel that calls it (docs/layout.md).
 """
 
-from typing import Tuple, TYPE_CHECKING
+from typing import TYPE_CHECKING
 
 from aeq_ros.core.paths import first_best_action
 from aeq_ros.core.sweeping import base_reward, sweep
@@ -109,20 +109,19 @@ def q_learning_update(q: np.ndarray, state: int, action: int, reward: float, nex
 
 @njit(cache=True)
 def sarsa_update(q: np.ndarray, state: int, action: int, reward: float, next_state: int,
-                 terminal: bool, gamma: float, alpha: float, epsilon: float, rng,
-                 policy_changed: bool) -> Tuple[int, bool]:
+                 next_action: int, terminal: bool, gamma: float, alpha: float,
+                 policy_changed: bool) -> bool:
     """
-    Update as SARSA does: choose the next action first, then bootstrap on its value.
+    Update as SARSA does: bootstrap on the value of the action the agent takes next.
 
-    Returns that action (0 after a terminal step, which chooses none) and whether a greedy
-    action changed in this episode; the agent takes that action next.
+    The kernel chooses ``next_action`` (with ``choose_action``) before this update, and none
+    after a terminal step, which does not bootstrap. Returns whether a greedy action changed
+    in this episode.
     """
     target = reward
-    next_action = 0
     if not terminal:
-        next_action = choose_action(q[next_state], epsilon, rng)
         target += gamma * q[next_state, next_action]
-    return next_action, _move_towards(q, state, action, target, alpha, policy_changed)
+    return _move_towards(q, state, action, target, alpha, policy_changed)
 
 
 @njit(cache=True)

@@ -60,25 +60,20 @@ def test_q_learning_tells_when_the_greedy_action_changed():
     assert q_learning_update(q, 0, RIGHT, REWARD_CLOSER, 1, False, GAMMA, ALPHA, True)
 
 
-def test_sarsa_bootstraps_on_the_action_it_chooses_next():
+def test_sarsa_bootstraps_on_the_action_it_takes_next():
     q = two_states()
-    q[1, 0] = 0.3  # a tie between left and right in the next state
-    rng = np.random.default_rng(3)
-    draw = np.random.default_rng(3).random()  # greedy (epsilon 1): the draw picks the tie
-    next_action, changed = sarsa_update(q, 0, RIGHT, REWARD_CLOSER, 1, False, GAMMA, ALPHA,
-                                        1.0, rng, False)
-    assert next_action == (0 if draw < 0.5 else RIGHT) and not changed
+    # Left is worth 0.1 in the next state, right 0.3: SARSA uses the one it will take.
+    assert not sarsa_update(q, 0, RIGHT, REWARD_CLOSER, 1, 0, False, GAMMA, ALPHA, False)
+    assert q[0, RIGHT] == pytest.approx(0.5 + 0.5 * (0.2 + 0.9 * 0.1 - 0.5))
+    q = two_states()
+    sarsa_update(q, 0, RIGHT, REWARD_CLOSER, 1, RIGHT, False, GAMMA, ALPHA, False)
     assert q[0, RIGHT] == pytest.approx(0.5 + 0.5 * (0.2 + 0.9 * 0.3 - 0.5))
 
 
-def test_sarsa_chooses_nothing_after_a_terminal_step():
+def test_sarsa_does_not_bootstrap_after_a_terminal_step():
     q = two_states()
-    rng = np.random.default_rng(5)
-    next_action, _ = sarsa_update(q, 0, RIGHT, REWARD_GOAL, 1, True, GAMMA, ALPHA, 1.0, rng,
-                                  False)
-    assert next_action == 0
-    assert q[0, RIGHT] == pytest.approx(0.75)
-    assert rng.random() == np.random.default_rng(5).random()  # no number drawn
+    sarsa_update(q, 0, RIGHT, REWARD_GOAL, 1, RIGHT, True, GAMMA, ALPHA, False)
+    assert q[0, RIGHT] == pytest.approx(0.5 + 0.5 * (1.0 - 0.5))
 
 
 def test_dyna_remembers_each_pair_once_and_plans_on_it():
