@@ -148,22 +148,22 @@ def _certified(model_terminal: np.ndarray, path: np.ndarray, moves: int, cols: i
 
 
 @njit(cache=True)
-def _follow_greedy_path(problem: Problem, learning: Learning, episode: int,
-                        policy_changed: bool, convergence_window: int) -> int:
+def _follow_greedy_path(q: np.ndarray, blocked: np.ndarray, start_row: int, start_col: int,
+                        goal_row: int, goal_col: int, counters: np.ndarray, path: np.ndarray,
+                        best_path: np.ndarray, scratch_path: np.ndarray, visited: np.ndarray,
+                        episode: int, policy_changed: bool, convergence_window: int) -> int:
     """
     Extract the greedy path after an episode, keep the shortest, track convergence (READING 8).
 
     Without a changed greedy action the path of the episode before still holds and is not
     extracted again. Returns its moves (-1: it misses the goal).
     """
-    counters, path, scratch_path = learning.counters, learning.path, learning.scratch_path
     if not policy_changed:
         moves = counters[C_PATH_MOVES]
         same = moves >= 0
     else:
-        moves = greedy_path_into(learning.q, problem.blocked, problem.start_row,
-                                 problem.start_col, problem.goal_row, problem.goal_col,
-                                 scratch_path, learning.visited)
+        moves = greedy_path_into(q, blocked, start_row, start_col, goal_row, goal_col,
+                                 scratch_path, visited)
         same = moves >= 0 and moves == counters[C_PATH_MOVES]
     if same and policy_changed:
         for cell in range(moves + 1):
@@ -173,7 +173,7 @@ def _follow_greedy_path(problem: Problem, learning: Learning, episode: int,
     if moves >= 0 and not same:
         path[:moves + 1] = scratch_path[:moves + 1]
     if moves >= 0 and (counters[C_BEST_MOVES] < 0 or moves < counters[C_BEST_MOVES]):
-        learning.best_path[:moves + 1] = path[:moves + 1]
+        best_path[:moves + 1] = path[:moves + 1]
         counters[C_BEST_MOVES] = moves
     counters[C_PATH_MOVES] = moves
     counters[C_STABLE_EPISODES] = counters[C_STABLE_EPISODES] + 1 if same else 0
@@ -197,7 +197,14 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
     """
     blocked, goal_row, goal_col = problem.blocked, problem.goal_row, problem.goal_col
     cols = blocked.shape[1]
-    q, counters = learning.q, learning.counters
+    # The arrays as locals: numba counts references to a group's arrays each time the group is
+    # passed on, which costs the hot loop; they are passed on one by one.
+    q, counters, success = learning.q, learning.counters, learning.success
+    path, best_path, scratch_path, visited = (learning.path, learning.best_path,
+                                              learning.scratch_path, learning.visited)
+    model_next, model_reward, model_terminal = model.next_cell, model.reward, model.terminal
+    heap_cells, heap_position, heap_priority = heap.cells, heap.position, heap.priority
+    start_row, start_col = problem.start_row, problem.start_col
     algorithm = settings.algorithm
     gamma = settings.gamma
     max_steps, collision_ends = settings.max_steps, settings.collision_ends
@@ -207,12 +214,12 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
         episode = first_episode + k
         epsilon = schedule_epsilon(
             settings.schedule, episode, settings.episodes,
-            _success_rate(learning.success, episode, settings.success_window), settings.T1,
+            _success_rate(success, episode, settings.success_window), settings.T1,
             settings.T2, settings.T3, settings.step1, settings.step2, settings.step3,
             settings.rate, settings.epsilon)
         alpha = learning_rate(episode, settings.episodes, settings.alpha_start,
                               settings.alpha_end)
-        row, col = problem.start_row, problem.start_col
+        row, col = start_row, start_col
         state = row * cols + col
         action = choose_action(q[state], epsilon, rng)
         total_reward = 0.0
@@ -235,7 +242,8 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
             if sweeping:
                 counters[C_PLANNING_UPDATES] += sweeping_update(
                     q, cols, gamma, settings.planning_steps, state, action, reward, outcome,
-                    next_state, terminal, model, heap, counters, C_HEAP_SIZE)
+                    next_state, terminal, model_next, model_reward, model_terminal, heap_cells,
+                    heap_position, heap_priority, counters, C_HEAP_SIZE)
             elif algorithm == SARSA:
                 if not terminal:  # the action SARSA bootstraps on, taken next
                     next_action = choose_action(q[next_state], epsilon, rng)
@@ -260,9 +268,10 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
             else:
                 action = choose_action(q[state], epsilon, rng)
         counters[C_ENV_STEPS] += steps
-        learning.success[episode] = 1 if reached else 0
-        moves = _follow_greedy_path(problem, learning, episode, policy_changed,
-                                    settings.convergence_window)
+        success[episode] = 1 if reached else 0
+        moves = _follow_greedy_path(q, blocked, start_row, start_col, goal_row, goal_col,
+                                    counters, path, best_path, scratch_path, visited, episode,
+                                    policy_changed, settings.convergence_window)
         out.steps[k] = steps
         out.returns[k] = total_reward
         out.epsilon[k] = epsilon
@@ -271,7 +280,7 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
         out.converged[k] = 1 if counters[C_CONVERGENCE_EPISODE] >= 0 else 0
         if sweeping:
             if counters[C_CERTIFIED_EPISODE] < 0 and _certified(
-                    model.terminal, learning.path, moves, cols, counters[C_HEAP_SIZE]):
+                    model_terminal, path, moves, cols, counters[C_HEAP_SIZE]):
                 counters[C_CERTIFIED_EPISODE] = episode
             if counters[C_CERTIFIED_EPISODE] >= 0 and counters[C_CONVERGENCE_EPISODE] >= 0:
                 counters[C_STOPPED] = 1

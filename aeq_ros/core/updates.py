@@ -31,7 +31,7 @@ from numba import njit
 import numpy as np
 
 if TYPE_CHECKING:  # the kernel's argument groups (the kernel imports this module)
-    from aeq_ros.core.kernel import Heap, Model
+    from aeq_ros.core.kernel import Model
 
 N_ACTIONS = 4
 
@@ -156,8 +156,9 @@ def dyna_update(q: np.ndarray, gamma: float, alpha: float, planning_steps: int, 
 @njit(cache=True)
 def sweeping_update(q: np.ndarray, cols: int, gamma: float, max_updates: int, state: int,
                     action: int, reward: float, outcome: int, next_state: int, terminal: bool,
-                    model: 'Model', heap: 'Heap', counters: np.ndarray,
-                    size_index: int) -> int:
+                    model_next: np.ndarray, model_reward: np.ndarray, model_terminal: np.ndarray,
+                    heap: np.ndarray, position: np.ndarray, priority: np.ndarray,
+                    counters: np.ndarray, size_index: int) -> int:
     """
     Prioritized sweeping's update: remember the move, back it up fully, then sweep.
 
@@ -167,10 +168,9 @@ def sweeping_update(q: np.ndarray, cols: int, gamma: float, max_updates: int, st
     (0: all); the heap's size is ``counters[size_index]``. Returns the Q updates made.
     """
     learned = base_reward(reward, outcome)
-    model.next_cell[state, action] = next_state
-    model.reward[state, action] = learned
-    model.terminal[state, action] = 1 if terminal else 0
+    model_next[state, action] = next_state
+    model_reward[state, action] = learned
+    model_terminal[state, action] = 1 if terminal else 0
     target = learned if terminal else learned + gamma * max_value(q[next_state])
-    return sweep(q, cols, gamma, state, action, target, model.next_cell, model.reward,
-                 model.terminal, heap.cells, heap.position, heap.priority, counters, size_index,
-                 max_updates)
+    return sweep(q, cols, gamma, state, action, target, model_next, model_reward,
+                 model_terminal, heap, position, priority, counters, size_index, max_updates)

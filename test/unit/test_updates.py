@@ -98,12 +98,12 @@ def test_sweeping_backs_a_new_value_up_to_the_moves_that_lead_there():
     q[1, RIGHT] = 0.5
     # A plain move: eq. 6 without its distance term is 0, so the backup is 0.9 * 0.5.
     assert sweeping_update(q, 3, GAMMA, 0, 0, RIGHT, REWARD_CLOSER, OUTCOME_MOVED, 1, False,
-                           model, heap, counters, 0) == 1
+                           *model[:3], *heap, counters, 0) == 1
     assert q[0, RIGHT] == pytest.approx(0.45) and model.reward[0, RIGHT] == 0.0
     assert counters[0] == 0  # nothing left to sweep
     # Reaching the goal raises (1, right) to 1, and the sweep carries it back to (0, right).
     assert sweeping_update(q, 3, GAMMA, 0, 1, RIGHT, REWARD_GOAL, OUTCOME_GOAL, 2, True,
-                           model, heap, counters, 0) == 2
+                           *model[:3], *heap, counters, 0) == 2
     assert q[1, RIGHT] == 1.0 and q[0, RIGHT] == pytest.approx(0.9)
     assert model.terminal[1, RIGHT] == 1 and counters[0] == 0
 
