@@ -81,7 +81,7 @@ def decide_run(session: PlanningSession, map_input: Optional[MapInput],
         return Decision(Action.REFUSE, f'cannot plan after {why}: {error}')
     warnings = (f'checkpoint not used: {run.checkpoint_note}',) if run.checkpoint_note else ()
     errors = (f'checkpoint not used: {run.checkpoint_error}',) if run.checkpoint_error else ()
-    message = run_line(session, run, why)
+    message = run_line(session, run, why, with_optimum=not answering)
     if run.trivial:
         return Decision(Action.DONE, message, [session.start], warnings=warnings, errors=errors)
     if not session.training:  # resumed from a checkpoint of a finished run
@@ -109,22 +109,38 @@ def decide_end(session: PlanningSession) -> Ending:
     return Ending(summary, None, 0)
 
 
-def run_line(session: PlanningSession, run: RunStart, why: str) -> str:
-    """Describe in one line how a run starts: how, after what, from where to where."""
+def run_line(session: PlanningSession, run: RunStart, why: str,
+             with_optimum: bool = True) -> str:
+    """
+    Describe in one line how a run starts: how, after what, from where to where.
+
+    ``with_optimum`` false leaves the optimum out (a request waits for the answer: the least-cost
+    search that gives it comes after, in the summary).
+    """
     config, planning = session.config, session.planning
     how = (f'resumed from checkpoint at episode {run.resumed_from}'
            if run.resumed_from is not None else
            f'warm, from the last Q-table, greedy with probability {config.epsilon}'
-           if run.warm else 'fresh')
-    optimum = 'optimum not computed on a map this large' if session.optimal_length is None \
-        else f'shortest path {session.optimal_length} moves'
+           if run.warm else 'from what it learned of this map and goal' if run.kept
+           else 'fresh')
     text = (f'{config.algorithm} run {run.run_id} starts {how} after {why}: '
-            f'{session.start} -> {session.goal} (row, column from the top), {optimum}')
+            f'{session.start} -> {session.goal} (row, column from the top)')
+    if with_optimum:
+        text += ', optimum not computed on a map this large' if session.optimal_length is None \
+            else f', {optimum_words(session)} {session.optimal_length} moves'
     if planning is not None and (planning.factor > 1 or planning.radius_cells > 0):
         text += f'; {planning.describe()}'
     if session.derived_note:
         text += f'; {session.derived_note}'
     return text
+
+
+def optimum_words(session: PlanningSession) -> str:
+    """Name the optimum the run is compared with: least-cost with costs or diagonals, else shortest."""
+    planning, config = session.planning, session.config
+    costed = config.connectivity == 8 or (config.inflation_radius > 0 and planning is not None
+                                         and planning.costs is not None)
+    return 'least-cost path' if costed else 'shortest path'
 
 
 def progress_line(session: PlanningSession) -> str:

@@ -83,21 +83,30 @@ def endpoint_problem(blocked: np.ndarray, cell: Optional[Cell], what: str, place
 def endpoints_grid(blocked: np.ndarray, start: Optional[Cell], goal: Optional[Cell],
                    costs: Optional[np.ndarray] = None, name: str = '',
                    places: Sequence[str] = ('', ''),
-                   blocked_means: str = PLANNING_BLOCKED) -> Tuple[Grid, int]:
+                   blocked_means: str = PLANNING_BLOCKED,
+                   labels: Optional[np.ndarray] = None) -> Tuple[Grid, Optional[int]]:
     """
     Return the grid to plan on and its shortest 4-connected path's moves; raise PlanError.
 
     The start is checked before the goal, then whether a free path joins them: any
     8-connected path (no corner cutting) has a 4-connected one beside it, so one search
-    says whether the goal can be reached, whatever the moves.
+    says whether the goal can be reached, whatever the moves. Given the map's
+    ``search.component_labels``, the labels say it in O(1) and the moves are not counted
+    (None): a session that answers many requests on one map labels it once.
     """
     for cell, what, place in ((start, 'start', places[0]), (goal, 'goal', places[1])):
         problem = endpoint_problem(blocked, cell, what, place, blocked_means)
         if problem is not None:
             raise problem
     grid = Grid(blocked, start, goal, name, costs=costs)
-    shortest = shortest_path_length(grid)
-    if shortest is None:
+    cols = blocked.shape[1]
+    if labels is not None:
+        joined = labels[start[0] * cols + start[1]] == labels[goal[0] * cols + goal[1]]
+        shortest = None
+    else:
+        shortest = shortest_path_length(grid)
+        joined = shortest is not None
+    if not joined:
         raise PlanError(NO_VALID_PATH, 'no free 4-connected path joins the start '
                         f'{places[0] or _where(grid.start)} to the goal '
                         f'{places[1] or _where(grid.goal)}', grid.goal)

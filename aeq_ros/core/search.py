@@ -104,6 +104,49 @@ def reachable(grid: Grid) -> bool:
     return shortest_path(grid) is not None
 
 
+@njit(cache=True)
+def _label_components(blocked: np.ndarray, labels: np.ndarray) -> int:
+    """Flood-fill the 4-connected free regions; label them 0, 1, ...; return how many."""
+    rows, cols = blocked.shape
+    queue = np.empty(rows * cols, dtype=np.int32)
+    count = 0
+    for first in range(rows * cols):
+        if labels[first] != -1 or blocked[first // cols, first % cols]:
+            continue
+        labels[first] = count
+        queue[0] = first
+        head, tail = 0, 1
+        while head < tail:
+            cell = queue[head]
+            head += 1
+            row, col = cell // cols, cell % cols
+            for action in range(4):
+                next_row = row + ACTION_ROW_OFFSETS[action]
+                next_col = col + ACTION_COL_OFFSETS[action]
+                if 0 <= next_row < rows and 0 <= next_col < cols and \
+                        not blocked[next_row, next_col]:
+                    neighbour = next_row * cols + next_col
+                    if labels[neighbour] == -1:
+                        labels[neighbour] = count
+                        queue[tail] = neighbour
+                        tail += 1
+        count += 1
+    return count
+
+
+def component_labels(blocked: np.ndarray) -> np.ndarray:
+    """
+    Return each cell's 4-connected free region (int32, row-major; -1 for blocked cells).
+
+    Two free cells are joined by a path exactly when their labels are equal, with 4 moves or
+    with 8 without corner cutting (a diagonal needs both cells beside it free, so it has a
+    4-connected detour). One pass per map answers every start and goal on it in O(1).
+    """
+    labels = np.full(blocked.size, -1, dtype=np.int32)
+    _label_components(np.ascontiguousarray(blocked), labels)
+    return labels
+
+
 def fewest_obstacles_path(blocked: np.ndarray, start: Cell, goal: Cell) -> List[Cell]:
     """0-1 breadth-first search: a 4-connected path from start to goal over fewest obstacles."""
     rows, cols = blocked.shape

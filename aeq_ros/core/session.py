@@ -26,16 +26,18 @@ import time
 from typing import List, Optional
 import uuid
 
-from aeq_ros.core.algorithms import spec_of
+from aeq_ros.core.algorithms import KERNEL_TREE, spec_of
 from aeq_ros.core.checkpoint import CheckpointError, resume, save_checkpoint, set_aside
 from aeq_ros.core.checkpoint_lock import CheckpointLock, CheckpointPathError
 from aeq_ros.core.config import derive_for_grid, LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.endpoints import (endpoints_grid, frame_problem, NO_VALID_PATH, PlanError,
                                     TIMEOUT)
 from aeq_ros.core.grid import Cell, Grid
-from aeq_ros.core.learners import EpisodeResult, Trainer, travel_costs
+from aeq_ros.core.learners import EpisodeResult, new_trainer, Trainer, travel_costs
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
-from aeq_ros.core.search import least_cost_path, shortest_path_length
+from aeq_ros.core.planning_grid_update import update_planning_grid
+from aeq_ros.core.search import component_labels, least_cost_path, shortest_path_length
+from aeq_ros.core.tree_trainer import TreeMemory
 import numpy as np
 
 # The largest planning grid on which a learner node computes the least-cost optimum it logs.
@@ -80,6 +82,7 @@ class RunStart:
     checkpoint_note: str = ''
     checkpoint_error: Optional[str] = None  # the path cannot be used at all (said once)
     trivial: bool = False
+    kept: bool = False  # a lasting learner went on from what it had learned of the map
 
 
 def optimal_moves(grid: Grid, config: LearnerConfig, shortest: Optional[int] = None,
@@ -121,7 +124,13 @@ class PlanningSession:
         self.derived_note = ''
         self.trainer: Optional[Trainer] = None
         self.run_id = ''
-        self.optimal_length: Optional[int] = None
+        self._labels: Optional[np.ndarray] = None  # the planning grid's free regions
+        self._optimum_of = None  # (grid, settings) the optimum was asked for, and its value
+        self._shortest: Optional[int] = None
+        self._grid: Optional[Grid] = None
+        # What a lasting learner learned, kept across requests (core/tree_trainer.py).
+        self.memory = TreeMemory()
+        self._lasting = None  # (settings, grid shape), their derived settings and note
         self._published_path: Optional[List[Cell]] = None
         self._last_run = None  # (Q-table, start, goal, settings) of the last run, for warm starts
         self._run_config = config
@@ -157,20 +166,26 @@ class PlanningSession:
             return
         config = self.config
         # The map itself is held, not its id(): a new map at a freed map's address is new.
+        # In build_planning_grid's order.
         settings = (config.robot_radius, config.planning_resolution, config.unknown_is_free,
                     self.node_config.occupied_from, config.inflation_radius,
                     config.cost_scaling_factor)
         key = (map_input, settings)
-        if self._planning_key is None or self._planning_key[0] is not map_input or \
-                self._planning_key[1] != settings:
+        previous = self._planning_key
+        if previous is None or previous[0] is not map_input or previous[1] != settings:
             origin = (map_input.geometry.origin_x, map_input.geometry.origin_y,
                       map_input.geometry.origin_yaw)
-            self.planning = build_planning_grid(
-                map_input.values, map_input.geometry.resolution, origin, config.robot_radius,
-                config.planning_resolution, config.unknown_is_free,
-                self.node_config.occupied_from, config.inflation_radius,
-                config.cost_scaling_factor)
+            arguments = (map_input.geometry.resolution, origin) + settings
+            if previous is not None and previous[1] == settings and \
+                    previous[0].geometry == map_input.geometry and \
+                    previous[0].values.shape == map_input.values.shape:
+                # The same place mapped again (SLAM, a new obstacle): update where it changed.
+                self.planning = update_planning_grid(self.planning, previous[0].values,
+                                                     map_input.values, *arguments)
+            else:
+                self.planning = build_planning_grid(map_input.values, *arguments)
             self._planning_key = key
+            self._labels = None
         self.blocked, self.geometry = self.planning.blocked, self.planning.geometry
         self.frame_id = map_input.frame_id
         cells = []
@@ -185,13 +200,40 @@ class PlanningSession:
         self.start, self.goal = cells
 
     def check(self) -> Grid:
-        """Return the grid to train on; raise PlanError when start or goal cannot be used."""
+        """
+        Return the grid to train on; raise PlanError when start or goal cannot be used.
+
+        Whether the two are joined comes from the planning grid's free regions, labelled once
+        per grid, so a request on a known map costs O(1) here.
+        """
         if self._frame_problem is not None:
             raise self._frame_problem
-        grid, shortest = endpoints_grid(self.blocked, self.start, self.goal,
-                                        self.planning and self.planning.costs)
-        self.optimal_length = optimal_moves(grid, self.config, shortest)
+        if self._labels is None or self._labels.size != self.blocked.size:
+            self._labels = component_labels(self.blocked)
+        grid, self._shortest = endpoints_grid(self.blocked, self.start, self.goal,
+                                              self.planning and self.planning.costs,
+                                              labels=self._labels)
+        self._grid = grid
         return grid
+
+    @property
+    def optimal_length(self) -> Optional[int]:
+        """
+        The moves of the optimum the logs and the monitor compare the plan with (see
+        :func:`optimal_moves`), computed the first time it is asked for on a run's grid and
+        settings: never on the way to an answer that does not ask (the planner never does).
+        """
+        grid = self._grid
+        if grid is None:
+            return None
+        if grid.start == grid.goal:
+            return 0
+        key = (grid.start, grid.goal, self._run_config)
+        known = self._optimum_of
+        if known is None or known[0] is not grid.blocked or known[1] != key:
+            self._optimum_of = (grid.blocked, key,
+                                optimal_moves(grid, self._run_config, self._shortest))
+        return self._optimum_of[2]
 
     def unchanged(self) -> bool:
         """
@@ -221,11 +263,16 @@ class PlanningSession:
         self.run_id, self._published_path = run.run_id, None
         self._run_config = self.config
         self._run_geometry, self._run_frame = self.geometry, self.frame_id
-        if self.optimal_length == 0:
+        if grid.start == grid.goal:
             run.trivial = True  # start == goal: a one-pose plan, nothing to learn
             return run
         last = self._last_run
         spec = spec_of(self.config.algorithm)
+        if spec.kernel == KERNEL_TREE:  # what it learned of this map and goal lives on
+            tree, run.kept = self.memory.tree_for(grid, self.config)
+            self.trainer = new_trainer(grid, self._lasting_config(), tree=tree, checked=True)
+            self._resume_pending = False
+            return run
         run.warm = bool(self.node_config.warm_start and last is not None and spec.warm_startable
                         and last[0].shape == (grid.rows * grid.cols, 4)
                         and (last[1], last[2], last[3]) == (grid.start, grid.goal, self.config))
@@ -239,6 +286,14 @@ class PlanningSession:
             self._resume(grid, run)
         self._resume_pending = False
         return run
+
+    def _lasting_config(self) -> LearnerConfig:
+        """The settings of a lasting learner's requests: derived and checked once per grid."""
+        key = (self.config, self.blocked.shape)
+        if self._lasting is None or self._lasting[0] != key:
+            self._lasting = (key, self._config_for(False).validated(), self.derived_note)
+        self.derived_note = self._lasting[2]
+        return self._lasting[1]
 
     def _config_for(self, warm: bool) -> LearnerConfig:
         # A warm run explores little: restarting AEQ's stage 1 would wash the learned table out
@@ -366,5 +421,5 @@ class PlanningSession:
     def final_path(self) -> Optional[List[Cell]]:
         """Return the current run's plan as cells (None: none yet, or no path)."""
         if self.trainer is None:
-            return [self.start] if self.optimal_length == 0 else None
+            return [self.start] if self._grid is not None and self.start == self.goal else None
         return self.trainer.final_path()
