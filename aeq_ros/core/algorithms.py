@@ -35,6 +35,7 @@ class Algorithm(IntEnum):
     DYNA_AEQ = 3
     PRIORITIZED_SWEEPING = 4
     GO_EXPLORE = 5
+    GOAL_TREE = 6
 
     @property
     def label(self) -> str:
@@ -45,6 +46,8 @@ class Algorithm(IntEnum):
 # Which training loop runs an algorithm.
 KERNEL_EPISODES = 'episodes'  # kernel.train_chunk: episodes from the start (the paper's)
 KERNEL_RETURNS = 'returns'  # go_explore.explore_chunk: returns to reached cells
+# goal_tree.GoalTree: costs-to-goal kept across requests (tree_trainer.TreeTrainer runs it)
+KERNEL_TREE = 'tree'
 
 
 @dataclass(frozen=True)
@@ -83,6 +86,9 @@ REGISTRY: Dict[str, AlgorithmSpec] = {spec.name: spec for spec in (
     AlgorithmSpec(Algorithm.GO_EXPLORE, 'greedy', kernel=KERNEL_RETURNS, model=True, heap=True,
                   search=True, warm_startable=False, resumable=False,
                   stops_when_certain=True, costs=True),
+    # Its certain costs-to-goal outlive a request: kept per map and goal, repaired on a change.
+    AlgorithmSpec(Algorithm.GOAL_TREE, 'greedy', kernel=KERNEL_TREE, warm_startable=False,
+                  resumable=False, stops_when_certain=True, costs=True),
 )}
 ALGORITHMS: Tuple[str, ...] = tuple(REGISTRY)
 

@@ -19,14 +19,14 @@ Every random number comes from the NumPy Generator passed in, so the same seed g
 Q-table and path, compiled or not (``NUMBA_DISABLE_JIT=1``).
 """
 
-from dataclasses import dataclass
 import json
 import time
 from typing import Dict, List, Optional
 
-from aeq_ros.core.algorithms import ALGORITHMS, KERNEL_RETURNS, spec_of
+from aeq_ros.core.algorithms import ALGORITHMS, KERNEL_RETURNS, KERNEL_TREE, spec_of
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import REWARD_GOAL
+from aeq_ros.core.episode_result import EpisodeResult
 from aeq_ros.core.go_explore import (
     begin_run, explore_fields, model_values, P_GOAL_COST, path_to, Search, UNREACHABLE)
 from aeq_ros.core.grid import Cell, Grid
@@ -38,6 +38,7 @@ from aeq_ros.core.paths import count_turns
 from aeq_ros.core.planning_grid import squared_distances
 from aeq_ros.core.search import shortest_path_length
 from aeq_ros.core.sweeping import UNKNOWN
+from aeq_ros.core.tree_trainer import TreeTrainer
 from aeq_ros.core.trainer_arrays import (
     checked_saved_state, grow_history, heap_arrays, HISTORY_ROOM, initial_values,
     kernel_settings, model_arrays, new_counters, new_history, path_arrays, saved_whole_number,
@@ -48,21 +49,6 @@ import numpy as np
 # go_explore's first chunk under a time limit, in returns; later ones follow the measured pace.
 FIRST_RETURNS = 256
 ALL_RETURNS = 2**62
-
-
-@dataclass
-class EpisodeResult:
-    """What one training episode did, and the greedy path after it."""
-
-    episode: int
-    success: bool
-    steps: int
-    episode_return: float
-    epsilon: float
-    alpha: float
-    path_length: Optional[int]
-    converged: bool
-    elapsed_s: float
 
 
 class Trainer:
@@ -391,7 +377,22 @@ def warm_up() -> None:
     squared_distances(grid.blocked)
     shortest_path_length(grid)
     for algorithm in ALGORITHMS:
-        trainer = Trainer(grid, LearnerConfig(algorithm=algorithm, episodes=2, T1=1, T2=1, T3=1))
+        trainer = new_trainer(grid, LearnerConfig(algorithm=algorithm, episodes=2, T1=1, T2=1,
+                                                  T3=1))
         trainer.train()
         trainer.train(1, max_seconds=1.0)
         trainer.value_table()
+
+
+def new_trainer(grid: Grid, config: LearnerConfig, rng: Optional[np.random.Generator] = None,
+                initial_q: Optional[np.ndarray] = None, tree=None, checked: bool = False):
+    """
+    Return the run of ``config.algorithm`` on ``grid``: a Trainer, or the lasting learner's.
+
+    The registry entry's kernel decides; ``tree`` is what a lasting learner kept of this map and
+    goal (``tree_trainer.TreeMemory``), the others take a seeded Generator and a warm start;
+    ``checked``: the settings were validated already (the lasting learner then skips it).
+    """
+    if spec_of(config.algorithm).kernel == KERNEL_TREE:
+        return TreeTrainer(grid, config, tree, checked)
+    return Trainer(grid, config, rng, initial_q)

@@ -15,7 +15,7 @@
 """Cells, poses and paths to and from metres in the map frame (aeq_ros.messages)."""
 
 import math
-from typing import List, Optional, Union
+from typing import List, Optional, Sequence, Union
 
 from aeq_ros.core.grid import Cell
 from aeq_ros.core.planning_grid import GridGeometry
@@ -90,7 +90,8 @@ def cell_pose(cell: Cell, info: Placement, frame_id: str, stamp,
     return pose
 
 
-def path_to_msg(cells: List[Cell], info: Placement, frame_id: str, stamp) -> Path:
+def path_to_msg(cells: Union[Sequence[Cell], np.ndarray], info: Placement, frame_id: str,
+                stamp) -> Path:
     """
     One pose per cell centre from start to goal, each facing the direction of travel.
 
@@ -101,7 +102,7 @@ def path_to_msg(cells: List[Cell], info: Placement, frame_id: str, stamp) -> Pat
     msg = Path()
     msg.header.frame_id = frame_id
     msg.header.stamp = stamp
-    if not cells:
+    if len(cells) == 0:
         return msg
     centres = _geometry(info).centres_of(np.asarray(cells, dtype=np.float64).reshape(-1, 2))
     moves = np.diff(centres, axis=0)
@@ -116,6 +117,48 @@ def path_to_msg(cells: List[Cell], info: Placement, frame_id: str, stamp) -> Pat
             pose.pose.orientation.z, pose.pose.orientation.w = math.sin(half), math.cos(half)
         msg.poses.append(pose)
     return msg
+
+
+class PlanMessages:
+    """
+    Plans as Path messages, the poses a plan shares with the last one built taken from it.
+
+    A driving robot asks again from a little further along: its new plan is the old one's
+    tail, or ends on it after a detour. The poses of that common tail are the same messages
+    (the same positions and headings: a pose faces the move that leaves it), so only the
+    poses before it are built; the result equals :func:`path_to_msg`'s but for the stamps of
+    the shared poses (the path's own header has the new one).
+    """
+
+    def __init__(self):
+        self._cells: Optional[np.ndarray] = None
+        self._poses: list = []
+        self._key = None
+
+    def message(self, cells: Union[Sequence[Cell], np.ndarray], info: Placement,
+                frame_id: str, stamp) -> Path:
+        """Return the plan of ``cells`` as a Path stamped ``stamp``, as path_to_msg builds it."""
+        array = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        key = (_geometry(info), frame_id)
+        shared = self._shared_tail(array) if key == self._key else 0
+        if shared < 2:  # nothing to share: build it whole, and keep it for the next
+            msg = path_to_msg(array, info, frame_id, stamp)
+            self._cells, self._poses, self._key = array, list(msg.poses), key
+            return msg
+        msg = Path(header=Header(frame_id=frame_id, stamp=stamp))
+        own = len(array) - shared
+        head = path_to_msg(array[:own + 1], info, frame_id, stamp).poses[:own] if own else []
+        msg.poses = head + self._poses[len(self._poses) - shared:]
+        return msg
+
+    def _shared_tail(self, array: np.ndarray) -> int:
+        """Return how many cells ``array`` ends with that the kept plan ends with too."""
+        kept = self._cells
+        if kept is None or len(array) == 0:
+            return 0
+        length = min(len(kept), len(array))
+        same = np.all(kept[len(kept) - length:] == array[len(array) - length:], axis=1)[::-1]
+        return length if same.all() else int(np.argmin(same))
 
 
 def path_cells(msg: Path, info: Placement) -> List[Optional[Cell]]:
