@@ -20,7 +20,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from aeq_ros.core.config import derive_for_grid, LearnerConfig
 from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer
+from aeq_ros.core.learners import new_trainer, Trainer
 from aeq_ros.core.paths import count_turns
 import numpy as np
 
@@ -42,7 +42,7 @@ def train_run(grid: Grid, config: LearnerConfig, initial_q: Optional[np.ndarray]
     it misses the goal), or with ``greedy_only`` the greedy path after the last episode.
     """
     config = derive_for_grid(config, grid.rows, grid.cols)[0]
-    trainer = Trainer(grid, config, initial_q=initial_q)
+    trainer = new_trainer(grid, config, initial_q=initial_q)
     began = time.perf_counter()
     if max_env_steps is None:
         trainer.train()
@@ -57,7 +57,7 @@ def train_run(grid: Grid, config: LearnerConfig, initial_q: Optional[np.ndarray]
     if convergence is not None:
         convergence_steps = int(trainer.history['steps'][:convergence + 1].sum())
     if convergence is not None and time_convergence:
-        replay = Trainer(grid, config, initial_q=initial_q)
+        replay = new_trainer(grid, config, initial_q=initial_q)
         began = time.perf_counter()
         replay.train(convergence + 1)
         convergence_time = time.perf_counter() - began
