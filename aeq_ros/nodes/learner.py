@@ -128,11 +128,11 @@ class Learner(SettingsNode, Node):
             self.finish()
 
     def finish(self) -> None:
-        ending = decide_end(self.session)
+        self.plans.answer(self.outputs.last_plan)  # first: a request waits for it
+        ending = decide_end(self.session)  # the summary may compute the optimum it names
         self.get_logger().info(ending.summary)
         self.get_logger().debug(f'run {self.session.run_id} plan: {self.session.final_path()}')
         self.outputs.ended(ending)
-        self.plans.answer(self.outputs.last_plan)
         self.outputs.publish_views()  # after the answer: large maps take time
         self.end_if_scripted(ending.exit_code)
 
