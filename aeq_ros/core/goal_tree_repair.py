@@ -70,41 +70,64 @@ def _changes(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
 
 
 @njit(cache=True)
-def _invalid_here(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray, cell: int,
-                  threshold: float) -> bool:
-    """Whether a certain cell's own cost may be wrong on the new map (not its parents')."""
-    blocked, costs, cost_to_goal, _, toward, _, _, _, _, _ = fields
-    cols = blocked.shape[1]
-    row, col = cell // cols, cell % cols
-    if new_blocked[row, col] or cost_to_goal[cell] > threshold:
-        return True
-    move = toward[cell]
-    if move == NO_MOVE:
-        return False
-    next_row, next_col = row + MOVE_ROW_OFFSETS[move], col + MOVE_COL_OFFSETS[move]
-    if new_blocked[next_row, next_col] or costs[next_row, next_col] != \
-            new_costs[next_row, next_col]:
-        return True  # the tree edge is dearer (or cheaper, which T covers too)
-    return move >= 4 and (new_blocked[row, next_col] or new_blocked[next_row, col])
+def _drop_seeds(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
+                threshold: float) -> None:
+    """
+    Mark DROPPED every certain cell whose own cost may be wrong on the new map.
+
+    That is a cell now blocked, one whose tree edge enters a changed cell (dearer or, which T
+    covers too, cheaper), one whose diagonal tree edge cuts a corner now blocked, and, when T is
+    finite, every cell above T. All but the last are changed cells or their neighbours.
+    """
+    blocked, costs, cost_to_goal, _, toward, state, _, _, counters, _ = fields
+    rows, cols = blocked.shape
+    moves = counters[C_MOVES]
+    if threshold < np.inf:
+        for cell in range(state.size):
+            if state[cell] == SURE and cost_to_goal[cell] > threshold:
+                state[cell] = DROPPED
+    for row in range(rows):
+        for col in range(cols):
+            was, now = blocked[row, col], new_blocked[row, col]
+            if was == now and (now or costs[row, col] == new_costs[row, col]):
+                continue
+            cell = row * cols + col
+            if state[cell] == SURE and now:
+                state[cell] = DROPPED
+            for move in range(moves):
+                near_row, near_col = row - MOVE_ROW_OFFSETS[move], col - MOVE_COL_OFFSETS[move]
+                if near_row < 0 or near_col < 0 or near_row >= rows or near_col >= cols:
+                    continue
+                near = near_row * cols + near_col
+                if state[near] != SURE:
+                    continue
+                if toward[near] == move:
+                    state[near] = DROPPED  # its tree edge enters the changed cell
+                    continue
+                edge = toward[near]
+                if now and edge >= 4 and edge != NO_MOVE:
+                    to_row = near_row + MOVE_ROW_OFFSETS[edge]
+                    to_col = near_col + MOVE_COL_OFFSETS[edge]
+                    if (to_row == row and near_col == col) or (near_row == row and
+                                                               to_col == col):
+                        state[near] = DROPPED  # its diagonal tree edge cuts this corner
 
 
 @njit(cache=True)
-def _judge(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
-           threshold: float) -> None:
-    """Mark every certain cell KEPT or DROPPED: dropped if it or a cell above it is invalid."""
-    blocked, _, _, _, toward, state, _, _, _, _ = fields
+def _judge(fields: tuple) -> None:
+    """Mark every certain cell KEPT or DROPPED: dropped if a cell on its chain up is dropped."""
+    blocked, _, _, _, toward, state, _, _, counters, _ = fields
     cols = blocked.shape[1]
+    goal = counters[C_GOAL]
+    if state[goal] == SURE:
+        state[goal] = KEPT
     for cell in range(state.size):
         if state[cell] != SURE:
             continue
-        top = cell  # walk up to a judged cell, an invalid one or the root
-        while state[top] == SURE and not _invalid_here(fields, new_blocked, new_costs, top,
-                                                       threshold) and toward[top] != NO_MOVE:
+        top = cell  # walk up to a judged cell: the goal is one
+        while state[top] == SURE:
             move = toward[top]
             top += MOVE_ROW_OFFSETS[move] * cols + MOVE_COL_OFFSETS[move]
-        if state[top] == SURE:
-            state[top] = DROPPED if _invalid_here(fields, new_blocked, new_costs, top,
-                                                  threshold) else KEPT
         verdict = state[top]
         walk = cell
         while walk != top:
@@ -127,7 +150,8 @@ def repair_kernel(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
     if new_blocked[goal // cols, goal % cols]:
         summary[S_REBUILT] = 1  # nothing can stay: start again from nothing
     else:
-        _judge(fields, new_blocked, new_costs, threshold)
+        _drop_seeds(fields, new_blocked, new_costs, threshold)
+        _judge(fields)
     kept = 0
     for cell in range(state.size):
         if state[cell] == KEPT and summary[S_REBUILT] == 0:

@@ -95,14 +95,14 @@ def open_goal(fields: tuple) -> None:
     sift_up(heap, position, key, cost_to_goal, position[goal])
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def entry_costs(costs: np.ndarray, multiplier: float, row: int, col: int):
     """Return the costs of a straight and a diagonal move into a cell, as step_cost's."""
     travel = multiplier * float(costs[row, col]) / MAX_COST
     return 1.0 * (1.0 + travel), DIAGONAL * (1.0 + travel)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def try_moves_into(fields: tuple, cell: int, through_cell: float, aim: int) -> None:
     """
     Try every move into ``cell`` (certain, cost ``through_cell``) from a cell not yet certain.
