@@ -134,6 +134,10 @@ class GoalTree:
         """Return how many cells' costs to the goal are certain now."""
         return int(self.arrays.counters[C_CERTAIN])
 
+    def certain_mask(self) -> np.ndarray:
+        """Return which cells' costs to the goal are certain, one flag per cell (row-major)."""
+        return self.arrays.state == SURE
+
     def plan(self, start: Tuple[int, int], max_expansions: Optional[int] = None) -> int:
         """
         Learn until ``start``'s cost is certain; return CERTAIN, UNREACHABLE or MORE.
