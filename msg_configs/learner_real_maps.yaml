@@ -7,7 +7,9 @@
 # diagnostics when there is none). prioritized_sweeping, the learner before it, stays for
 # comparison (algorithm: prioritized_sweeping, planning_steps: 0, connectivity: 4,
 # inflation_radius: 0.0).
-learner:
+# Keyed /** so that one file serves the learner and nav2's planner_server (aeq_ros's planner,
+# whose defaults are these settings, with max_training_s 5.0 a goal): both read every key.
+/**:
   ros__parameters:
     algorithm: go_explore
     derive_from_map: true      # the episode budget from the planning grid's size
@@ -19,4 +21,3 @@ learner:
     collision_ends_episode: false  # for prioritized_sweeping; go_explore never restarts anyway
     robot_radius: 0.0          # your robot's radius in metres (e.g. 0.15 for a TurtleBot3)
     planning_resolution: 0.0   # 0: the map's own; e.g. 0.1 plans on 2 x 2 cells of a 0.05 m map
-    warm_start: false          # a new map restarts cold: the model belongs to the old one

@@ -23,15 +23,24 @@ and installed with CMake into the prefix of the interpreter that runs this scrip
 where the wheels put ament_cmake and rosidl), the two side by side. Exit status 0: built; 1:
 it failed, and the log's end is shown; 2: something needed is missing, and what is said. A real
 Jazzy install needs none of this: its nav2_msgs and bond are used (package.xml depends on them).
+
+Two builds at once (two ``make interfaces``) take turns: each holds an exclusive lock on a file
+in the venv (fcntl) while it builds; the packages are installed into a temporary folder first
+(CMake's DESTDIR) and moved into the venv file by file once both built, and a hash of
+interfaces/ is written beside them last. A build that finds that hash current, after waiting
+for the lock, says so and exits 0 without building again.
 """
 
 import argparse
+import fcntl
+import hashlib
 import os
 import re
 import shutil
 import subprocess
 import sys
 import sysconfig
+import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -88,6 +97,42 @@ def build_env(prefix: str):
     return env
 
 
+def sources_hash() -> str:
+    """Return a hash of every file under interfaces/ (names and contents)."""
+    digest = hashlib.sha256()
+    for folder, dirs, files in sorted(os.walk(INTERFACES)):
+        dirs.sort()
+        for name in sorted(files):
+            path = os.path.join(folder, name)
+            digest.update(os.path.relpath(path, INTERFACES).encode() + b'\0')
+            with open(path, 'rb') as source:
+                digest.update(source.read() + b'\0')
+    return digest.hexdigest()
+
+
+def built_hash_path(prefix: str) -> str:
+    """Where the hash of the interfaces built into ``prefix`` is kept."""
+    return os.path.join(prefix, '.aeq_ros-interfaces.sha256')
+
+
+def is_built(prefix: str, wanted: str) -> bool:
+    """Whether ``prefix`` holds a finished build of the interfaces of hash ``wanted``."""
+    try:
+        with open(built_hash_path(prefix)) as kept:
+            return kept.read().strip() == wanted
+    except OSError:
+        return False
+
+
+def move_into(staged_prefix: str, prefix: str) -> None:
+    """Move every file of a staged install into ``prefix``, each replaced at once."""
+    for folder, _, files in os.walk(staged_prefix):
+        target = os.path.join(prefix, os.path.relpath(folder, staged_prefix))
+        os.makedirs(target, exist_ok=True)
+        for name in files:
+            os.replace(os.path.join(folder, name), os.path.join(target, name))
+
+
 def start_build(package: str, build_dir: str, prefix: str, env):
     """Start configuring, building and installing one package; return (process, log path)."""
     source, binary = os.path.join(INTERFACES, package), os.path.join(build_dir, package)
@@ -98,7 +143,7 @@ def start_build(package: str, build_dir: str, prefix: str, env):
          f'-DPython3_EXECUTABLE={sys.executable}', '-DBUILD_TESTING=OFF',
          '-DCMAKE_BUILD_TYPE=Release'],
         ['cmake', '--build', binary, '--parallel', str(os.cpu_count() or 1)],
-        ['cmake', '--install', binary]]
+        ['cmake', '--install', binary]]  # under env's DESTDIR
     script = ' && '.join(' '.join(_quoted(word) for word in step) for step in steps)
     log = open(log_path, 'w')
     process = subprocess.Popen(['sh', '-c', script], stdout=log, stderr=subprocess.STDOUT,
@@ -123,10 +168,30 @@ def main(argv=None) -> int:
         print('build_interfaces: cannot build nav2_msgs and bond, so the planner and its tests '
               'cannot run: ' + '; '.join(problems), file=sys.stderr)
         return 2
+    os.makedirs(args.build_dir, exist_ok=True)
+    with open(os.path.join(prefix, '.aeq_ros-interfaces.lock'), 'w') as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # a second build waits here for the first
+        wanted = sources_hash()
+        if is_built(prefix, wanted):
+            print(f'build_interfaces: nav2_msgs and bond are already built into {prefix}')
+            return 0
+        staging = tempfile.mkdtemp(prefix='install-', dir=args.build_dir)
+        try:
+            code = build(args.build_dir, prefix, staging)
+            if code == 0:
+                move_into(os.path.join(staging, prefix.lstrip(os.sep)), prefix)
+                with open(built_hash_path(prefix), 'w') as kept:
+                    kept.write(wanted + '\n')
+            return code
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+
+
+def build(build_dir: str, prefix: str, staging: str) -> int:
+    """Build both packages for ``prefix``, installed under ``staging``; return the status."""
     began = time.monotonic()
-    env = build_env(prefix)
-    builds = {package: start_build(package, args.build_dir, prefix, env)
-              for package in PACKAGES}
+    env = dict(build_env(prefix), DESTDIR=staging)
+    builds = {package: start_build(package, build_dir, prefix, env) for package in PACKAGES}
     failed = []
     for package, (process, log_path) in builds.items():
         if process.wait() != 0:

@@ -25,6 +25,12 @@ active while it dies. Each side's state, from "waiting for sister":
 - breaking the bond (``die``): awaiting the sister's death, sending dead statuses every
   DEAD_PUBLISH_PERIOD, until the sister's dead status or the disconnect timeout: dead.
 
+As bondcpp, the first other instance heard is the sister, and statuses from any third instance
+of the same bond id (a stray peer, a second node of the same name) are ignored. Unlike bondcpp,
+a bond that died waiting (no sister within the connect timeout) re-forms when a sister is heard
+at last: nav2's lifecycle_manager may come after the planner. What a caller should log (a
+third instance ignored, the bond broken and why, re-formed) is queued in ``notes``.
+
 nav2's lifecycle_manager bonds with each managed node after activating it (bond id: the node's
 name, heartbeat period 0.1 s, its ``bond_timeout`` as heartbeat timeout) and checks the bond
 every 0.2 s; a nav2 server makes its side on activation and breaks it on deactivation, its own
@@ -32,7 +38,7 @@ heartbeat timeout disabled. Times are seconds on any monotonic clock the caller 
 """
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import List, Optional
 
 WAITING = 'waiting for sister'
 ALIVE = 'alive'
@@ -73,6 +79,9 @@ class Bond:
         self._last_heartbeat: Optional[float] = None
         self._dying_since: Optional[float] = None
         self._next_send = now
+        self._gave_up_waiting = False  # dead on the connect timeout: a late sister re-forms it
+        self._ignored: set = set()  # third instances already noted
+        self.notes: List[str] = []
 
     @property
     def broken(self) -> bool:
@@ -88,13 +97,25 @@ class Bond:
         """
         Take a status from the topic; return whether to send a dead status back at once.
 
-        Statuses of other bonds and this side's own are ignored.
+        Statuses of other bonds, this side's own and a third instance's are ignored.
         """
         if bond_id != self.bond_id or instance_id == self.instance_id:
             return False
         if not self.sister_instance_id:
             self.sister_instance_id = instance_id
+        elif instance_id != self.sister_instance_id:
+            if instance_id not in self._ignored:
+                self._ignored.add(instance_id)
+                self.notes.append(
+                    f'ignoring bond {bond_id!r} statuses from a third instance {instance_id} '
+                    f'(the sister is {self.sister_instance_id}; a bond has two instances)')
+            return False
         if active:
+            if self.state == DEAD and self._gave_up_waiting:
+                self._gave_up_waiting = False
+                self.state, self._next_send = ALIVE, now
+                self.notes.append(f'bond {bond_id!r} formed after the connect timeout: the '
+                                  f'sister {instance_id} came late')
             if self.state in (WAITING, ALIVE):
                 self.state, self._last_heartbeat = ALIVE, now
             return False
@@ -106,6 +127,7 @@ class Bond:
 
     def die(self, now: float) -> None:
         """Break the bond: dead at once if it never formed, else await the sister's death."""
+        self._gave_up_waiting = False
         if self.state == WAITING:
             self._die_now('broken before the sister was heard')
         elif self.state == ALIVE:
@@ -119,7 +141,9 @@ class Bond:
         """
         times = self.times
         if self.state == WAITING and now - self._started >= times.connect_timeout:
-            self._die_now(f'no sister within the connect timeout of {times.connect_timeout:g} s')
+            self._die_now(f'no sister within the connect timeout of {times.connect_timeout:g} s'
+                          '; a sister heard later forms it')
+            self._gave_up_waiting = True
         elif (self.state == ALIVE and times.heartbeat_timeout > 0
               and now - self._last_heartbeat >= times.heartbeat_timeout):
             self._die_now(f'no heartbeat for {times.heartbeat_timeout:g} s')
@@ -135,3 +159,4 @@ class Bond:
 
     def _die_now(self, why: str) -> None:
         self.state, self.why = DEAD, why
+        self.notes.append(f'bond {self.bond_id!r} broken: {why}')

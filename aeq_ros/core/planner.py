@@ -16,33 +16,49 @@
 The nav2 planner's decisions, without ROS: settings, which goal plans, and each goal's answer.
 
 The planner node serves nav2's ComputePathToPose with a PlanningSession. One goal plans at a
-time, the newest: an older one stops at its next check (preempted), as does a goal whose cancel
-was requested. A goal on the map, start and goal of the last run is answered from what that run
-learned, without training; any other starts a run (or goes on with an interrupted one) and trains
-in short chunks, so that a stop is seen within one chunk. The answer names nav2's error code
-(core.endpoints' names); the node turns each name into nav2's number through the action's own
-constants.
+time, as in nav2's SimpleActionServer: a goal that arrives while another plans waits in the one
+pending slot, without a thread, and preempts the one that plans (it stops at its next check and
+is aborted); a newer goal still takes the slot from it (the displaced one is aborted at once).
+A cancel stops a goal at its next check; a deactivation stops every goal with its reason. A goal
+on the map, start and goal of the last run is answered from what that run learned, without
+training; any other starts a run (or goes on with an interrupted one) and trains in short
+chunks, so that a stop, or a newer map, is seen within one chunk: a newer map restarts the plan
+on it, and an answer is only sent on the map held when it is sent. The answer names nav2's
+error code (core.endpoints' names); the node turns each name into nav2's number through the
+action's own constants.
 """
 
 from dataclasses import dataclass, field, fields, make_dataclass
+import os
 import threading
 import time
-from typing import Callable, List, Optional, Tuple
+from typing import Callable, Hashable, List, Optional, Tuple
 
-from aeq_ros.core.config import _setting, LearnerConfig
-from aeq_ros.core.endpoints import (INVALID_PLANNER, NO_VALID_PATH, PlanError, TF_ERROR, TIMEOUT,
-                                    UNKNOWN)
+from aeq_ros.core.config import _setting, LearnerConfig, LearnerNodeConfig
+from aeq_ros.core.endpoints import INVALID_PLANNER, PlanError, TF_ERROR, UNKNOWN
 from aeq_ros.core.grid import Cell
+from aeq_ros.core.params_file import node_parameters_of
+from aeq_ros.core.scenes import scenes_dir
 from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
+import numpy as np
 
 CANCELED = 'canceled'
 PREEMPTED = 'preempted'
-# Longest stretch of training between two checks for a cancel or a newer goal.
+# Longest stretch of training between two checks for a cancel, a newer goal or a newer map.
 CHUNK_S = 0.02
-# The training settings the planner starts from: the real-maps preset
-# (msg_configs/learner_real_maps.yaml), with a time budget per goal.
-PLANNER_TRAINING = {'algorithm': 'prioritized_sweeping', 'derive_from_map': True,
-                    'planning_steps': 0, 'max_training_s': 5.0}
+# The one preset file of learner and planner_server (keyed /**): the planner's defaults.
+REAL_MAPS_PRESET = os.path.join(os.path.dirname(scenes_dir()), 'learner_real_maps.yaml')
+# A goal's time budget: nav2's planners answer within a second or so; the preset's 60 s is
+# for a learner that trains once on a map.
+GOAL_BUDGET_S = 5.0
+
+
+def preset_training(path: str = REAL_MAPS_PRESET) -> dict:
+    """Return the training settings of the real-maps preset, with a goal's time budget."""
+    names = {spec.name for spec in fields(LearnerConfig)}
+    values = {name: value for name, value in node_parameters_of(path, 'planner_server').items()
+              if name in names}
+    return dict(values, max_training_s=GOAL_BUDGET_S)
 
 
 def with_defaults(settings_class: type, name: str, **defaults) -> type:
@@ -55,7 +71,9 @@ def with_defaults(settings_class: type, name: str, **defaults) -> type:
     return make_dataclass(name, changed, bases=(settings_class,))
 
 
+PLANNER_TRAINING = preset_training()
 PlannerTrainingConfig = with_defaults(LearnerConfig, 'PlannerTrainingConfig', **PLANNER_TRAINING)
+_MAX_CELLS = LearnerNodeConfig.__dataclass_fields__['max_cells']
 
 
 @dataclass
@@ -71,6 +89,7 @@ class PlannerConfig:
                                      "map's frame where tf2_ros is installed")
     bond_heartbeat_period: float = _setting(0.1, "seconds between the bond's heartbeats to "
                                             "nav2's lifecycle_manager; 0: no bond", 0.0, 10.0)
+    max_cells: int = field(default=_MAX_CELLS.default, metadata=_MAX_CELLS.metadata)
 
 
 @dataclass
@@ -81,29 +100,70 @@ class PlanAnswer:
     code: str = ''
     message: str = ''
     learned: bool = False  # answered from the last run, without training
-    stopped: str = ''  # CANCELED or PREEMPTED: no answer is sent for it
+    stopped: str = ''  # CANCELED, PREEMPTED or a deactivation's reason: aborted or canceled
     seconds: float = 0.0
+    restarts: int = 0  # newer maps that restarted the plan
 
 
 class GoalOrder:
-    """Which goal may plan: the newest accepted one, one at a time."""
+    """
+    Which goal plans: one at a time, one more pending (nav2's SimpleActionServer's two slots).
+
+    No goal waits in a thread: :meth:`arrive` and :meth:`done` return the goals to start now
+    (the node starts their execution); a goal started while it is not the one that plans is
+    answered at once as preempted. Keys are compared by identity.
+    """
 
     def __init__(self):
-        self._newest = None
-        self._lock = threading.Lock()
-        self.planning = threading.Lock()  # held by the goal that plans
+        self._planning: Optional[Hashable] = None
+        self._pending: Optional[Hashable] = None
+        self._closed = ''  # why no goal may plan now ('' when goals may)
+        self._idle = threading.Condition()
 
-    def arrive(self, key) -> None:
-        """Make ``key`` the newest goal: every older one stops at its next check."""
-        with self._lock:
-            self._newest = key
+    def open(self) -> None:
+        """Let goals plan (activation)."""
+        with self._idle:
+            self._closed = ''
+
+    def arrive(self, key) -> list:
+        """Take goal ``key``; return the goals to start now (itself, or one it displaced)."""
+        with self._idle:
+            if self._planning is None:
+                self._planning = key
+                return [key]
+            displaced, self._pending = self._pending, key
+            return [] if displaced is None else [displaced]
+
+    def done(self, key) -> list:
+        """Goal ``key`` has been answered; return the goals to start now (the pending one)."""
+        with self._idle:
+            if self._planning is not key:
+                return []
+            self._planning, self._pending = self._pending, None
+            self._idle.notify_all()
+            return [] if self._planning is None else [self._planning]
 
     def stop_reason(self, key, cancel_requested: bool) -> str:
-        """Return why goal ``key`` must stop now (CANCELED, PREEMPTED), or ''."""
+        """Return why goal ``key`` must stop now (CANCELED, PREEMPTED, closed's reason), or ''."""
         if cancel_requested:
             return CANCELED
-        with self._lock:
-            return '' if key == self._newest else PREEMPTED
+        with self._idle:
+            if self._closed:
+                return self._closed
+            if self._planning is not key or self._pending is not None:
+                return PREEMPTED
+            return ''
+
+    def close(self, why: str, timeout: float) -> Tuple[list, bool]:
+        """
+        Stop every goal for reason ``why``: return the pending one to start (to be answered
+        with it) and whether the one that plans was answered within ``timeout`` seconds.
+        """
+        with self._idle:
+            self._closed = why
+            pending, self._pending = self._pending, None
+            answered = self._idle.wait_for(lambda: self._planning is None, timeout)
+            return ([] if pending is None else [pending]), answered
 
 
 def planner_id_problem(requested: str, served: str) -> Optional[str]:
@@ -113,23 +173,43 @@ def planner_id_problem(requested: str, served: str) -> Optional[str]:
     return f'planner_id {requested!r} is not served here; this planner is {served!r}'
 
 
-def plan_goal(session: PlanningSession, map_input: Optional[MapInput],
+def path_problem(session: PlanningSession, cells: List[Cell]) -> Optional[str]:
+    """Say why ``cells`` is no plan on the session's planning grid (None when it is one)."""
+    if not cells:
+        return None
+    at = np.asarray(cells)
+    rows, cols = session.blocked.shape
+    inside = (at[:, 0] >= 0) & (at[:, 0] < rows) & (at[:, 1] >= 0) & (at[:, 1] < cols)
+    if not inside.all():
+        return 'the plan leaves the map it was checked on'
+    blocked = np.flatnonzero(session.blocked[at[:, 0], at[:, 1]])
+    if blocked.size:
+        return (f'the plan crosses {blocked.size} blocked cells of the map it was checked on '
+                f'(first: {tuple(int(v) for v in at[blocked[0]])})')
+    return None
+
+
+def plan_goal(session: PlanningSession, current_map: Callable[[], Optional[MapInput]],
               start: Optional[PoseInput], goal: PoseInput, stop: Callable[[], str],
-              planner_ids: Tuple[str, str] = ('', ''), no_start: str = '') -> PlanAnswer:
+              planner_ids: Tuple[str, str] = ('', ''), no_start: str = '',
+              no_map: str = 'no map has been received yet') -> PlanAnswer:
     """
     Answer one goal with the session: from the last run, or by training until done or ``stop``.
 
-    ``stop`` is called before and between chunks of training and returns CANCELED, PREEMPTED
-    or ''. ``planner_ids`` are the goal's and the one served; a start of None is the robot's
-    pose, unknown for the reason ``no_start`` (TF_ERROR, as nav2 when TF has no robot pose).
+    ``current_map`` returns the map held now (None: none, for the reason ``no_map``); it is
+    asked between chunks, and a newer map restarts the plan on it (``set_inputs``, ``begin``).
+    ``stop`` is called before and between chunks of training and returns CANCELED, PREEMPTED,
+    another reason, or ''. ``planner_ids`` are the goal's and the one served; a start of None
+    is the robot's pose, unknown for the reason ``no_start`` (TF_ERROR, as nav2 when TF has no
+    robot pose).
     """
     began = time.perf_counter()
-    answer = _plan(session, map_input, start, goal, stop, planner_ids, no_start)
+    answer = _plan(session, current_map, start, goal, stop, planner_ids, no_start, no_map)
     answer.seconds = time.perf_counter() - began
     return answer
 
 
-def _plan(session, map_input, start, goal, stop, planner_ids, no_start) -> PlanAnswer:
+def _plan(session, current_map, start, goal, stop, planner_ids, no_start, no_map) -> PlanAnswer:
     stopped = stop()
     if stopped:
         return PlanAnswer(stopped=stopped, message=f'{stopped} before it began')
@@ -138,32 +218,36 @@ def _plan(session, map_input, start, goal, stop, planner_ids, no_start) -> PlanA
         return PlanAnswer(code=INVALID_PLANNER, message=f'{INVALID_PLANNER}: {problem}')
     if start is None:
         return PlanAnswer(code=TF_ERROR, message=f'{TF_ERROR}: {no_start}')
-    if map_input is None:
-        return PlanAnswer(code=UNKNOWN, message=f'{UNKNOWN}: no map has been received yet')
-    session.set_inputs(map_input, start, goal)
-    if session.unchanged() and not session.training:
-        return PlanAnswer(cells=session.trainer.final_path() or [], learned=True)
-    if not session.unchanged():
-        try:
-            run = session.begin()
-        except PlanError as error:
-            return PlanAnswer(code=error.code, message=str(error))
-        if run.trivial:
-            return PlanAnswer(cells=[session.start])
-    while session.training:
-        stopped = stop()
-        if stopped:
-            return PlanAnswer(stopped=stopped, message=f'{stopped} after '
-                              f'{session.trainer.episode} episodes')
-        session.train_for(CHUNK_S)
-    trainer = session.trainer
-    path = trainer.final_path()
-    if path is not None:
-        return PlanAnswer(cells=path)
-    if trainer.out_of_time:
-        return PlanAnswer(code=TIMEOUT, message=(
-            f'{TIMEOUT}: no path to the goal within max_training_s '
-            f'({trainer.config.max_training_s:g} s, {trainer.episode} episodes)'))
-    return PlanAnswer(code=NO_VALID_PATH, message=(
-        f'{NO_VALID_PATH}: {trainer.config.algorithm} found no path to the goal in '
-        f'{trainer.episode} episodes, though one exists'))
+    planned, learned, restarts = None, False, -1
+    while True:
+        map_input = current_map()
+        if map_input is None:
+            return PlanAnswer(code=UNKNOWN, message=f'{UNKNOWN}: {no_map}')
+        if map_input is not planned:  # the first map, or a newer one: plan on it
+            planned, restarts = map_input, restarts + 1
+            session.set_inputs(map_input, start, goal)
+            learned = session.unchanged() and not session.training
+            if not session.unchanged():
+                try:
+                    run = session.begin()
+                except PlanError as error:
+                    return PlanAnswer(code=error.code, message=str(error), restarts=restarts)
+                if run.trivial:
+                    return PlanAnswer(cells=[session.start], restarts=restarts)
+            continue
+        if session.training:
+            stopped = stop()
+            if stopped:
+                return PlanAnswer(stopped=stopped, restarts=restarts, message=(
+                    f'{stopped} after {session.trainer.episode} episodes'))
+            session.train_for(CHUNK_S)
+            continue
+        break  # trained on the map held now
+    failure = session.failure()
+    if failure is not None:
+        return PlanAnswer(code=failure.code, message=str(failure), restarts=restarts)
+    cells = session.final_path() or []
+    problem = path_problem(session, cells)
+    if problem:  # never sent: a plan must hold on the map held when it is sent
+        return PlanAnswer(code=UNKNOWN, message=f'{UNKNOWN}: {problem}', restarts=restarts)
+    return PlanAnswer(cells=cells, learned=learned, restarts=restarts)

@@ -52,14 +52,22 @@ class BondLink:
     def _on_status(self, msg: Status) -> None:
         with self.lock:
             ack = self.bond.on_status(msg.id, msg.instance_id, msg.active, self._now())
+        self._say()
         if ack:
             self._send(False)
 
     def _on_tick(self) -> None:
         with self.lock:
             active = self.bond.tick(self._now())
+        self._say()
         if active is not None:
             self._send(active)
+
+    def _say(self) -> None:
+        with self.lock:
+            notes, self.bond.notes = self.bond.notes, []
+        for note in notes:
+            self.node.get_logger().warn(note)
 
     def _send(self, active: bool) -> None:
         times = self.bond.times
@@ -85,6 +93,7 @@ class BondLink:
         """Break the bond (a dead status goes out now) and remove its topic and timer."""
         with self.lock:
             self.bond.die(self._now())
+            self.bond.notes = []  # broken on purpose: nothing to warn about
         self._send(False)
         # The sister hears it before the publisher goes (a vanished one is not waited for long).
         self.publisher.wait_for_all_acked(Duration(seconds=0.5))

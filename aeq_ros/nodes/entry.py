@@ -16,14 +16,16 @@
 The one entry point of the three nodes: init, construct, spin, and a clean end on any signal.
 
 SIGINT or SIGTERM at any moment ends a node with exit code 0 and no traceback. rclpy's own
-handlers shut the context down from another thread, which races a node still being built
-(``RCLError: ... context is invalid``, ``failed to create guard_condition``); so they are
-installed only once the node and its executor exist. Until then a signal is noted, and the node
-ends as soon as it is built: an exception raised at an arbitrary point of the start-up could
-leave a lock held (a hang at shutdown) or come out of an import as another exception. Only a
-second signal, for a start-up that takes too long, raises KeyboardInterrupt. Once rclpy's
-handlers are in, a signal wakes the executor and the spin ends; a failure of rcl once the
-context is down is that same end.
+handlers are never installed: they shut the context down from another thread at once, which
+races a node still being built (``RCLError: ... context is invalid``, ``failed to create
+guard_condition``) and leaves a node that is spinning no context to do its last work in (a
+lifecycle node's dead bond status, a goal's result, ``wait_for_all_acked``). Here a signal is
+noted by a Python handler: during start-up the node ends as soon as it is built (an exception
+raised at an arbitrary point of the start-up could leave a lock held, a hang at shutdown, or
+come out of an import as another exception; only a second signal, for a start-up that takes
+too long, raises KeyboardInterrupt); during the spin, which wakes every SIGNAL_POLL_S to let
+the handler run, the spin ends. The node's ``destroy_node`` then does its last work with the
+context still up, and the context goes down after it.
 
 Once a node is built, two mistakes that would otherwise pass in silence are said: parameters it
 was given but does not declare (``-p episode:=5`` for ``episodes``) are a warning naming them,
@@ -47,7 +49,7 @@ from rclpy.exceptions import InvalidHandle, NameValidationException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
-from rclpy.signals import install_signal_handlers, SignalHandlerOptions
+from rclpy.signals import SignalHandlerOptions
 
 # A node whose end hangs past this (seen now and then on a loaded machine, in DDS's teardown
 # or a spin that a signal did not wake) is ended by os._exit: its own last work (checkpoint,
@@ -63,6 +65,9 @@ FAILED_BY_SHUTDOWN = (rclpy_implementation.RCLError, InvalidHandle)
 BAD_COMMAND_LINE = (rclpy_implementation.RCLError, rclpy_implementation.UnknownROSArgsError,
                     NameValidationException)
 USAGE_ERROR = 2  # as argparse exits on a command line it cannot parse
+# Longest wait of the spin between two looks at the signals (Python runs its handlers only
+# between bytecodes, not while rcl waits).
+SIGNAL_POLL_S = 0.1
 
 
 class CommandLineError(Exception):
@@ -85,7 +90,7 @@ class _Signals:
         if self.starting and not first:  # a start-up that takes too long: cut it short, once
             self.starting = False
             raise KeyboardInterrupt
-        # Otherwise: noted. During the spin, rclpy's handler (installed over this) ends it.
+        # Otherwise: noted; the spin ends at its next look (spin_until_signal).
         if first:
             end_within(END_WATCHDOG_S, 0)
 
@@ -117,10 +122,9 @@ def run_node(node_class: Callable[[], Node], args=None,
             raise
         say_start_up_mistakes(node)
         executor = make_executor()
-        install_signal_handlers(SignalHandlerOptions.ALL)  # from now on, a signal ends the spin
         signals.starting = False
         if signals.received is None:  # else a signal came while the node was being built
-            rclpy.spin(node, executor)
+            spin_until_signal(node, executor, signals)
     except CommandLineError as error:
         rclpy.logging.get_logger(node_class.__name__.lower()).fatal(
             f'refusing to start: ROS cannot use the command line: {error}')
@@ -145,6 +149,16 @@ def run_node(node_class: Callable[[], Node], args=None,
         LAST_WORK_DONE.set()  # what remains is DDS's teardown
         rclpy.try_shutdown()
     return getattr(node, 'exit_code', 0)
+
+
+def spin_until_signal(node: Node, executor: Executor, signals: _Signals) -> None:
+    """Spin ``node`` until a signal is noted or the context goes down."""
+    executor.add_node(node)
+    try:
+        while executor.context.ok() and signals.received is None:
+            executor.spin_once(timeout_sec=SIGNAL_POLL_S)
+    finally:
+        executor.remove_node(node)
 
 
 def end_within(seconds: float, code: int) -> None:

@@ -60,7 +60,7 @@ class Learner(SettingsNode, Node):
                                            (PoseWithCovarianceStamped, 'initialpose', 'start',
                                             RELIABLE)):
             self.create_subscription(msg_type, topic, partial(self.on_pose, what), qos)
-        self.plans = PlanService(self)
+        self.plans = PlanService(self, self.restart, lambda: self.node_config.exit_when_done)
         self.train_timer = self.create_timer(self.node_config.episode_period_s, self.on_train)
         self.train_timer.cancel()
         self.restarts = RestartBurst(self, self.node_config.restart_delay_s, self.restart)

@@ -33,7 +33,7 @@ runs in the node's default group through a guard condition, one callback at a ti
 
 from collections import deque
 import threading
-from typing import Optional
+from typing import Callable, Optional
 
 from aeq_ros.messages.geometry import pose_input
 from nav_msgs.msg import Path
@@ -62,18 +62,23 @@ class PendingRequest:
 
 
 class PlanService:
-    """Queue GetPlan requests on a learner and answer each with the plan its run ends with."""
+    """
+    Queue GetPlan requests on a node and answer each with the plan its run ends with.
 
-    def __init__(self, learner):
-        self.learner = learner
+    ``restart(why)`` starts a run on the request that trains (in the node's default group);
+    ``scripted()`` says whether the node runs one scripted run (then every request is refused).
+    """
+
+    def __init__(self, node, restart: Callable[[str], None], scripted: Callable[[], bool]):
+        self.node, self.restart, self.scripted = node, restart, scripted
         self.requests = deque()
         self.lock = threading.Lock()
-        self.wake = learner.create_guard_condition(self.begin_next)
-        learner.create_service(GetPlan, 'get_plan', self.on_request, qos_profile=EVERY_REQUEST,
-                               callback_group=ReentrantCallbackGroup())
+        self.wake = node.create_guard_condition(self.begin_next)
+        node.create_service(GetPlan, 'get_plan', self.on_request, qos_profile=EVERY_REQUEST,
+                            callback_group=ReentrantCallbackGroup())
 
     def on_request(self, request: GetPlan.Request, response: GetPlan.Response):
-        if self.learner.node_config.exit_when_done:
+        if self.scripted():
             return self.refuse(response, 'this learner runs one scripted run (exit_when_done) '
                                'and ends with it; start one without exit_when_done to plan on '
                                'request')
@@ -87,14 +92,14 @@ class PlanService:
                                'waiting')
         self.wake.trigger()
         while not pending.answered.wait(0.5):
-            if not self.learner.context.ok():  # shutting down
+            if not self.node.context.ok():  # shutting down
                 return response
         response.plan = pending.plan
         return response
 
     def refuse(self, response: GetPlan.Response, why: str) -> GetPlan.Response:
         """Log why a request is not trained on, and answer it with the empty plan at once."""
-        self.learner.get_logger().error(f'get_plan refused: {why}; an empty plan is the answer')
+        self.node.get_logger().error(f'get_plan refused: {why}; an empty plan is the answer')
         return response
 
     def begin_next(self) -> None:
@@ -104,7 +109,7 @@ class PlanService:
                 return
             pending = self.requests[0]
             pending.started = True
-        self.learner.restart('a get_plan request')  # the session checks its frames
+        self.restart('a get_plan request')  # the session checks its frames
 
     def endpoints(self):
         """Return the (start, goal) of the request that trains, or (None, None)."""

@@ -16,10 +16,12 @@
 A drop-in for nav2's planner_server: a lifecycle node serving ComputePathToPose by learning.
 
 Named planner_server; configure subscribes ``map`` (as nav2's static layer: reliable, transient
-local) and the robot's pose, and creates the ``compute_path_to_pose`` action server; activate
-lets it take goals and starts the bond with nav2's lifecycle_manager; deactivate stops the goal
-that plans and breaks the bond; cleanup and shutdown remove it all. aeq_ros.core.planner decides
-each goal's answer (docs/nav2.md).
+local) and the robot's pose, and creates the ``compute_path_to_pose`` action server (once: it
+stays, rejecting goals unless active, so that no result is lost with it); activate lets it take
+goals and starts the bond with nav2's lifecycle_manager; deactivate, cleanup and shutdown abort
+the goals in flight with the reason and break the bond. Every ChangeState is answered and every
+failing transition says why (nodes/lifecycle.py). aeq_ros.core.planner decides which goal plans
+and each goal's answer (docs/nav2.md).
 """
 
 from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
@@ -33,37 +35,44 @@ from aeq_ros.messages.geometry import geometry_of, path_to_msg, pose_input
 from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
 from aeq_ros.nodes.bond_link import BondLink
 from aeq_ros.nodes.entry import main_of
-from aeq_ros.nodes.robot_pose import RobotPose
-from aeq_ros.parameters import current_settings, declare_settings, SettingsError
+from aeq_ros.nodes.lifecycle import AnsweringLifecycleNode
+from aeq_ros.nodes.robot_pose import pose_topic_problem, RobotPose
+from aeq_ros.parameters import SettingsNode
 from aeq_ros.topics import LATCHED, publish_while_up
 from nav2_msgs.action import ComputePathToPose
 from nav_msgs.msg import OccupancyGrid, Path
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
-from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
+from rclpy.lifecycle import TransitionCallbackReturn
 
 Result = ComputePathToPose.Result
+SUCCESS = TransitionCallbackReturn.SUCCESS
+GOAL_END_S = 5.0  # a transition waits this long for the goal that plans to be aborted
 
 
-class Planner(LifecycleNode):
+class Planner(SettingsNode, AnsweringLifecycleNode):
     """nav2's planner_server, answered by the learners of aeq_ros."""
 
     def __init__(self, **kwargs):
         super().__init__('planner_server', **kwargs)
-        self.training = declare_settings(self, PlannerTrainingConfig)
-        self.settings = declare_settings(self, PlannerConfig)
+        self.declare_all_settings(training=PlannerTrainingConfig, settings=PlannerConfig)
         self.node_config = LearnerNodeConfig(warm_start=False)
-        self.active, self.map_input, self.bond = False, None, None
+        self.active, self.map_input, self.map_refused, self.bond = False, None, '', None
         self.server = self.robot = self.map_subscription = None
         self.order = GoalOrder()
 
+    def check_settings(self, candidates) -> list:
+        settings, problems = candidates['settings'], []
+        if settings.max_cells != self.settings.max_cells:  # a peer must not lift the bound
+            problems.append('max_cells bounds the memory a map may take: it is set at '
+                            'start-up only')
+        return problems + [p for p in [pose_topic_problem(self, settings.pose_topic)] if p]
+
     def on_configure(self, state) -> TransitionCallbackReturn:
-        try:  # the values set since start-up, checked again
-            self.training = current_settings(self, PlannerTrainingConfig)
-            self.settings = current_settings(self, PlannerConfig)
-        except (SettingsError, TypeError, ValueError) as error:
-            self.get_logger().error(f'cannot configure: {error}')
+        problem = pose_topic_problem(self, self.settings.pose_topic)
+        if problem:  # given at start-up
+            self.get_logger().error(f'cannot configure: {problem}')
             return TransitionCallbackReturn.FAILURE
         self.session, self.last_path = PlanningSession(self.training, self.node_config), None
         warm_up()  # load the compiled kernel now, not at the first goal
@@ -71,49 +80,60 @@ class Planner(LifecycleNode):
                                                          LATCHED)
         self.robot = RobotPose(self, self.settings.pose_topic, self.settings.robot_base_frame)
         self.plan_pub = self.create_publisher(Path, 'plan', 1)
-        self.server = ActionServer(
-            self, ComputePathToPose, 'compute_path_to_pose', self.execute,
-            goal_callback=self.on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
-            handle_accepted_callback=self.on_accepted, callback_group=ReentrantCallbackGroup())
+        if self.server is None:
+            self.server = ActionServer(
+                self, ComputePathToPose, 'compute_path_to_pose', self.execute,
+                goal_callback=self.on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
+                handle_accepted_callback=self.on_accepted,
+                callback_group=ReentrantCallbackGroup())
         self.get_logger().info(f'configured: {self.training.algorithm}, planner_id '
                                f'{self.settings.planner_id!r}')
-        return TransitionCallbackReturn.SUCCESS
+        return SUCCESS
 
     def on_activate(self, state) -> TransitionCallbackReturn:
-        self.active = True
         period = self.settings.bond_heartbeat_period
         if period > 0:  # nav2's server side: its own heartbeat timeout disabled
             self.bond = BondLink(self, self.get_name(), BondTimes(period, 0.0))
             self.get_logger().info(f'bond {self.get_name()!r} to the lifecycle manager, '
                                    f'heartbeat every {period:g} s (nav2 expects one within '
                                    f'its bond_timeout, {DEFAULT_HEARTBEAT_TIMEOUT:g} s)')
+        self.order.open()
+        self.active = True
         return super().on_activate(state)
 
-    def on_deactivate(self, state) -> TransitionCallbackReturn:
+    def stop_goals(self, why: str) -> None:
+        """Abort the goals in flight with ``why``; wait for the one that plans; break the bond."""
         self.active = False
-        self.order.arrive(None)  # the goal that plans stops at its next check
+        pending, answered = self.order.close(why, GOAL_END_S)
+        for handle in pending:
+            handle.execute()  # answered at once, with the reason
+        if not answered:
+            self.get_logger().error(f'the goal that plans did not stop within {GOAL_END_S:g} s')
         if self.bond is not None:
             self.bond.stop()
             self.bond = None
+
+    def on_deactivate(self, state) -> TransitionCallbackReturn:
+        self.stop_goals('aborted: the planner was deactivated')
         return super().on_deactivate(state)
 
     def on_cleanup(self, state) -> TransitionCallbackReturn:
-        if self.server is not None:
-            self.server.destroy()
+        if self.robot is not None:
             self.destroy_subscription(self.map_subscription)
             self.robot.close(self)
             self.destroy_publisher(self.plan_pub)
-        self.server = self.robot = self.map_subscription = self.map_input = None
-        return TransitionCallbackReturn.SUCCESS
+        self.robot = self.map_subscription = self.map_input = None
+        return SUCCESS
 
     def on_shutdown(self, state) -> TransitionCallbackReturn:
-        if self.active:
-            self.on_deactivate(state)
+        self.stop_goals('aborted: the planner is shutting down')
         return self.on_cleanup(state)
 
     def on_map(self, msg: OccupancyGrid) -> None:
-        problem = map_problem(msg, self.node_config.max_cells)
-        if problem:  # the last good map stays
+        problem = map_problem(msg, self.settings.max_cells)
+        if problem:  # the last good map stays; a goal without one is told why
+            self.map_refused = f'the map on {self.map_subscription.topic_name} was refused: ' \
+                f'{problem}'
             return self.get_logger().error(f'map refused: {problem}')
         self.map_input = MapInput(occupancy_values_bottom_up(msg),
                                   geometry_of(msg.info), msg.header.frame_id)
@@ -125,27 +145,25 @@ class Planner(LifecycleNode):
         return GoalResponse.ACCEPT
 
     def on_accepted(self, goal_handle) -> None:
-        self.order.arrive(goal_handle)  # a newer goal preempts the one that plans
-        goal_handle.execute()
+        for handle in self.order.arrive(goal_handle):  # no goal waits in a thread
+            handle.execute()
 
     def execute(self, goal_handle):
-        goal = goal_handle.request
         began = self.get_clock().now()
-        with self.order.planning:  # the goal before stops within a chunk of training
-            try:
-                answer = self.answer(goal_handle, goal)
-            except Exception as error:  # noqa: B902 (whatever it is, the node goes on)
-                answer = PlanAnswer(code=UNKNOWN, message=f'{UNKNOWN}: '
-                                    f'{type(error).__name__}: {error}')
-        if answer.learned:
-            self.get_logger().info(f'goal answered from what was learned in '
-                                   f'{answer.seconds * 1e3:.1f} ms')
+        try:
+            answer = self.answer(goal_handle, goal_handle.request)
+        except Exception as error:  # noqa: B902 (whatever it is, the node goes on)
+            answer = PlanAnswer(code=UNKNOWN, message=f'{UNKNOWN}: '
+                                f'{type(error).__name__}: {error}')
         result = Result(error_msg=answer.message)
         if answer.code:
             self.get_logger().warn(f'goal aborted: {answer.message}')
             result.error_code = getattr(Result, answer.code)  # nav2's number for the name
         elif not answer.stopped:
             result.path = self.path_of(answer.cells)
+            if answer.learned:
+                self.get_logger().info(f'goal answered from what was learned in '
+                                       f'{answer.seconds * 1e3:.1f} ms')
         result.planning_time = (self.get_clock().now() - began).to_msg()
         if answer.stopped == CANCELED:
             goal_handle.canceled()
@@ -153,6 +171,8 @@ class Planner(LifecycleNode):
             goal_handle.abort()
         else:
             goal_handle.succeed()
+        for handle in self.order.done(goal_handle):
+            handle.execute()
         return result
 
     def path_of(self, cells):
@@ -168,23 +188,22 @@ class Planner(LifecycleNode):
         return self.last_path[1]
 
     def answer(self, goal_handle, goal) -> PlanAnswer:
-        map_input, start, why = self.map_input, pose_input(goal.start), ''
-        if not goal.use_start:  # the robot's pose
-            start, why = self.robot.pose(map_input.frame_id if map_input else 'map')
-        return plan_goal(self.session, map_input, start, pose_input(goal.goal),
+        frame = self.map_input.frame_id if self.map_input else 'map'
+        start, why = (pose_input(goal.start), '') if goal.use_start else self.robot.pose(frame)
+        return plan_goal(self.session, lambda: self.map_input, start, pose_input(goal.goal),
                          lambda: self.order.stop_reason(goal_handle,
                                                         goal_handle.is_cancel_requested),
-                         (goal.planner_id, self.settings.planner_id), why)
+                         (goal.planner_id, self.settings.planner_id), why,
+                         self.map_refused or 'no map has been received yet')
 
     def destroy_node(self) -> None:
-        """Break the bond (the manager hears it at once), then destroy the node."""
-        if self.bond is not None:
-            self.bond.stop()
+        """Abort the goals, break the bond (the manager hears it at once), destroy the node."""
+        self.stop_goals('aborted: the planner is stopping')
         super().destroy_node()
 
 
-# Threads: the default group's one (map, lifecycle services, bond), the action server's services
-# and the goals that wait for the one that plans to stop.
+# Threads: the default group's one (map, lifecycle services, bond), the action server's
+# callbacks: the goal that plans, the goals answered at once, goal and result requests.
 main = main_of(Planner, lambda: MultiThreadedExecutor(num_threads=8))
 
 if __name__ == '__main__':

@@ -35,6 +35,15 @@ except ImportError:  # not on the PyPI registries: the topic alone
     Buffer = TransformListener = None
 
 
+def pose_topic_problem(node, topic: str) -> Optional[str]:
+    """Say why ``topic`` cannot be the pose topic of ``node`` (None when it can)."""
+    try:
+        node.resolve_topic_name(topic)
+    except Exception as error:  # noqa: B902 (rcl's name checks raise several types)
+        return f'pose_topic {topic!r} is not a valid topic name: {str(error).splitlines()[0]}'
+    return None
+
+
 class RobotPose:
     """Where the robot is, in the map's frame, or why that is not known."""
 

@@ -100,3 +100,34 @@ def test_breaking_a_bond_that_never_formed_is_dead_at_once():
     manager, _ = pair()
     manager.die(0.5)
     assert manager.broken and manager.tick(0.6) is None
+
+
+def test_a_third_instance_is_ignored_and_noted_once():
+    _, server = pair()
+    server.on_status('planner_server', 'manager', True, 0.0)
+    # A stray peer, or a second planner_server deactivating: its dead status breaks nothing.
+    assert server.on_status('planner_server', 'stray', False, 0.1) is False
+    server.on_status('planner_server', 'stray', False, 0.2)
+    assert server.state == ALIVE and server.tick(0.3) is True  # the heartbeats go on
+    assert len(server.notes) == 1 and 'third instance stray' in server.notes[0]
+    # The sister's own dead status still breaks it.
+    assert server.on_status('planner_server', 'manager', False, 0.4) is True
+    assert server.broken and 'broken' in server.notes[-1]
+
+
+def test_a_sister_heard_after_the_connect_timeout_forms_the_bond():
+    _, server = pair()
+    server.tick(10.0)
+    assert server.broken and 'connect timeout' in server.notes[-1]
+    assert server.tick(10.1) is None  # dead: silent
+    server.on_status('planner_server', 'late_manager', True, 25.0)
+    assert server.state == ALIVE and server.sister_instance_id == 'late_manager'
+    assert 'came late' in server.notes[-1]
+    assert server.tick(25.0) is True  # heartbeats again
+
+
+def test_a_bond_broken_on_purpose_does_not_form_again():
+    _, server = pair()
+    server.die(0.5)
+    server.on_status('planner_server', 'manager', True, 1.0)
+    assert server.broken
