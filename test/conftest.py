@@ -269,7 +269,7 @@ class Graph:
         from aeq_ros.nodes.console import NODE_MODULES
         module = importlib.import_module(f'aeq_ros.nodes.{NODE_MODULES[name]}')
         node_class = {'gridmap': 'GridMap', 'learner': 'Learner', 'monitor': 'Monitor',
-                      'recorder': 'Recorder'}[name]
+                      'recorder': 'Recorder', 'planner': 'Planner'}[name]
         node = self.add(getattr(module, node_class), parameters, namespace)
         return SimpleNamespace(node=node, output=self.output, alive=self.context.ok)
 

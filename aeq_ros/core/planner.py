@@ -28,7 +28,7 @@ error code (core.endpoints' names); the node turns each name into nav2's number 
 action's own constants.
 """
 
-from dataclasses import dataclass, field, fields, make_dataclass
+from dataclasses import dataclass, field, fields, make_dataclass, replace
 import os
 import threading
 import time
@@ -37,6 +37,7 @@ from typing import Callable, Hashable, List, Optional, Tuple
 from aeq_ros.core.config import _setting, LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.endpoints import INVALID_PLANNER, PlanError, TF_ERROR, UNKNOWN
 from aeq_ros.core.grid import Cell
+from aeq_ros.core.planning_grid import GridGeometry
 from aeq_ros.core.params_file import node_parameters_of
 from aeq_ros.core.scenes import scenes_dir
 from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
@@ -164,6 +165,19 @@ class GoalOrder:
             pending, self._pending = self._pending, None
             answered = self._idle.wait_for(lambda: self._planning is None, timeout)
             return ([] if pending is None else [pending]), answered
+
+
+def warm_up_for(config: LearnerConfig) -> None:
+    """Plan once on a tiny map with ``config``: the first goal then compiles nothing."""
+    values = np.zeros((6, 6), dtype=np.int8)
+    values[2, 2] = 100
+    tiny = MapInput(values, GridGeometry(1.0, 0.0, 0.0, 0.0, 6, 6), 'map')
+    session = PlanningSession(replace(config, max_training_s=0.0, planning_resolution=0.0,
+                                      robot_radius=0.0, inflation_radius=min(
+                                          config.inflation_radius, 1.0)),
+                              LearnerNodeConfig(warm_start=False))
+    plan_goal(session, lambda: tiny, PoseInput(0.5, 0.5, 'map'), PoseInput(5.5, 5.5, 'map'),
+              lambda: '')
 
 
 def planner_id_problem(requested: str, served: str) -> Optional[str]:

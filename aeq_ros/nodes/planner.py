@@ -27,9 +27,8 @@ and each goal's answer (docs/nav2.md).
 from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
 from aeq_ros.core.config import LearnerNodeConfig
 from aeq_ros.core.endpoints import UNKNOWN
-from aeq_ros.core.learners import warm_up
 from aeq_ros.core.planner import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
-                                  PlannerTrainingConfig)
+                                  PlannerTrainingConfig, warm_up_for)
 from aeq_ros.core.session import MapInput, PlanningSession
 from aeq_ros.messages.geometry import geometry_of, path_to_msg, pose_input
 from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
@@ -45,9 +44,13 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 Result = ComputePathToPose.Result
 SUCCESS = TransitionCallbackReturn.SUCCESS
+# Goal and result requests: every one kept until read, so that a burst of goals loses none.
+EVERY = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                   reliability=ReliabilityPolicy.RELIABLE)
 GOAL_END_S = 5.0  # a transition waits this long for the goal that plans to be aborted
 
 
@@ -75,7 +78,7 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
             self.get_logger().error(f'cannot configure: {problem}')
             return TransitionCallbackReturn.FAILURE
         self.session, self.last_path = PlanningSession(self.training, self.node_config), None
-        warm_up()  # load the compiled kernel now, not at the first goal
+        warm_up_for(self.training)  # compile (or load) what goals run now, not at the first
         self.map_subscription = self.create_subscription(OccupancyGrid, 'map', self.on_map,
                                                          LATCHED)
         self.robot = RobotPose(self, self.settings.pose_topic, self.settings.robot_base_frame)
@@ -84,8 +87,8 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
             self.server = ActionServer(
                 self, ComputePathToPose, 'compute_path_to_pose', self.execute,
                 goal_callback=self.on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
-                handle_accepted_callback=self.on_accepted,
-                callback_group=ReentrantCallbackGroup())
+                handle_accepted_callback=self.on_accepted, goal_service_qos_profile=EVERY,
+                result_service_qos_profile=EVERY, callback_group=ReentrantCallbackGroup())
         self.get_logger().info(f'configured: {self.training.algorithm}, planner_id '
                                f'{self.settings.planner_id!r}')
         return SUCCESS

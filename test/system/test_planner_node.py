@@ -24,158 +24,22 @@ bond are not built (make interfaces).
 
 import os
 import signal
-import time
 
 from action_msgs.msg import GoalStatus
-from aeq_ros.core.bond import BondTimes
-from aeq_ros.core.generators import maze
-from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.topics import LATCHED
-from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped
 from lifecycle_msgs.msg import State, Transition
-from lifecycle_msgs.srv import ChangeState, GetState
 from nav_msgs.msg import OccupancyGrid, Path
-import numpy as np
 import pytest
-from rclpy.action import ActionClient
 
 pytest.importorskip('nav2_msgs.action', reason='nav2_msgs is not built: `make interfaces` '
                     'builds it (it needs cmake and a C/C++ compiler)')
 pytest.importorskip('bond.msg', reason='bond is not built: `make interfaces` builds it')
 
-from aeq_ros.nodes.bond_link import BondLink  # noqa: E402, I100 (these need the builds)
-from bond.msg import Status  # noqa: E402
+from bond.msg import Status  # noqa: E402, I100 (these need the builds)
 from nav2_msgs.action import ComputePathToPose  # noqa: E402
-
-Result = ComputePathToPose.Result
-NAME = 'planner_server'
-# The tests' own namespace: their latched maps stay off /map, where a later test's recorder
-# (test_bag_recorder, in the same domain) would otherwise record them.
-NAMESPACE = '/planner_test'
-# The test's bond timeout: nav2's default is 4 s; shorter keeps the broken-bond test short.
-BOND_TIMEOUT = 2.0
-# A 13 x 13 room, walls 100 around, a closed 3 x 3 pocket at the top right, at 1 m a cell.
-ROOM = np.zeros((13, 13), dtype=np.int8)
-ROOM[[0, -1], :] = ROOM[:, [0, -1]] = 100
-ROOM[1:5, 8] = ROOM[4, 8:12] = 100  # the pocket: rows 1-3, columns 9-11 (bottom-up)
-
-
-class Manager:
-    """nav2's lifecycle_manager for one node: its transitions, its order and its bond."""
-
-    def __init__(self, client, node_name=NAME, bond_timeout=BOND_TIMEOUT):
-        self.client, self.node_name, self.bond_timeout = client, node_name, bond_timeout
-        self.change = client.node.create_client(ChangeState, f'{node_name}/change_state')
-        self.get = client.node.create_client(GetState, f'{node_name}/get_state')
-        self.bond = None
-
-    def call(self, service, request, tries=1):
-        """
-        Call a service and wait for its answer, asking again up to ``tries`` times.
-
-        A service can be ready before its answers can reach this client (DDS matches the two
-        directions apart): GetState, which changes nothing, is asked again until it is.
-        """
-        client = self.client
-        client.wait_for(service.service_is_ready, what=f'{service.srv_name}')
-        for attempt in range(tries):
-            future = service.call_async(request)
-            last = attempt == tries - 1
-            client.wait_for(lambda: future.done() or not last and future_late(future), 30.0,
-                            f'an answer of {service.srv_name}')
-            if future.done():
-                return future.result()
-            service.remove_pending_request(future)
-
-    def state(self) -> int:
-        return self.call(self.get, GetState.Request(), tries=10).current_state.id
-
-    def transition(self, transition_id: int) -> bool:
-        """Make one transition, then bond after activate and drop the bond after deactivate."""
-        self.state()  # the node's answers reach this client
-        done = self.call(self.change, ChangeState.Request(
-            transition=Transition(id=transition_id))).success
-        if transition_id == Transition.TRANSITION_ACTIVATE and done:
-            self.bond = BondLink(self.client.node, self.node_name,
-                                 BondTimes(0.1, self.bond_timeout))
-            self.client.wait_for(lambda: self.bond.formed, self.bond_timeout / 2,
-                                 f'the bond with {self.node_name}')
-        if transition_id == Transition.TRANSITION_DEACTIVATE and self.bond is not None:
-            self.bond.stop()
-            self.bond = None
-        return done
-
-    def startup(self) -> None:
-        """Configure, then activate, checking the primary state after each."""
-        for transition, state in ((Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE),
-                                  (Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE)):
-            assert self.transition(transition)
-            assert self.state() == state
-
-
-def future_late(future, seconds=2.0):
-    """Whether ``future`` has waited ``seconds`` since this was first asked about it."""
-    asked = getattr(future, 'asked_at', None)
-    if asked is None:
-        future.asked_at = asked = time.monotonic()
-    return time.monotonic() - asked > seconds
-
-
-def room_map(stamp):
-    """Return the room as an OccupancyGrid (row 0 at the origin)."""
-    return values_to_occupancy(ROOM, 1.0, (0.0, 0.0, 0.0), 'map', stamp)
-
-
-def maze_map(stamp, size=101):
-    """Return a maze (long to learn) as an OccupancyGrid."""
-    values = np.flipud(maze(size, size, 3).blocked).astype(np.int8) * 100
-    return values_to_occupancy(values, 1.0, (0.0, 0.0, 0.0), 'map', stamp)
-
-
-def pose(x, y, frame='map'):
-    msg = PoseStamped()
-    msg.header.frame_id = frame
-    msg.pose.position.x, msg.pose.position.y = float(x), float(y)
-    msg.pose.orientation.w = 1.0
-    return msg
-
-
-class Navigator:
-    """An action client as bt_navigator uses compute_path_to_pose."""
-
-    def __init__(self, client):
-        self.client = client
-        self.action = ActionClient(client.node, ComputePathToPose, 'compute_path_to_pose')
-        client.wait_for(self.action.server_is_ready, what='the compute_path_to_pose server')
-
-    def send(self, goal, start=None, planner_id='GridBased'):
-        """Send a goal; return its handle (None if rejected)."""
-        request = ComputePathToPose.Goal(goal=goal, planner_id=planner_id,
-                                         use_start=start is not None)
-        if start is not None:
-            request.start = start
-        future = self.action.send_goal_async(request)
-        self.client.wait_for(future.done, what='the goal to be accepted or rejected')
-        handle = future.result()
-        return handle if handle.accepted else None
-
-    def result(self, handle, timeout=60.0):
-        """Wait for a goal's end; return (status, result)."""
-        future = handle.get_result_async()
-        self.client.wait_for(future.done, timeout, 'the result of a goal')
-        return future.result().status, future.result().result
-
-    def plan(self, goal, start=None, **options):
-        handle = self.send(goal, start, **options)
-        assert handle is not None, 'the goal was rejected'
-        return self.result(handle)
-
-
-def first_and_last(result):
-    poses = result.path.poses
-    return [(round(p.pose.position.x, 2), round(p.pose.position.y, 2))
-            for p in (poses[0], poses[-1])]
-
+from planner_client import (BOND_TIMEOUT, first_and_last, Manager, maze_map, NAME,  # noqa: E402
+                            NAMESPACE, Navigator, pose, Result, room_map)
 
 @pytest.fixture
 def planner(start_node):
@@ -201,9 +65,10 @@ def test_lifecycle_in_nav2_order_with_bond_and_goals_only_while_active(planner, 
     status, result = navigator.plan(pose(2.5, 2.5), pose(6.5, 6.5))
     assert result.error_code == Result.NONE, result.error_msg
     assert first_and_last(result) == [(6.5, 6.5), (2.5, 2.5)]
-    assert result.path.header.frame_id == 'map' and len(result.path.poses) == 9
+    # The real-maps preset's 8 moves: the diagonal, 4 moves.
+    assert result.path.header.frame_id == 'map' and len(result.path.poses) == 5
     test.wait_for(lambda: plans, what='the path on plan, as nav2 publishes it')
-    assert len(plans[0].poses) == 9
+    assert len(plans[0].poses) == 5
     # The heartbeat goes on for longer than the bond timeout, and the bond holds.
     beats = BOND_TIMEOUT / 0.1 * 1.5
     test.wait_for(lambda: sum(s.id == NAME and s.active for s in statuses) > beats,
@@ -234,13 +99,27 @@ def test_a_planner_that_dies_breaks_the_bond(planner, client):
     assert 'no heartbeat' in manager.bond.bond.why
 
 
-@pytest.fixture
-def active_planner(planner, client):
+def activate(client):
     test = client(NAMESPACE)
     publisher = test.node.create_publisher(OccupancyGrid, 'map', LATCHED)
     publisher.publish(room_map(test.node.get_clock().now().to_msg()))
     Manager(test).startup()
     return test, publisher, Navigator(test)
+
+
+@pytest.fixture
+def active_planner(planner, client):
+    return activate(client)
+
+
+# Seconds to learn a 101 x 101 maze: time for a newer goal or a cancel to come while it trains.
+SLOW = {'algorithm': 'prioritized_sweeping', 'connectivity': 4, 'inflation_radius': 0.0}
+
+
+@pytest.fixture
+def slow_planner(start_node, client):
+    start_node(NAME, SLOW, NAMESPACE, 'aeq_ros.nodes.planner')
+    return activate(client)
 
 
 def test_every_error_code_with_its_message(active_planner):
@@ -269,7 +148,10 @@ def test_every_error_code_with_its_message(active_planner):
     robot.pose.pose.position.x, robot.pose.pose.position.y = 5.5, 9.5
     amcl.publish(robot)
     test.wait_for(lambda: amcl.get_subscription_count() > 0, what='the planner on amcl_pose')
-    status, result = navigator.plan(pose(2.5, 2.5))
+    for _ in range(100):  # matched is not yet delivered: ask until the pose has arrived
+        status, result = navigator.plan(pose(2.5, 2.5))
+        if result.error_code != Result.TF_ERROR:
+            break
     assert result.error_code == Result.NONE, result.error_msg
     assert first_and_last(result) == [(5.5, 9.5), (2.5, 2.5)]
     status, result = navigator.plan(pose(2.5, 2.5), pose(6.5, 6.5))  # use_start true again
@@ -294,8 +176,8 @@ def test_repeats_at_1_hz_are_answered_from_what_was_learned(active_planner, plan
     assert planner.output().count('answered from what was learned') >= 3
 
 
-def test_a_new_goal_preempts_and_a_cancel_stops(active_planner):
-    test, publisher, navigator = active_planner
+def test_a_new_goal_preempts_and_a_cancel_stops(slow_planner):
+    test, publisher, navigator = slow_planner
     publisher.publish(maze_map(test.node.get_clock().now().to_msg()))
     top_left, bottom_right, top_right = pose(0.5, 100.5), pose(100.5, 0.5), pose(100.5, 100.5)
     # The planner has the maze once a pose off the room is on its map (start = goal: no
@@ -321,7 +203,7 @@ def test_a_new_goal_preempts_and_a_cancel_stops(active_planner):
 @pytest.fixture
 def short_planner(start_node, client):
     node = start_node(NAME, {'algorithm': 'qlearning', 'max_steps': 3, 'max_training_s': 0.3,
-                             'derive_from_map': 'false',
+                             'derive_from_map': 'false', 'connectivity': 4, 'inflation_radius': 0.0,
                              'episodes': 10_000_000}, NAMESPACE, 'aeq_ros.nodes.planner')
     test = client(NAMESPACE)
     publisher = test.node.create_publisher(OccupancyGrid, 'map', LATCHED)
