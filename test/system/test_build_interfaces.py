@@ -15,10 +15,12 @@
 """scripts/build_interfaces.py: what it says without its tools; the definitions it builds."""
 
 import os
+import shutil
 import subprocess
 import sys
 
 from conftest import REPO  # noqa: I100 (the tests' own module)
+import pytest
 
 SCRIPT = os.path.join(REPO, 'scripts', 'build_interfaces.py')
 
@@ -46,3 +48,27 @@ def test_the_action_has_jazzys_fields_in_jazzys_order():
         [['nav_msgs/Path', 'path'], ['builtin_interfaces/Duration', 'planning_time'],
          ['uint16', 'error_code'], ['string', 'error_msg']],
         []]
+
+
+@pytest.mark.skipif(shutil.which('cmake') is None, reason='cmake is not installed: the '
+                    'interfaces cannot be built here')
+def test_two_builds_at_once_take_turns_and_leave_type_support_whole(tmp_path):
+    # The hash of the last build removed: the first of the two builds again (about a minute
+    # or two), the second waits for its lock and finds it done.
+    hash_path = os.path.join(sys.prefix, '.aeq_ros-interfaces.sha256')
+    if os.path.exists(hash_path):
+        os.remove(hash_path)
+    builds = [subprocess.Popen([sys.executable, SCRIPT, '--build-dir', str(tmp_path)],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+              for _ in range(2)]
+    said = [build.communicate(timeout=1200)[0] for build in builds]
+    assert [build.returncode for build in builds] == [0, 0], said
+    assert sum('already built' in text for text in said) == 1, said
+    check = subprocess.run([sys.executable, '-c', (
+        'from rclpy.type_support import check_for_type_support\n'
+        'from bond.msg import Status\n'
+        'from nav2_msgs.action import ComputePathToPose\n'
+        'check_for_type_support(Status)\n'
+        'check_for_type_support(ComputePathToPose.Goal)\n'
+        'print("type support whole")')], capture_output=True, text=True, timeout=120)
+    assert 'type support whole' in check.stdout, check.stderr

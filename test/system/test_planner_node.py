@@ -217,3 +217,21 @@ def test_no_path_within_the_time_budget_is_a_timeout(short_planner):
     status, result = navigator.plan(pose(11.5, 11.5), pose(1.5, 1.5))
     assert result.error_code == Result.TIMEOUT, result.error_msg
     assert 'max_training_s' in result.error_msg and os.linesep not in result.error_msg
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_stops_an_active_planner_with_0_after_a_dead_bond_status(planner, client,
+                                                                          signum):
+    test = client(NAMESPACE)
+    manager = Manager(test)
+    manager.startup()
+    statuses = []
+    test.node.create_subscription(Status, 'bond', statuses.append, 100)
+    planner.process.send_signal(signum)
+    mine = manager.bond.bond.instance_id
+    test.wait_for(lambda: any(s.id == NAME and s.instance_id != mine and not s.active
+                              for s in statuses), 30.0, "the planner's dead status")
+    assert planner.process.wait(30) == 0
+    assert 'Traceback' not in planner.output(), planner.output()
+    test.wait_for(lambda: manager.bond.broken, 10.0, 'the manager to see the bond broken')
+    assert 'sister broke' in manager.bond.bond.why  # told, not timed out
