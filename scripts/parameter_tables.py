@@ -40,8 +40,10 @@ SECTIONS = (
     ('monitor', MonitorConfig, 'a change at run time applies from the next episode'),
     ('recorder', RecorderConfig, 'fixed at start-up (bringup --record sets it): a change at '
      'run time is refused'),
-    ('planner_server', PlannerConfig, 'the planner (docs/nav2.md), read at configure; it also '
-     "has the learner's training settings, all read at configure, with these defaults: " +
+    ('planner_server', PlannerConfig, 'the planner (docs/nav2.md): checked when set, applied '
+     "at the next configure (max_cells: fixed at start-up); it also has the learner's "
+     'training settings, likewise, with the defaults of msg_configs/learner_real_maps.yaml '
+     'and a time budget a goal: ' +
      ', '.join(f'{name} {value!r}' for name, value in PLANNER_TRAINING.items())),
 )
 

@@ -37,8 +37,8 @@ from typing import Callable, Hashable, List, Optional, Tuple
 from aeq_ros.core.config import _setting, LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.endpoints import INVALID_PLANNER, PlanError, TF_ERROR, UNKNOWN
 from aeq_ros.core.grid import Cell
-from aeq_ros.core.planning_grid import GridGeometry
 from aeq_ros.core.params_file import node_parameters_of
+from aeq_ros.core.planning_grid import GridGeometry
 from aeq_ros.core.scenes import scenes_dir
 from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
 import numpy as np
@@ -121,7 +121,7 @@ class GoalOrder:
         self._closed = ''  # why no goal may plan now ('' when goals may)
         self._idle = threading.Condition()
 
-    def open(self) -> None:
+    def reopen(self) -> None:
         """Let goals plan (activation)."""
         with self._idle:
             self._closed = ''
@@ -157,8 +157,10 @@ class GoalOrder:
 
     def close(self, why: str, timeout: float) -> Tuple[list, bool]:
         """
-        Stop every goal for reason ``why``: return the pending one to start (to be answered
-        with it) and whether the one that plans was answered within ``timeout`` seconds.
+        Stop every goal for reason ``why``; wait up to ``timeout`` s for the one that plans.
+
+        Return the pending goal to start (it is answered with ``why``) and whether the one
+        that plans was answered in time.
         """
         with self._idle:
             self._closed = why

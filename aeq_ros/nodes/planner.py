@@ -100,7 +100,7 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
             self.get_logger().info(f'bond {self.get_name()!r} to the lifecycle manager, '
                                    f'heartbeat every {period:g} s (nav2 expects one within '
                                    f'its bond_timeout, {DEFAULT_HEARTBEAT_TIMEOUT:g} s)')
-        self.order.open()
+        self.order.reopen()
         self.active = True
         return super().on_activate(state)
 

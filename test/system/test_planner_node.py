@@ -41,6 +41,7 @@ from nav2_msgs.action import ComputePathToPose  # noqa: E402
 from planner_client import (BOND_TIMEOUT, first_and_last, Manager, maze_map, NAME,  # noqa: E402
                             NAMESPACE, Navigator, pose, Result, room_map)
 
+
 @pytest.fixture
 def planner(start_node):
     return start_node(NAME, namespace=NAMESPACE, module='aeq_ros.nodes.planner')
@@ -203,7 +204,8 @@ def test_a_new_goal_preempts_and_a_cancel_stops(slow_planner):
 @pytest.fixture
 def short_planner(start_node, client):
     node = start_node(NAME, {'algorithm': 'qlearning', 'max_steps': 3, 'max_training_s': 0.3,
-                             'derive_from_map': 'false', 'connectivity': 4, 'inflation_radius': 0.0,
+                             'derive_from_map': 'false', 'connectivity': 4,
+                             'inflation_radius': 0.0,
                              'episodes': 10_000_000}, NAMESPACE, 'aeq_ros.nodes.planner')
     test = client(NAMESPACE)
     publisher = test.node.create_publisher(OccupancyGrid, 'map', LATCHED)

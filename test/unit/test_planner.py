@@ -33,7 +33,7 @@ MAP = MapInput(VALUES, GridGeometry(1.0, 0.0, 0.0, 0.0, 9, 9), 'map')
 
 
 def held(map_input):
-    """The map a node holds: the same one at every look."""
+    """Return the map a node holds: the same one at every look."""
     return lambda: map_input
 
 
@@ -107,7 +107,7 @@ def test_a_deactivation_stops_every_goal_with_its_reason():
     assert order.stop_reason(a, False) == order.stop_reason(b, False) == 'aborted: deactivated'
     assert order.done(a) == []
     assert order.close('again', 0.01) == ([], True)
-    order.open()
+    order.reopen()
     assert order.arrive(a) == [a] and order.stop_reason(a, False) == ''
 
 
@@ -138,7 +138,8 @@ def test_a_stopped_goal_leaves_its_run_to_go_on_with_later():
     def cancel_once_begun() -> str:  # the first check comes before the run begins
         checks.append(1)
         return CANCELED if len(checks) > 1 else ''
-    stopped = plan_goal(planning, held(MAP), PoseInput(1.5, 1.5, 'map'), PoseInput(7.5, 7.5, 'map'),
+    stopped = plan_goal(planning, held(MAP),
+                        PoseInput(1.5, 1.5, 'map'), PoseInput(7.5, 7.5, 'map'),
                         cancel_once_begun)
     assert stopped.stopped == CANCELED and not stopped.cells
     assert planning.training
@@ -157,7 +158,8 @@ def test_each_failure_names_nav2s_code():
     for start, goal, code in cases:
         answer = plan_goal(planning, held(MAP), PoseInput(*start), PoseInput(*goal), never)
         assert answer.code == code and answer.message.startswith(code), answer.message
-    answer = plan_goal(planning, held(None), PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''), never)
+    answer = plan_goal(planning, held(None),
+                       PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''), never)
     assert answer.code == UNKNOWN and 'no map' in answer.message
 
 
@@ -174,7 +176,8 @@ def test_a_path_not_found_within_the_time_budget_is_a_timeout():
     planning = session(algorithm='qlearning', max_steps=2, max_training_s=0.05,
                        derive_from_map=False,
                        episodes=10_000_000)
-    answer = plan_goal(planning, held(MAP), PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''), never)
+    answer = plan_goal(planning, held(MAP),
+                       PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''), never)
     assert answer.code == TIMEOUT and 'max_training_s' in answer.message
     assert answer.message == str(planning.failure())  # worded by the session
 
@@ -182,19 +185,22 @@ def test_a_path_not_found_within_the_time_budget_is_a_timeout():
 def test_the_episode_budget_spent_without_a_path_is_no_valid_path():
     planning = session(algorithm='qlearning', max_steps=2, derive_from_map=False, episodes=5,
                        max_training_s=0.0)
-    answer = plan_goal(planning, held(MAP), PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''), never)
+    answer = plan_goal(planning, held(MAP),
+                       PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''), never)
     assert answer.code == 'NO_VALID_PATH' and 'without a path' in answer.message
     assert answer.message == str(planning.failure())
 
 
 def test_start_equal_to_goal_is_a_one_cell_path():
-    answer = plan_goal(session(), held(MAP), PoseInput(3.5, 3.5, ''), PoseInput(3.5, 3.5, ''), never)
+    answer = plan_goal(session(), held(MAP),
+                       PoseInput(3.5, 3.5, ''), PoseInput(3.5, 3.5, ''), never)
     assert answer.code == '' and answer.cells == [(5, 3)]
 
 
 def test_a_goal_for_another_planner_or_without_a_robot_pose_is_refused_first():
     planning = session()
-    answer = plan_goal(planning, held(MAP), PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''), never,
+    answer = plan_goal(planning, held(MAP),
+                       PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''), never,
                        ('Smac', 'GridBased'))
     assert answer.code == 'INVALID_PLANNER' and 'Smac' in answer.message
     answer = plan_goal(planning, held(MAP), None, PoseInput(7.5, 7.5, ''), never,
