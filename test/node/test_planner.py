@@ -175,8 +175,7 @@ def test_one_preset_file_serves_the_learner_and_the_planner(graph):
                 config.max_training_s) == ('go_explore', 8, 0.55, 60.0)
 
 
-def test_a_new_map_that_walls_the_goal_in_is_never_answered_with_its_old_plan(start_node,
-                                                                           client):
+def test_a_goal_a_new_map_walls_in_is_never_answered_with_its_old_plan(start_node, client):
     _, test, _, publisher = up(start_node, client, SLOW, lambda stamp: maze_map(stamp, 201))
     navigator = Navigator(test)
     for _ in range(100):
