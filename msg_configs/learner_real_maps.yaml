@@ -1,17 +1,18 @@
-# The learner for real robot maps (nav2 maps at 0.03 to 0.05 m, 10^4 to 10^6 cells), without
-# tuning: go_explore, which returns to the most promising cell it has reached and tries the moves
-# there, from optimistic obstacle-free costs (docs/real_maps.md). It plans as nav2's grid planners
-# do: 8-connected (no corner cutting) on the inflation layer's costs, so plans keep off walls where
-# there is room. It ends on a path certain to be least-cost, in about the time of a breadth-first
-# search (make bench); or after max_training_s with the best path found so far (TIMEOUT on
-# diagnostics when there is none). prioritized_sweeping, the learner before it, stays for
-# comparison (algorithm: prioritized_sweeping, planning_steps: 0, connectivity: 4,
-# inflation_radius: 0.0).
+# The learner for real robot maps (nav2 maps at 0.03 to 0.05 m, 10^4 to 10^7 cells), without
+# tuning: goal_tree, which learns each cell's least cost to the goal backwards from the goal,
+# aimed at the start, and keeps what it learned across requests: a start moved along the plan is
+# answered from it, any other extends the search, and a changed map is repaired where it changed
+# (docs/real_maps.md, "The goal-rooted learner"). It plans as nav2's grid planners do: 8-connected
+# (no corner cutting) on the inflation layer's costs, so plans keep off walls where there is
+# room, and every plan is certain to be least-cost; or after max_training_s with no plan (TIMEOUT
+# on diagnostics). go_explore (algorithm: go_explore), the forward learner before it, and
+# prioritized_sweeping (algorithm: prioritized_sweeping, planning_steps: 0, connectivity: 4,
+# inflation_radius: 0.0) stay for comparison.
 # Keyed /** so that one file serves the learner and nav2's planner_server (aeq_ros's planner,
 # whose defaults are these settings, with max_training_s 5.0 a goal): both read every key.
 /**:
   ros__parameters:
-    algorithm: go_explore
+    algorithm: goal_tree
     derive_from_map: true      # the episode budget from the planning grid's size
     max_training_s: 60.0
     connectivity: 8            # diagonals too; 4 gives the paper's moves

@@ -234,7 +234,7 @@ def _plan(session, current_map, start, goal, stop, planner_ids, no_start, no_map
         return PlanAnswer(code=INVALID_PLANNER, message=f'{INVALID_PLANNER}: {problem}')
     if start is None:
         return PlanAnswer(code=TF_ERROR, message=f'{TF_ERROR}: {no_start}')
-    planned, learned, restarts = None, False, -1
+    planned, learned, kept, restarts = None, False, False, -1
     while True:
         map_input = current_map()
         if map_input is None:
@@ -250,6 +250,7 @@ def _plan(session, current_map, start, goal, stop, planner_ids, no_start, no_map
                     return PlanAnswer(code=error.code, message=str(error), restarts=restarts)
                 if run.trivial:
                     return PlanAnswer(cells=[session.start], restarts=restarts)
+                kept = run.kept
             continue
         if session.training:
             stopped = stop()
@@ -266,4 +267,6 @@ def _plan(session, current_map, start, goal, stop, planner_ids, no_start, no_map
     problem = path_problem(session, cells)
     if problem:  # never sent: a plan must hold on the map held when it is sent
         return PlanAnswer(code=UNKNOWN, message=f'{UNKNOWN}: {problem}', restarts=restarts)
+    # A lasting learner that tried no move answered from what it had learned of the map.
+    learned = learned or (kept and session.trainer.env_steps == 0)
     return PlanAnswer(cells=cells, learned=learned, restarts=restarts)
