@@ -23,9 +23,13 @@ ComputePathToPose goal between two far-apart free cells it has not planned yet (
 answer: the learner trains), then the same goal again (the repeat: answered from what was
 learned); the times are from sending the goal to its result, and for the repeat also to the
 status topic's SUCCEEDED (the planner's own time, without this Python client's reading of the
-result). Then a 301 x 301 maze, which takes
-the learner far longer than its 5 s budget, and one goal per run canceled 0.2 s after it was
-accepted: the time from the cancel request to the canceled result. Medians of the runs.
+result). Then a 1501 x 1501 maze (2.25 x 10^6 cells), which takes the learner far longer
+than the cancel, and one goal per run canceled 0.05 s after it was accepted: the time from the cancel request to the canceled result. Last, a driving robot on a
+drawn office of 420 x 300 cells at 0.05 m (126,000 cells, nav2's inflation costs): a first
+goal, then the start moved along the plan 0.5 m at a time, goal fixed, as bt_navigator asks
+while the robot drives: the result's planning_time and the time to SUCCEEDED, beside a compiled
+A* from scratch on the same planning grid in the same run (scripts/benchmark_replanning.py's).
+Medians of the runs.
 """
 
 import argparse
@@ -36,7 +40,8 @@ import time
 
 from action_msgs.msg import GoalStatus, GoalStatusArray
 from aeq_ros.core.generators import maze, random_map
-from aeq_ros.core.planning_grid import GridGeometry
+from aeq_ros.core.map_problems import COST_SCALING_FACTOR, drawn_map_values, INFLATION_RADIUS
+from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
 from aeq_ros.core.search import far_apart_cells
 from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.topics import LATCHED
@@ -50,6 +55,13 @@ import rclpy
 from rclpy.action import ActionClient
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import qos_profile_action_status_default
+
+from benchmark_replanning import astar, index, travel_of  # noqa: I100 (this folder's own)
+
+DRIVE_MAP = 'office:420x300:1'
+MAZE_SIDE = 1501
+CANCEL_AFTER_S = 0.05
+DRIVE_STEP_M = 0.5
 
 
 class Bench:
@@ -88,12 +100,12 @@ class Bench:
             assert future.result().success, 'a lifecycle transition failed'
         self.until(self.action.server_is_ready)
 
-    def publish(self, blocked: np.ndarray) -> GridGeometry:
-        values = (np.flipud(blocked) * 100).astype(np.int8)
+    def publish(self, blocked: np.ndarray, values=None, resolution=1.0) -> GridGeometry:
+        values = (np.flipud(blocked) * 100).astype(np.int8) if values is None else values
         self.until(lambda: self.map_pub.get_subscription_count() > 0)
         self.map_pub.publish(values_to_occupancy(
-            values, 1.0, (0.0, 0.0, 0.0), 'map', self.node.get_clock().now().to_msg()))
-        return GridGeometry(1.0, 0.0, 0.0, 0.0, *blocked.shape)
+            values, resolution, (0.0, 0.0, 0.0), 'map', self.node.get_clock().now().to_msg()))
+        return GridGeometry(resolution, 0.0, 0.0, 0.0, *values.shape)
 
     def send(self, geometry, start, goal):
         request = ComputePathToPose.Goal(start=pose(geometry, start), goal=pose(geometry, goal),
@@ -117,7 +129,7 @@ class Bench:
         """Return the seconds from a cancel request to the canceled result."""
         handle = self.send(geometry, start, goal)
         result = handle.get_result_async()
-        wait = time.monotonic() + 0.2
+        wait = time.monotonic() + CANCEL_AFTER_S
         self.until(lambda: time.monotonic() > wait)
         began = time.perf_counter()
         handle.cancel_goal_async()
@@ -146,6 +158,42 @@ def goal_pairs(blocked, runs):
     return pairs
 
 
+def drive(bench: Bench, runs: int, before: np.ndarray):
+    """Return the driving robot's medians: planning_time, to SUCCEEDED, A*, and the first."""
+    values, resolution = drawn_map_values(DRIVE_MAP)
+    planning = build_planning_grid(values, resolution, (0.0, 0.0, 0.0),
+                                   inflation_radius=INFLATION_RADIUS,
+                                   cost_scaling_factor=COST_SCALING_FACTOR)
+    geometry = bench.publish(planning.blocked, values, resolution)
+    travel, cols = travel_of(planning.costs), planning.blocked.shape[1]
+    step = int(round(DRIVE_STEP_M / resolution))
+    # The office is there once a wall of it, free on the map before, is said to be occupied.
+    rows, cols = min(before.shape[0], planning.blocked.shape[0]), \
+        min(before.shape[1], planning.blocked.shape[1])
+    walls = np.argwhere(planning.blocked[:rows, :cols] & ~before[:rows, :cols])
+    probe = (int(walls[0][0]), int(walls[0][1]))
+    while bench.plan(geometry, probe, probe)[2].error_code != \
+            ComputePathToPose.Result.START_OCCUPIED:
+        pass
+    planned, ended, scratch, first = [], [], [], []
+    for start, goal in goal_pairs(planning.blocked, runs):
+        took, _, result = bench.plan(geometry, start, goal)
+        assert result.error_code == 0, result.error_msg
+        first.append(took)
+        cells = [geometry.cell_of(p.pose.position.x, p.pose.position.y)
+                 for p in result.path.poses]
+        for along in range(step, len(cells) - 1, step):
+            _, to_end, again = bench.plan(geometry, cells[along], goal)
+            assert again.error_code == 0, again.error_msg
+            planned.append(again.planning_time.sec + again.planning_time.nanosec * 1e-9)
+            ended.append(to_end)
+            began = time.perf_counter()
+            astar(planning.blocked, travel, index(cols, cells[along]), index(cols, goal), 8)
+            scratch.append(time.perf_counter() - began)
+    return (statistics.median(planned), statistics.median(ended), statistics.median(scratch),
+            statistics.median(first), len(planned))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--runs', type=int, default=5, help='runs of each (default 5)')
@@ -169,15 +217,17 @@ def main() -> None:
                 [p.pose.position for p in result.path.poses]
             repeat.append(took)
             repeat_end.append(ended)
-        maze_grid = maze(301, 301, 5)
+        maze_grid = maze(MAZE_SIDE, MAZE_SIDE, 5)
         geometry = bench.publish(maze_grid.blocked)
         # The maze is there once a wall of it, free on the random map, is said to be occupied.
-        walls = np.argwhere(maze_grid.blocked & ~blocked[:301, :301])
+        rows, cols = min(MAZE_SIDE, blocked.shape[0]), min(MAZE_SIDE, blocked.shape[1])
+        walls = np.argwhere(maze_grid.blocked[:rows, :cols] & ~blocked[:rows, :cols])
         probe = (int(walls[0][0]), int(walls[0][1]))
         while bench.plan(geometry, probe, probe)[2].error_code != \
                 ComputePathToPose.Result.START_OCCUPIED:
             pass
         cancel = [bench.cancel(geometry, maze_grid.start, maze_grid.goal) for _ in range(runs)]
+        planned, ended, scratch, drive_first, replans = drive(bench, runs, maze_grid.blocked)
     finally:
         planner.terminate()
         planner.wait()
@@ -191,8 +241,12 @@ def main() -> None:
           f'{statistics.median(repeat) * 1e3:.1f} ms to its result in this Python client '
           '(which alone takes about 45 ms to read a path of 600 poses; a C++ client, as '
           'bt_navigator, does not)')
-    print(f'  cancel (301 x 301 maze, cancel request to canceled result): '
+    print(f'  cancel ({MAZE_SIDE} x {MAZE_SIDE} maze, cancel request to canceled result): '
           f'{statistics.median(cancel) * 1e3:.1f} ms')
+    print(f'  driving on {DRIVE_MAP} at 0.05 m ({replans} replans, the start {DRIVE_STEP_M:g} m '
+          f'further along each time): planning_time {planned * 1e3:.2f} ms, '
+          f'{ended * 1e3:.1f} ms to SUCCEEDED; compiled A* from scratch {scratch * 1e3:.2f} ms '
+          f'(planning_time / A*: {planned / scratch:.2f}x); the first goal {drive_first:.3f} s')
 
 
 if __name__ == '__main__':

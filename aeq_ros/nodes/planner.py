@@ -30,7 +30,7 @@ from aeq_ros.core.endpoints import UNKNOWN
 from aeq_ros.core.planner import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
                                   PlannerTrainingConfig, warm_up_for)
 from aeq_ros.core.session import MapInput, PlanningSession
-from aeq_ros.messages.geometry import geometry_of, path_to_msg, pose_input
+from aeq_ros.messages.geometry import geometry_of, PlanMessages, pose_input
 from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
 from aeq_ros.nodes.bond_link import BondLink
 from aeq_ros.nodes.entry import main_of
@@ -64,6 +64,7 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
         self.active, self.map_input, self.map_refused, self.bond = False, None, '', None
         self.server = self.robot = self.map_subscription = None
         self.order = GoalOrder()
+        self.plan_ready = self.create_guard_condition(self.publish_plan)
 
     def check_settings(self, candidates) -> list:
         settings, problems = candidates['settings'], []
@@ -78,6 +79,7 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
             self.get_logger().error(f'cannot configure: {problem}')
             return TransitionCallbackReturn.FAILURE
         self.session, self.last_path = PlanningSession(self.training, self.node_config), None
+        self.plans, self.plan_to_publish = PlanMessages(), None
         warm_up_for(self.training)  # compile (or load) what goals run now, not at the first
         self.map_subscription = self.create_subscription(OccupancyGrid, 'map', self.on_map,
                                                          LATCHED)
@@ -158,12 +160,12 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
         except Exception as error:  # noqa: B902 (whatever it is, the node goes on)
             answer = PlanAnswer(code=UNKNOWN, message=f'{UNKNOWN}: '
                                 f'{type(error).__name__}: {error}')
-        result = Result(error_msg=answer.message)
+        result, new_plan = Result(error_msg=answer.message), False
         if answer.code:
             self.get_logger().warn(f'goal aborted: {answer.message}')
             result.error_code = getattr(Result, answer.code)  # nav2's number for the name
         elif not answer.stopped:
-            result.path = self.path_of(answer.cells)
+            result.path, new_plan = self.path_of(answer.cells)
             if answer.learned:
                 self.get_logger().info(f'goal answered from what was learned in '
                                        f'{answer.seconds * 1e3:.1f} ms')
@@ -174,21 +176,31 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
             goal_handle.abort()
         else:
             goal_handle.succeed()
+        if new_plan:  # as nav2, for RViz, once the answer is on its way: a long path takes ms
+            self.plan_to_publish = result.path
+            self.plan_ready.trigger()
         for handle in self.order.done(goal_handle):
             handle.execute()
         return result
 
+    def publish_plan(self) -> None:
+        plan, self.plan_to_publish = self.plan_to_publish, None
+        if plan is not None:
+            publish_while_up(self, self.plan_pub, plan)
+
     def path_of(self, cells):
-        # A repeat's path is the last one, restamped: a path of many poses costs tens of ms
-        # to build, more than a repeat may take.
+        """Return the plan's Path, stamped now, and whether it differs from the last one."""
+        # A repeat's path is the last one, restamped; a plan that ends on the last one (the
+        # robot drove on) takes its poses from it: a path of many poses costs tens of ms to
+        # build, more than a replan takes.
         stamp = self.get_clock().now().to_msg()
         key = (cells, self.session.geometry, self.session.frame_id)
-        if self.last_path is None or self.last_path[0] != key:
-            self.last_path = (key, path_to_msg(
+        new = self.last_path is None or self.last_path[0] != key
+        if new:
+            self.last_path = (key, self.plans.message(
                 cells, self.session.geometry, self.session.frame_id, stamp))
-            publish_while_up(self, self.plan_pub, self.last_path[1])  # as nav2, for RViz
         self.last_path[1].header.stamp = stamp
-        return self.last_path[1]
+        return self.last_path[1], new
 
     def answer(self, goal_handle, goal) -> PlanAnswer:
         frame = self.map_input.frame_id if self.map_input else 'map'
