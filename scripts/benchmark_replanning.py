@@ -22,7 +22,8 @@ inflation costs: 0.55 m, scaling 3.0, multiplier 2.0; a robot radius of 0.15 m o
 the drawn maps, as benchmark_real_maps.py), with start and goal far apart. Beside the tree runs
 a compiled A* (same moves and costs, octile heuristic, core/min_heap's binary heap, its travel
 table made beforehand), checked against ``search.least_cost_path`` once per map. Per map, in
-milliseconds, medians of ``--repeats`` runs (or of the steps) and ratios to A* in this run:
+milliseconds of CPU time (``--wall``: wall time), medians of ``--repeats`` runs (or of the
+steps) and ratios to A* in this run:
 
 - A*: from scratch, start to goal;
 - first: a new tree's first answer (the tree made, planned, its path read);
@@ -69,6 +70,9 @@ BOX_M = 0.5
 STEP_M = (0.5, 1.0)
 DRIFT_CELLS = 4
 MEMORY_SIDES = (1000, 3163)  # 10^6 and 10^7 cells
+# The clock: this process's CPU time, which a machine shared with other work leaves steady
+# (on an idle machine it is the wall time); --wall: time.perf_counter.
+CLOCK = [time.process_time]
 
 
 @njit(cache=True)
@@ -151,10 +155,10 @@ def travel_of(costs):
 
 
 def timed(function, *args):
-    """Return (seconds, result) of one call."""
-    began = time.perf_counter()
+    """Return (seconds, result) of one call, by CLOCK."""
+    began = CLOCK[0]()
     result = function(*args)
-    return time.perf_counter() - began, result
+    return CLOCK[0]() - began, result
 
 
 def median_time(repeats, function, *args):
@@ -208,7 +212,8 @@ def drifted(blocked, cells, rng):
     for row, col in cells:
         for _ in range(20):
             d_row, d_col = rng.integers(-DRIFT_CELLS, DRIFT_CELLS + 1, 2)
-            cell = (min(rows - 1, max(0, row + int(d_row))), min(cols - 1, max(0, col + int(d_col))))
+            cell = (min(rows - 1, max(0, row + int(d_row))),
+                    min(cols - 1, max(0, col + int(d_col))))
             if not blocked[cell]:
                 break
         else:
@@ -321,9 +326,9 @@ def measure(source, repeats, steps, rng):
           f'{summary.dropped + summary.kept} certain dropped)')
     print(f'  new goal           {ratio(goal_s, goal_astar_s)}  (A* {goal_astar_s * 1e3:.3f} ms)')
     print(f'  bytes a cell       {tree.nbytes / blocked.size:8.2f}')
-    return dict(name=source.name, free=free, astar=astar_s, first=first_s / astar_s,
-                moving=moving_s, moving_ratio=moving_s / moving_astar_s,
-                box=box_s / box_astar_s, goal=goal_s / goal_astar_s)
+    return {'name': source.name, 'free': free, 'astar': astar_s, 'first': first_s / astar_s,
+            'moving': moving_s, 'moving_ratio': moving_s / moving_astar_s,
+            'box': box_s / box_astar_s, 'goal': goal_s / goal_astar_s}
 
 
 def memory(sides, rng):
@@ -344,7 +349,10 @@ def main() -> None:
     parser.add_argument('--repeats', type=int, default=5)
     parser.add_argument('--steps', type=int, default=20)
     parser.add_argument('--quick', action='store_true', help='two small maps, 3 repeats')
+    parser.add_argument('--wall', action='store_true', help='wall time, not CPU time')
     options = parser.parse_args()
+    if options.wall:
+        CLOCK[0] = time.perf_counter
     repeats = 3 if options.quick else options.repeats
     rng = np.random.default_rng(0)
     warm = Source('warm-up', np.zeros((30, 30), dtype=np.int8), 0.05, 0.0)

@@ -15,16 +15,19 @@
 """
 The goal-rooted tree's repair after a map change, compiled (the proof is in :mod:`goal_tree`).
 
-One pass finds the changed cells and the threshold T of the cost decreases; one pass judges
-every certain cell by walking its ``toward`` chain, each cell judged once (a chain stops at a
-judged cell); one pass drops the judged-invalid cells and the open list; one pass opens again
-the neighbours of the certain cells, trying the moves into them on the new map.
+One pass lists the changed cells and finds the threshold T of the cost decreases; their
+neighbourhoods give the cells whose own cost may be wrong; one pass judges every certain cell by
+walking its ``toward`` chain, each cell judged once (a chain stops at a judged cell); one pass
+drops the judged-invalid cells and the open list. The cells that may be open now (those dropped,
+those open before, the changed cells and their neighbours) then try their moves into certain
+cells on the new map: any other cell next to a certain one tried that move before, and its
+outcome has not changed.
 """
 
 from aeq_ros.core.go_explore import heuristic
 from aeq_ros.core.goal_tree_search import (
-    aim_at, C_AIM, C_CERTAIN, C_GOAL, C_HEAP_SIZE, C_MOVES, C_MOVES_TRIED, DROPPED, KEPT,
-    NO_MOVE, NOT_QUEUED, open_goal, SURE, try_moves_into, UNSEEN)
+    aim_at, C_AIM, C_CERTAIN, C_GOAL, C_HEAP_SIZE, C_MOVES, C_MOVES_TRIED, DROPPED,
+    entry_costs, KEPT, NO_MOVE, NOT_QUEUED, OPEN, open_goal, SURE, UNSEEN)
 from aeq_ros.core.grid import MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
 from numba import njit
 import numpy as np
@@ -37,8 +40,8 @@ N_SUMMARY = 8
 
 @njit(cache=True)
 def _changes(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
-             summary: np.ndarray) -> float:
-    """Count the changed cells; return T, the least cost a path made cheaper can have."""
+             summary: np.ndarray, changed: np.ndarray) -> float:
+    """List the changed cells in ``changed``; return T, the least a path made cheaper costs."""
     blocked, costs, cost_to_goal, _, _, state, _, _, counters, _ = fields
     rows, cols = blocked.shape
     moves = counters[C_MOVES]
@@ -50,6 +53,7 @@ def _changes(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
             was, now = blocked[row, col], new_blocked[row, col]
             if was == now and (now or costs[row, col] == new_costs[row, col]):
                 continue
+            changed[summary[S_CHANGED]] = row * cols + col
             summary[S_CHANGED] += 1
             if now or (not was and new_costs[row, col] > costs[row, col]):
                 summary[S_DEARER] += 1
@@ -70,7 +74,7 @@ def _changes(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
 
 
 @njit(cache=True)
-def _drop_seeds(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
+def _drop_seeds(fields: tuple, new_blocked: np.ndarray, changed: np.ndarray, count: int,
                 threshold: float) -> None:
     """
     Mark DROPPED every certain cell whose own cost may be wrong on the new map.
@@ -79,38 +83,34 @@ def _drop_seeds(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
     covers too, cheaper), one whose diagonal tree edge cuts a corner now blocked, and, when T is
     finite, every cell above T. All but the last are changed cells or their neighbours.
     """
-    blocked, costs, cost_to_goal, _, toward, state, _, _, counters, _ = fields
+    blocked, _, cost_to_goal, _, toward, state, _, _, counters, _ = fields
     rows, cols = blocked.shape
     moves = counters[C_MOVES]
     if threshold < np.inf:
         for cell in range(state.size):
             if state[cell] == SURE and cost_to_goal[cell] > threshold:
                 state[cell] = DROPPED
-    for row in range(rows):
-        for col in range(cols):
-            was, now = blocked[row, col], new_blocked[row, col]
-            if was == now and (now or costs[row, col] == new_costs[row, col]):
+    for index in range(count):
+        cell = changed[index]
+        row, col = cell // cols, cell % cols
+        now = new_blocked[row, col]
+        if state[cell] == SURE and now:
+            state[cell] = DROPPED
+        for move in range(moves):
+            near_row, near_col = row - MOVE_ROW_OFFSETS[move], col - MOVE_COL_OFFSETS[move]
+            if near_row < 0 or near_col < 0 or near_row >= rows or near_col >= cols:
                 continue
-            cell = row * cols + col
-            if state[cell] == SURE and now:
-                state[cell] = DROPPED
-            for move in range(moves):
-                near_row, near_col = row - MOVE_ROW_OFFSETS[move], col - MOVE_COL_OFFSETS[move]
-                if near_row < 0 or near_col < 0 or near_row >= rows or near_col >= cols:
-                    continue
-                near = near_row * cols + near_col
-                if state[near] != SURE:
-                    continue
-                if toward[near] == move:
-                    state[near] = DROPPED  # its tree edge enters the changed cell
-                    continue
-                edge = toward[near]
-                if now and edge >= 4 and edge != NO_MOVE:
-                    to_row = near_row + MOVE_ROW_OFFSETS[edge]
-                    to_col = near_col + MOVE_COL_OFFSETS[edge]
-                    if (to_row == row and near_col == col) or (near_row == row and
-                                                               to_col == col):
-                        state[near] = DROPPED  # its diagonal tree edge cuts this corner
+            near = near_row * cols + near_col
+            if state[near] != SURE:
+                continue
+            edge = toward[near]
+            if edge == move:
+                state[near] = DROPPED  # its tree edge enters the changed cell
+            elif now and edge >= 4 and edge != NO_MOVE:
+                to_row = near_row + MOVE_ROW_OFFSETS[edge]
+                to_col = near_col + MOVE_COL_OFFSETS[edge]
+                if (to_row == row and near_col == col) or (near_row == row and to_col == col):
+                    state[near] = DROPPED  # its diagonal tree edge cuts this corner
 
 
 @njit(cache=True)
@@ -137,41 +137,116 @@ def _judge(fields: tuple) -> None:
 
 
 @njit(cache=True)
+def _reset(fields: tuple, summary: np.ndarray) -> int:
+    """Keep the KEPT cells; forget the dropped and open ones, listed pending in the heap."""
+    _, _, cost_to_goal, _, toward, state, heap, position, _, _ = fields
+    pending = 0
+    for cell in range(state.size):
+        if state[cell] == UNSEEN:
+            continue
+        if state[cell] == KEPT:
+            state[cell] = SURE
+            summary[S_KEPT] += 1
+            continue
+        if state[cell] != OPEN:
+            summary[S_DROPPED] += 1
+        state[cell] = OPEN  # pending: it may be open on the new map
+        cost_to_goal[cell] = np.inf
+        toward[cell] = NO_MOVE
+        position[cell] = NOT_QUEUED
+        heap[pending] = cell
+        pending += 1
+    return pending
+
+
+@njit(cache=True)
+def _pend_changes(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
+                  changed: np.ndarray, count: int, pending: int) -> int:
+    """Take the new map at the changed cells; list them and their neighbours as pending."""
+    blocked, costs, _, _, _, state, heap, _, counters, _ = fields
+    rows, cols = blocked.shape
+    moves = counters[C_MOVES]
+    for index in range(count):
+        cell = changed[index]
+        row, col = cell // cols, cell % cols
+        blocked[row, col] = new_blocked[row, col]
+        costs[row, col] = new_costs[row, col]
+    for index in range(count):
+        cell = changed[index]
+        row, col = cell // cols, cell % cols
+        for move in range(-1, moves):
+            near_row = row + (MOVE_ROW_OFFSETS[move] if move >= 0 else 0)
+            near_col = col + (MOVE_COL_OFFSETS[move] if move >= 0 else 0)
+            if near_row < 0 or near_col < 0 or near_row >= rows or near_col >= cols:
+                continue
+            near = near_row * cols + near_col
+            if state[near] == UNSEEN:
+                state[near] = OPEN
+                heap[pending] = near
+                pending += 1
+    return pending
+
+
+@njit(cache=True)
+def _open_pending(fields: tuple, pending: int) -> None:
+    """Open each pending free cell by its tried moves into certain cells (the least of them)."""
+    blocked, costs, cost_to_goal, _, toward, state, heap, _, counters, multiplier = fields
+    rows, cols = blocked.shape
+    moves = counters[C_MOVES]
+    size = 0
+    for index in range(pending):
+        cell = heap[index]
+        row, col = cell // cols, cell % cols
+        state[cell] = UNSEEN
+        if blocked[row, col]:
+            continue
+        for move in range(moves):
+            next_row, next_col = row + MOVE_ROW_OFFSETS[move], col + MOVE_COL_OFFSETS[move]
+            if next_row < 0 or next_col < 0 or next_row >= rows or next_col >= cols:
+                continue
+            if state[next_row * cols + next_col] != SURE:
+                continue
+            counters[C_MOVES_TRIED] += 1
+            if move >= 4 and (blocked[row, next_col] or blocked[next_row, col]):
+                continue
+            straight, diagonal = entry_costs(costs, multiplier[0], next_row, next_col)
+            through = cost_to_goal[next_row * cols + next_col] + (diagonal if move >= 4
+                                                                  else straight)
+            if through < cost_to_goal[cell]:
+                cost_to_goal[cell] = through
+                toward[cell] = move
+        if cost_to_goal[cell] < np.inf:
+            state[cell] = OPEN
+            heap[size] = cell  # size <= index: the list is read ahead of the heap's end
+            size += 1
+    counters[C_HEAP_SIZE] = size
+
+
+@njit(cache=True)
 def repair_kernel(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
                   summary: np.ndarray) -> float:
     """Repair the tree for the new map (same shape) in place; fill ``summary``; return T."""
-    blocked, costs, cost_to_goal, _, toward, state, _, position, counters, _ = fields
+    blocked, _, _, _, _, state, _, _, counters, _ = fields
     cols = blocked.shape[1]
     moves_before = counters[C_MOVES_TRIED]
-    threshold = _changes(fields, new_blocked, new_costs, summary)
+    changed = np.empty(state.size, dtype=np.int32)
+    threshold = _changes(fields, new_blocked, new_costs, summary, changed)
+    count = summary[S_CHANGED]
     goal = counters[C_GOAL]
-    if summary[S_CHANGED] == 0:
+    if count == 0:
         return threshold
     if new_blocked[goal // cols, goal % cols]:
         summary[S_REBUILT] = 1  # nothing can stay: start again from nothing
+        for cell in range(state.size):
+            if state[cell] == SURE:
+                state[cell] = DROPPED
     else:
-        _drop_seeds(fields, new_blocked, new_costs, threshold)
+        _drop_seeds(fields, new_blocked, changed, count, threshold)
         _judge(fields)
-    kept = 0
-    for cell in range(state.size):
-        if state[cell] == KEPT and summary[S_REBUILT] == 0:
-            state[cell] = SURE
-            kept += 1
-        else:
-            if state[cell] == DROPPED or state[cell] == KEPT:
-                summary[S_DROPPED] += 1
-            state[cell] = UNSEEN
-            cost_to_goal[cell] = np.inf
-            toward[cell] = NO_MOVE
-        position[cell] = NOT_QUEUED
-    summary[S_KEPT] = kept
-    counters[C_CERTAIN] = kept
-    blocked[:] = new_blocked
-    costs[:] = new_costs
-    counters[C_HEAP_SIZE] = 0
-    for cell in range(state.size):
-        if state[cell] == SURE:
-            try_moves_into(fields, cell, cost_to_goal[cell], -1)
+    pending = _reset(fields, summary)
+    counters[C_CERTAIN] = summary[S_KEPT]
+    pending = _pend_changes(fields, new_blocked, new_costs, changed, count, pending)
+    _open_pending(fields, pending)
     aim = counters[C_AIM]
     aim_at(fields, aim if aim >= 0 else goal)
     counters[C_AIM] = aim
