@@ -38,6 +38,13 @@ S_CHANGED, S_DEARER, S_CHEAPER, S_DROPPED, S_KEPT, S_OPEN, S_MOVES, S_REBUILT = 
 N_SUMMARY = 8
 
 
+@njit(cache=True, inline='always')
+def _words(array: np.ndarray) -> np.ndarray:
+    """Return a flat array's whole 8-byte words (to skip 8 unchanged or unseen cells at once)."""
+    flat = array.reshape(-1)
+    return flat[:flat.size // 8 * 8].view(np.uint64)
+
+
 @njit(cache=True)
 def _changes(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
              summary: np.ndarray, changed: np.ndarray) -> float:
@@ -47,13 +54,19 @@ def _changes(fields: tuple, new_blocked: np.ndarray, new_costs: np.ndarray,
     moves = counters[C_MOVES]
     goal = counters[C_GOAL]
     goal_row, goal_col = goal // cols, goal % cols
+    old_words, new_words = _words(blocked), _words(new_blocked)
+    old_cost_words, new_cost_words = _words(costs), _words(new_costs)
     threshold = np.inf
-    for row in range(rows):
-        for col in range(cols):
+    for block in range((state.size + 7) // 8):
+        if block < old_words.size and old_words[block] == new_words[block] and \
+                old_cost_words[block] == new_cost_words[block]:
+            continue
+        for cell in range(8 * block, min(state.size, 8 * block + 8)):
+            row, col = cell // cols, cell % cols
             was, now = blocked[row, col], new_blocked[row, col]
             if was == now and (now or costs[row, col] == new_costs[row, col]):
                 continue
-            changed[summary[S_CHANGED]] = row * cols + col
+            changed[summary[S_CHANGED]] = cell
             summary[S_CHANGED] += 1
             if now or (not was and new_costs[row, col] > costs[row, col]):
                 summary[S_DEARER] += 1
@@ -121,19 +134,23 @@ def _judge(fields: tuple) -> None:
     goal = counters[C_GOAL]
     if state[goal] == SURE:
         state[goal] = KEPT
-    for cell in range(state.size):
-        if state[cell] != SURE:
-            continue
-        top = cell  # walk up to a judged cell: the goal is one
-        while state[top] == SURE:
-            move = toward[top]
-            top += MOVE_ROW_OFFSETS[move] * cols + MOVE_COL_OFFSETS[move]
-        verdict = state[top]
-        walk = cell
-        while walk != top:
-            state[walk] = verdict
-            move = toward[walk]
-            walk += MOVE_ROW_OFFSETS[move] * cols + MOVE_COL_OFFSETS[move]
+    words = _words(state)
+    for block in range((state.size + 7) // 8):
+        if block < words.size and words[block] == 0:
+            continue  # eight unseen cells (a walk never makes a cell unseen)
+        for cell in range(8 * block, min(state.size, 8 * block + 8)):
+            if state[cell] != SURE:
+                continue
+            top = cell  # walk up to a judged cell: the goal is one
+            while state[top] == SURE:
+                move = toward[top]
+                top += MOVE_ROW_OFFSETS[move] * cols + MOVE_COL_OFFSETS[move]
+            verdict = state[top]
+            walk = cell
+            while walk != top:
+                state[walk] = verdict
+                move = toward[walk]
+                walk += MOVE_ROW_OFFSETS[move] * cols + MOVE_COL_OFFSETS[move]
 
 
 @njit(cache=True)
@@ -141,21 +158,25 @@ def _reset(fields: tuple, summary: np.ndarray) -> int:
     """Keep the KEPT cells; forget the dropped and open ones, listed pending in the heap."""
     _, _, cost_to_goal, _, toward, state, heap, position, _, _ = fields
     pending = 0
-    for cell in range(state.size):
-        if state[cell] == UNSEEN:
-            continue
-        if state[cell] == KEPT:
-            state[cell] = SURE
-            summary[S_KEPT] += 1
-            continue
-        if state[cell] != OPEN:
-            summary[S_DROPPED] += 1
-        state[cell] = OPEN  # pending: it may be open on the new map
-        cost_to_goal[cell] = np.inf
-        toward[cell] = NO_MOVE
-        position[cell] = NOT_QUEUED
-        heap[pending] = cell
-        pending += 1
+    words = _words(state)
+    for block in range((state.size + 7) // 8):
+        if block < words.size and words[block] == 0:
+            continue  # eight unseen cells
+        for cell in range(8 * block, min(state.size, 8 * block + 8)):
+            if state[cell] == UNSEEN:
+                continue
+            if state[cell] == KEPT:
+                state[cell] = SURE
+                summary[S_KEPT] += 1
+                continue
+            if state[cell] != OPEN:
+                summary[S_DROPPED] += 1
+            state[cell] = OPEN  # pending: it may be open on the new map
+            cost_to_goal[cell] = np.inf
+            toward[cell] = NO_MOVE
+            position[cell] = NOT_QUEUED
+            heap[pending] = cell
+            pending += 1
     return pending
 
 
