@@ -161,13 +161,20 @@ def timed(function, *args):
     return CLOCK[0]() - began, result
 
 
-def median_time(repeats, function, *args):
-    """Return the median seconds of ``repeats`` calls and the last result."""
-    times, result = [], None
+def alternated(repeats, baseline, candidate):
+    """
+    Time ``baseline`` and ``candidate`` in turns, ``repeats`` times each (a shared machine's load
+    then falls on both alike); each returns (seconds, result).
+
+    Return (the baseline's median seconds and last result, the candidate's).
+    """
+    runs = ([], []), ([], [])
     for _ in range(repeats):
-        seconds, result = timed(function, *args)
-        times.append(seconds)
-    return statistics.median(times), result
+        for (times, results), function in zip(runs, (baseline, candidate)):
+            seconds, result = function()
+            times.append(seconds)
+            results.append(result)
+    return tuple((statistics.median(times), results[-1]) for times, results in runs)
 
 
 def first_answer(blocked, costs, goal, start):
@@ -271,13 +278,13 @@ def measure(source, repeats, steps, rng):
     cols = blocked.shape[1]
     travel = travel_of(costs)
     resolution = planning.geometry.resolution
-    astar_s, optimum = median_time(repeats, astar, blocked, travel, index(cols, start),
-                                   index(cols, goal), MOVES)
+    (astar_s, optimum), (first_s, (tree, status, path)) = alternated(
+        repeats, lambda: timed(astar, blocked, travel, index(cols, start), index(cols, goal),
+                               MOVES),
+        lambda: timed(first_answer, blocked, costs, goal, start))
     checked = least_cost_path(Grid(blocked, start, goal, source.name, costs), MOVES,
                               None if costs is None else travel)[0]
     assert abs(optimum - checked) <= 1e-9 * checked, (optimum, checked)
-    first_s, (tree, status, path) = median_time(repeats, first_answer, blocked, costs, goal,
-                                                start)
     assert status == CERTAIN and abs(tree.cost(start) - optimum) <= 1e-9 * optimum
     starts = moved_starts(path, resolution, rng, steps)
     moving, moving_astar = [], []
@@ -297,19 +304,20 @@ def measure(source, repeats, steps, rng):
     ahead = tree.path(robot)
     new_blocked, new_costs = box_map(source, planning, ahead, robot, goal)
     new_travel = travel_of(new_costs)
-    box_astar_s, box_optimum = median_time(repeats, astar, new_blocked, new_travel,
-                                           index(cols, robot), index(cols, goal), MOVES)
-    box_times = []
-    for _ in range(repeats):
+
+    def repaired():
         copied = copy.deepcopy(tree)
-        seconds, (summary, (status, _)) = timed(repair_and_answer, copied, new_blocked,
-                                                new_costs, robot)
-        assert same_cost(copied.cost(robot), box_optimum)
-        box_times.append(seconds)
-    box_s = statistics.median(box_times)
-    goal_astar_s, _ = median_time(repeats, astar, blocked, travel, index(cols, robot),
-                                  index(cols, start), MOVES)
-    goal_s, _ = median_time(repeats, first_answer, blocked, costs, start, robot)
+        seconds, (summary, _) = timed(repair_and_answer, copied, new_blocked, new_costs, robot)
+        return seconds, (summary, copied.cost(robot))
+
+    (box_astar_s, box_optimum), (box_s, (summary, box_cost)) = alternated(
+        repeats, lambda: timed(astar, new_blocked, new_travel, index(cols, robot),
+                               index(cols, goal), MOVES), repaired)
+    assert same_cost(box_cost, box_optimum)
+    (goal_astar_s, _), (goal_s, _) = alternated(
+        repeats, lambda: timed(astar, blocked, travel, index(cols, robot), index(cols, start),
+                               MOVES),
+        lambda: timed(first_answer, blocked, costs, start, robot))
     moving_s, moving_astar_s = statistics.median(moving), statistics.median(moving_astar)
     drift_s, drift_astar_s = statistics.median(drift), statistics.median(drift_astar)
     free = int((~blocked).sum())

@@ -42,15 +42,18 @@ not certain is bounded below by its distance to the goal. Every certain cell wit
 V_old > T is dropped. A kept cell c has V_old(c) <= T, and its tree path has no dearer edge
 (by a), so on the new map that path costs at most V_old(c), every path made cheaper at least
 T >= V_old(c) and every other path at least V_old(c): V_old(c) is exact, and so is its path.
-The kept cells are certain; their neighbours are opened again from them with the new costs
-(those moves are tried again). A blocked goal drops everything (``rebuilt``).
+The kept cells stay certain. The cells that may be open now (those dropped, those open
+before, the changed cells and their neighbours) try their moves into certain cells again, on
+the new map; any other cell next to a certain one tried that move before, with an outcome
+that has not changed. A blocked goal drops everything (``rebuilt``).
 
 **What it assumes of the simulator.** go_explore resets to cells it reached; this learner
 resets to a free cell next to one whose cost it knows and tries the move into it (a backward
 step). A grid simulator gives that, and so does a robot's map. It is fair: the same moves, the
 same costs, and the same information, the outcome of a tried move (where it ends, what it
-costs). It reads the map only for the cells a tried move enters, leaves or cuts the corner of
-(a repair also reads where the map changed). It is deterministic: the heap orders by key, then
+costs). It reads the map only for the cells a tried move enters, leaves or cuts the corner of;
+a repair compares the old map with the new one to find where it changed (what a map source
+marks), and learns again only the moves whose outcome may differ. It is deterministic: the heap orders by key, then
 the higher cost to the goal, then the lower cell index.
 """
 
