@@ -163,10 +163,10 @@ def timed(function, *args):
 
 def alternated(repeats, baseline, candidate):
     """
-    Time ``baseline`` and ``candidate`` in turns, ``repeats`` times each (a shared machine's load
-    then falls on both alike); each returns (seconds, result).
+    Time ``baseline`` and ``candidate`` in turns, ``repeats`` times each.
 
-    Return (the baseline's median seconds and last result, the candidate's).
+    A shared machine's load then falls on both alike. Each returns (seconds, result); return
+    (the baseline's median seconds and last result, the candidate's).
     """
     runs = ([], []), ([], [])
     for _ in range(repeats):

@@ -53,8 +53,8 @@ step). A grid simulator gives that, and so does a robot's map. It is fair: the s
 same costs, and the same information, the outcome of a tried move (where it ends, what it
 costs). It reads the map only for the cells a tried move enters, leaves or cuts the corner of;
 a repair compares the old map with the new one to find where it changed (what a map source
-marks), and learns again only the moves whose outcome may differ. It is deterministic: the heap orders by key, then
-the higher cost to the goal, then the lower cell index.
+marks), and learns again only the moves whose outcome may differ. It is deterministic: the
+heap orders by key, then the higher cost to the goal, then the lower cell index.
 """
 
 from typing import NamedTuple, Optional, Tuple
