@@ -148,12 +148,17 @@ def test_a_box_on_the_path_drops_only_the_cells_behind_it():
     row, col = path[len(path) // 2]
     blocked[row - 1:row + 2, col - 1:col + 2] = True
     blocked[grid.goal] = blocked[grid.start] = False
+    before = tree.cells_made_certain
     summary = tree.update_map(blocked, None)
     assert summary.dearer_cells > 0 and summary.cheaper_cells == 0 and not summary.rebuilt
     assert summary.threshold == np.inf and 0 < summary.dropped and summary.kept > 0
     assert tree.plan(grid.start) == CERTAIN
     assert tree.cost(grid.start) == pytest.approx(
         dijkstra(blocked, None, 8, grid.start, grid.goal), rel=RELATIVE)
+    fresh = GoalTree(blocked, None, 0.0, 8, grid.goal)
+    fresh.plan(grid.start)
+    # What was kept is not learned again: far fewer cells made certain than from nothing.
+    assert tree.cells_made_certain - before < fresh.cells_made_certain / 2
 
 
 def touched(tree):
