@@ -52,6 +52,7 @@ bench: $(STAMP) $(IFACE_STAMP)
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_nodes.py
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_real_maps.py
 	$(PY) -m aeq_ros.rosenv $(PY) scripts/benchmark_planner.py
+	$(PY) scripts/benchmark_replanning.py
 
 # Regenerate docs/results/ (tables, pictures, every run) from the paper's scenes and larger maps.
 report: $(STAMP)
