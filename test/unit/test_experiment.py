@@ -74,7 +74,7 @@ def test_a_map_file_experiment_plans_on_the_planning_grid(tmp_path, experiment):
                       '--set', 'robot_radius=0.15', '--set', 'planning_resolution=0.1',
                       '--seeds', '3', '--json', str(out))
     assert done.returncode == 0, done.stderr
-    assert 'go_explore | 3/3' in done.stdout
+    assert 'goal_tree | 3/3' in done.stdout  # the preset's learner
     assert 'obstacles inflated by 0.15 m' in done.stdout
     check_runs(json.loads(out.read_text()), yaml_path, start, goal, 0.15, 0.1)
 

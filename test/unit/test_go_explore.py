@@ -34,8 +34,9 @@ PRESET = os.path.join(os.path.dirname(scenes_dir()), 'learner_real_maps.yaml')
 
 def explorer(grid, **changes):
     """Return a go_explore trainer with the preset's settings for the grid, on 4 moves."""
-    config = preset_config(PRESET, **dict({'max_training_s': 0.0, 'connectivity': 4,
-                                           'inflation_radius': 0.0}, **changes))
+    config = preset_config(PRESET, **dict({'algorithm': 'go_explore', 'max_training_s': 0.0,
+                                           'connectivity': 4, 'inflation_radius': 0.0},
+                                          **changes))
     return Trainer(grid, derive_for_grid(config, grid.rows, grid.cols)[0])
 
 
