@@ -29,6 +29,7 @@ The folder of a test is its layer, and its marker (``-m unit`` and so on):
 - the lint tests at this folder's top, where ament_python's template puts them: ``linter``.
 """
 
+import importlib
 import os
 import signal
 import subprocess
@@ -70,17 +71,36 @@ def pytest_collection_modifyitems(config, items):
 
 def pytest_collection_finish(session):
     """
-    Compile the training kernel once, before any test starts a learner.
+    Compile the learners once, before any test starts one, saying so when that takes a while.
 
-    numba caches it (``aeq_ros.core.compiled_cache``), so every learner process then loads it
-    in seconds; without this the first learners after a change of the core compile it each,
-    which takes tens of seconds on a loaded machine, longer than a test waits for a node. The
-    unit layer alone does not wait for it: its first run of the kernel compiles it.
+    numba caches them (``aeq_ros.core.compiled_cache``), so every learner process then loads
+    them in seconds; without this the first learners after a change of the core compile them
+    each, which takes tens of seconds on a loaded machine, longer than a test waits for a node.
+    With the cache cold (the first run after a change of the core) the unit layer compiles them
+    here too, after one line that says so, rather than silently inside its first test.
     """
-    if any(item.get_closest_marker('node') or item.get_closest_marker('system')
-           for item in session.items):
+    from aeq_ros.core import compiled_cache
+    layers = {marker.name for item in session.items for marker in item.iter_markers()}
+    if layers & {'node', 'system'} or ('unit' in layers and not compiled_cache.is_warm()):
         from aeq_ros.core.learners import warm_up
-        warm_up()
+        reporter = session.config.pluginmanager.get_plugin('terminalreporter')
+        warm_up(lambda text: reporter.write_line(f'aeq_ros: {text}') if reporter else None)
+
+
+# The interface packages the planner needs, which `make interfaces` builds into the venv.
+INTERFACE_PACKAGES = ('nav2_msgs', 'bond')
+INTERFACES_ABSENT = ('nav2_msgs and bond are not built: `make interfaces` builds them into the '
+                     'venv (`make test` does, `make test-fast` does not)')
+
+
+def import_needing_interfaces(name):
+    """Import module ``name``; skip the test, saying why, if it needs interfaces not built."""
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError as error:
+        if (error.name or '').split('.')[0] in INTERFACE_PACKAGES:
+            pytest.skip(INTERFACES_ABSENT)
+        raise
 
 
 SCENE1 = load_scene('scene1')

@@ -23,11 +23,11 @@ names an algorithm. docs/layout.md says how to add one.
 
 from dataclasses import dataclass
 from enum import IntEnum
-from typing import Dict, Tuple
+from typing import Any, Callable, Dict, List, Tuple
 
 
 class Algorithm(IntEnum):
-    """The learning algorithms; the parameter is the lower-case name, the kernels use int()."""
+    """The learning algorithms; the parameter is the lower-case name."""
 
     AEQ = 0
     QLEARNING = 1
@@ -42,9 +42,38 @@ class Algorithm(IntEnum):
         return self.name.lower()
 
 
+class Rule(IntEnum):
+    """The update rules of the episodes kernel (``updates``); the kernel reads int()."""
+
+    Q_LEARNING = 0  # eq. 1: bootstrap on the best value of the next state
+    ON_POLICY = 1  # bootstrap on the action taken next
+    SWEEPING = 2  # a full backup through a model of tried moves, then a sweep (``sweeping``)
+
+
 # Which training loop runs an algorithm.
 KERNEL_EPISODES = 'episodes'  # kernel.train_chunk: episodes from the start (the paper's)
 KERNEL_RETURNS = 'returns'  # go_explore.explore_chunk: returns to reached cells
+
+# The arrays of a Trainer that a checkpoint saves (``AlgorithmSpec.state_fields``), by need.
+STATE_FIELDS = ('q', 'counters', 'path', 'best_path')
+MODEL_FIELDS = ('model_next', 'model_reward', 'model_terminal')
+PAIRS_FIELDS = ('seen_pairs',)
+HEAP_FIELDS = ('heap', 'heap_position', 'heap_priority')
+SEARCH_FIELDS = ('cost_to_come', 'parent', 'progress')
+
+
+def no_problems(config: Any) -> List[str]:
+    """Refuse nothing beyond what every algorithm refuses (``LearnerConfig.problems``)."""
+    return []
+
+
+def _needs_gamma_inside(config: Any) -> List[str]:
+    """Optimistic values need a discount strictly between 0 and 1 (prioritized sweeping)."""
+    if 0.0 < config.gamma < 1.0:
+        return []
+    return [f'{config.algorithm} needs gamma above 0 and below 1, got {config.gamma}: at 0 no '
+            'value reaches back from the goal, at 1 its optimistic values never fall, and it '
+            'never finds a path']
 
 
 @dataclass(frozen=True)
@@ -54,6 +83,7 @@ class AlgorithmSpec:
     algorithm: Algorithm
     schedule: str  # its own exploration schedule (READING 7)
     kernel: str = KERNEL_EPISODES
+    rule: Rule = Rule.Q_LEARNING  # the episodes kernel's update after each real step
     model: bool = False  # keeps a model of the moves it tried (model_next, ...)
     pairs: bool = False  # draws remembered pairs for planning updates (Dyna)
     heap: bool = False  # keeps a priority queue over the cells
@@ -63,22 +93,46 @@ class AlgorithmSpec:
     resumable: bool = True  # a run resumes from a checkpoint
     stops_when_certain: bool = False  # ends once its path is certain to be shortest
     costs: bool = False  # plans 8-connected and on inflation costs when asked (issue 16)
+    # Its refusals beyond every algorithm's, one sentence each (config: a LearnerConfig).
+    problems: Callable[[Any], List[str]] = no_problems
+    planning_steps: str = ''  # what the planning_steps setting means for it ('' nothing)
+
+    def __post_init__(self):
+        """Refuse an entry whose flags need arrays it does not keep."""
+        if self.stops_when_certain and not self.model:
+            raise ValueError(f'{self.name}: certainty is read from a model of tried moves')
+        if self.rule == Rule.SWEEPING and not (self.model and self.heap):
+            raise ValueError(f'{self.name}: the sweeping rule needs a model and a heap')
+        if (self.pairs or self.search) and not self.model:
+            raise ValueError(f'{self.name}: pairs and searches are drawn from a model')
 
     @property
     def name(self) -> str:
         """Return the parameter's value for this algorithm."""
         return self.algorithm.label
 
+    @property
+    def state_fields(self) -> Tuple[str, ...]:
+        """Return the Trainer's arrays that hold what this algorithm learned (a checkpoint's)."""
+        return (STATE_FIELDS + (MODEL_FIELDS if self.model else ())
+                + (PAIRS_FIELDS if self.pairs else ()) + (HEAP_FIELDS if self.heap else ())
+                + (SEARCH_FIELDS if self.search else ()))
+
 
 REGISTRY: Dict[str, AlgorithmSpec] = {spec.name: spec for spec in (
     AlgorithmSpec(Algorithm.AEQ, 'aeq'),
     AlgorithmSpec(Algorithm.QLEARNING, 'linear'),
-    AlgorithmSpec(Algorithm.SARSA, 'linear'),
-    AlgorithmSpec(Algorithm.DYNA_AEQ, 'aeq', model=True, pairs=True),
+    AlgorithmSpec(Algorithm.SARSA, 'linear', rule=Rule.ON_POLICY),
+    AlgorithmSpec(Algorithm.DYNA_AEQ, 'aeq', model=True, pairs=True,
+                  planning_steps='simulated updates from remembered transitions after each '
+                                 'real step'),
     # Explores through its optimistic values alone; its values come with a model of the old map,
     # so a new map restarts it cold.
-    AlgorithmSpec(Algorithm.PRIORITIZED_SWEEPING, 'greedy', model=True, heap=True,
-                  optimistic=True, warm_startable=False, stops_when_certain=True),
+    AlgorithmSpec(Algorithm.PRIORITIZED_SWEEPING, 'greedy', rule=Rule.SWEEPING, model=True,
+                  heap=True, optimistic=True, warm_startable=False, stops_when_certain=True,
+                  problems=_needs_gamma_inside,
+                  planning_steps='states backed up after each real step, 0 until no value '
+                                 'changes'),
     # A run takes about as long as a classical search: it starts over rather than resume.
     AlgorithmSpec(Algorithm.GO_EXPLORE, 'greedy', kernel=KERNEL_RETURNS, model=True, heap=True,
                   search=True, warm_startable=False, resumable=False,
@@ -90,3 +144,9 @@ ALGORITHMS: Tuple[str, ...] = tuple(REGISTRY)
 def spec_of(name: str) -> AlgorithmSpec:
     """Return the registry entry of an algorithm's parameter value (KeyError if unknown)."""
     return REGISTRY[name]
+
+
+def names_where(flag: str) -> str:
+    """Return the algorithms whose entry has ``flag`` set, as words ('a, b and c')."""
+    names = [name for name, spec in REGISTRY.items() if getattr(spec, flag)]
+    return ' and '.join([', '.join(names[:-1]), names[-1]] if len(names) > 1 else names)

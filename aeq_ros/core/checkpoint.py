@@ -240,8 +240,8 @@ def kernel_problems(trainer: Trainer) -> List[str]:
         found.append('its model holds terminal flags other than -1, 0 and 1')
     seen = int(counters[C_SEEN_PAIRS])
     remembered = np.flatnonzero(trainer.model_terminal.ravel() >= 0)
-    if trainer.config.algorithm != 'dyna_aeq':
-        remembered = remembered[:0]  # the model is not used
+    if not trainer.spec.pairs:
+        remembered = remembered[:0]  # no pairs are drawn from the model
     if seen != remembered.size:
         found.append(f'it counts {seen} remembered pairs, its model {remembered.size}')
     elif not np.array_equal(np.sort(trainer.seen_pairs[:seen]), remembered):
@@ -284,9 +284,10 @@ def _heap_problems(trainer: Trainer, cells: int) -> List[str]:
     expected[queued] = np.arange(size)
     if not np.array_equal(position, expected):
         return ['its backup queue and its positions disagree']
-    if not (np.isfinite(priority) & (priority >= 0)).all():
-        return ['its backup priorities are not finite and non-negative']
-    if size > 1 and (priority[queued[1:]] > priority[queued[(np.arange(1, size) - 1) // 2]]).any():
+    # min_heap's order, lowest first: the keys are minus the backups' urgencies (sweeping).
+    if not (np.isfinite(priority) & (priority <= 0)).all():
+        return ['its backup priorities are not finite and non-positive']
+    if size > 1 and (priority[queued[1:]] < priority[queued[(np.arange(1, size) - 1) // 2]]).any():
         return ['its backup queue is not in priority order']
     return []
 

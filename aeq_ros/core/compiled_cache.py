@@ -68,3 +68,28 @@ def use_cache_folder() -> str:
     if numba is not None:  # imported already: its configuration was read at that import
         numba.config.CACHE_DIR = path
     return path
+
+
+# What a run says before it compiles (``learners.warm_up``), once per change of the core.
+COMPILING_NOTICE = 'compiling the learners, about a minute, once (numba keeps them in {folder})'
+# Written in the folder once every compiled function is in it.
+WARM_MARKER = 'warm'
+
+
+def current_folder() -> str:
+    """Return the folder numba uses in this process (set by :func:`use_cache_folder`)."""
+    return os.environ.get('NUMBA_CACHE_DIR') or cache_folder()
+
+
+def is_warm(folder: str = '') -> bool:
+    """Whether the compiled functions for these sources are cached (:func:`mark_warm`)."""
+    return os.path.exists(os.path.join(folder or current_folder(), WARM_MARKER))
+
+
+def mark_warm(folder: str = '') -> None:
+    """Record that every compiled function is cached; a folder that cannot be written stays cold."""
+    try:
+        with open(os.path.join(folder or current_folder(), WARM_MARKER), 'w') as marker:
+            marker.write('numba cached every compiled function of these sources\n')
+    except OSError:
+        pass

@@ -23,12 +23,20 @@ from dataclasses import dataclass, field, fields, MISSING, replace
 import math
 from typing import Any, Dict, List, Optional, Tuple
 
-from aeq_ros.core.algorithms import Algorithm, ALGORITHMS, REGISTRY  # noqa: F401 (re-exported)
+from aeq_ros.core.algorithms import (  # noqa: F401 (Algorithm re-exported)
+    Algorithm, ALGORITHMS, names_where, REGISTRY)
 from aeq_ros.core.schedules import SCHEDULES
 
 
 # Each algorithm's own exploration schedule (READING 7: the baselines use the linear one).
 DEFAULT_SCHEDULE = {name: spec.schedule for name, spec in REGISTRY.items()}
+# What the descriptions below say of each algorithm, from its registry entry.
+_OWN_SCHEDULES = ', '.join(
+    f"{' and '.join(name for name in ALGORITHMS if DEFAULT_SCHEDULE[name] == schedule)}: "
+    f'{schedule}' for schedule in dict.fromkeys(DEFAULT_SCHEDULE.values()))
+_PLANNING_STEPS = '; '.join(f'{name}: {spec.planning_steps}' for name, spec in REGISTRY.items()
+                            if spec.planning_steps)
+_ON_COSTS = names_where('costs')
 
 
 def _setting(default: Any, description: str, low: Optional[float] = None,
@@ -50,9 +58,7 @@ class LearnerConfig:
 
     algorithm: str = _setting('aeq', 'learning algorithm', choices=ALGORITHMS)
     schedule: str = _setting('', "exploration schedule; '' uses the algorithm's own "
-                             '(aeq and dyna_aeq: three stages, qlearning and sarsa: linear, '
-                             'prioritized_sweeping and go_explore: greedy)',
-                             choices=('',) + SCHEDULES)
+                             f'({_OWN_SCHEDULES})', choices=('',) + SCHEDULES)
     episodes: int = _setting(300, "training episodes in a run (the paper's Tmax)", 1, 10_000_000)
     seed: int = _setting(0, 'seed of the random generator: same seed, same Q-table and path',
                          0, 2**31 - 1)
@@ -80,10 +86,7 @@ class LearnerConfig:
                               'rows * cols', 0, 100_000_000)
     convergence_window: int = _setting(20, 'converged once the greedy path stays the same for '
                                        'this many more episodes (READING 8)', 1, 1_000_000)
-    planning_steps: int = _setting(10, 'dyna_aeq: simulated updates from remembered transitions '
-                                   'after each real step; prioritized_sweeping: states backed '
-                                   'up after each real step, 0 until no value changes', 0,
-                                   100_000)
+    planning_steps: int = _setting(10, _PLANNING_STEPS, 0, 100_000)
     q_init: float = _setting(0.0, 'initial value of every Q-table entry', -1000.0, 1000.0)
     unknown_is_free: bool = _setting(False, 'treat unknown map cells (-1) as free; by default '
                                      'they count as occupied (READING 4)')
@@ -101,10 +104,10 @@ class LearnerConfig:
                                      'best greedy path found so far; 0: no limit', 0.0, 1e6)
     connectivity: int = _setting(4, "moves from a cell: 4 (the paper's left, right, up, down) "
                                  'or 8 (diagonals too, never past a blocked corner; '
-                                 'go_explore)', 4, 8)
+                                 f'{_ON_COSTS})', 4, 8)
     inflation_radius: float = _setting(0.0, "metres, nav2's: cells within it of an obstacle "
                                        'cost more to enter (at least robot_radius; 0: no '
-                                       'costs; go_explore)', 0.0, 100.0)
+                                       f'costs; {_ON_COSTS})', 0.0, 100.0)
     cost_scaling_factor: float = _setting(3.0, "nav2's: how fast the cost falls with the "
                                           'distance past robot_radius (per metre)', 0.0,
                                           100.0, open_low=True)
@@ -127,7 +130,7 @@ class LearnerConfig:
             found.append(f'connectivity must be 4 or 8, got {self.connectivity}')
         costs = REGISTRY[self.algorithm].costs if self.algorithm in REGISTRY else True
         if not costs and (self.connectivity != 4 or self.inflation_radius > 0):
-            found.append(f'connectivity 8 and inflation costs are for go_explore; '
+            found.append(f'connectivity 8 and inflation costs are for {_ON_COSTS}; '
                          f'{self.algorithm} keeps eq. 6 on 4 moves (connectivity 4, '
                          'inflation_radius 0)')
         if 0 < self.inflation_radius < self.robot_radius:
@@ -138,11 +141,8 @@ class LearnerConfig:
             found.append(f"step1 + step2 + step3 must be 1 (the paper's rule), got "
                          f'{self.step1} + {self.step2} + {self.step3} = '
                          f'{self.step1 + self.step2 + self.step3:g}')
-        if not found and self.algorithm == 'prioritized_sweeping' and \
-                not 0.0 < self.gamma < 1.0:
-            found.append(f'prioritized_sweeping needs gamma above 0 and below 1, got '
-                         f'{self.gamma}: at 0 no value reaches back from the goal, at 1 its '
-                         'optimistic values never fall, and it never finds a path')
+        if not found and self.algorithm in REGISTRY:
+            found.extend(REGISTRY[self.algorithm].problems(self))
         return found
 
     def validated(self) -> 'LearnerConfig':

@@ -31,8 +31,8 @@ Cell = Tuple[int, int]
 ACTIONS = ('left', 'right', 'up', 'down')
 ACTION_ROW_OFFSETS = np.array([0, 0, -1, 1], dtype=np.int64)
 ACTION_COL_OFFSETS = np.array([-1, 1, 0, 0], dtype=np.int64)
-# The moves of an 8-connected learner (connectivity 8, go_explore): the four actions, then the
-# diagonals up-left, up-right, down-left, down-right.
+# The moves of an 8-connected learner (connectivity 8, an entry with costs): the four actions,
+# then the diagonals up-left, up-right, down-left, down-right.
 MOVE_ROW_OFFSETS = np.array([0, 0, -1, 1, -1, -1, 1, 1], dtype=np.int64)
 MOVE_COL_OFFSETS = np.array([-1, 1, 0, 0, -1, 1, -1, 1], dtype=np.int64)
 # nav2's costmap values: a cell nearer than the robot's radius is lethal (blocked here); this is

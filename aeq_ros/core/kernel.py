@@ -17,28 +17,28 @@ The training kernel, compiled with numba: one loop of episodes for every algorit
 
 Its arguments come in named groups (``Problem``, ``Settings``, ``Learning``, ``Model``,
 ``Heap``, ``Outputs``: namedtuples of arrays and numbers, which numba compiles as structs).
-Each step's update is one rule of ``updates``, chosen by the algorithm's code: Q-learning's
-(eq. 1) for AEQ, Q-learning and dyna_aeq, SARSA's for SARSA, with Dyna's planning after it for
-dyna_aeq, and prioritized sweeping's backup through its model (``sweeping``). With
+Each step's update is one rule of ``updates``, the one the algorithm's registry entry names
+(``AlgorithmSpec.rule``): Q-learning's (eq. 1), the on-policy one, or a sweep through a model
+(``sweeping``); Dyna's planning follows it for the entries that draw remembered pairs, and the
+entries that stop when certain stop once their path is. The kernel never names an algorithm. With
 ``NUMBA_DISABLE_JIT=1`` the same code runs as plain Python and gives bit-identical results,
 because every random number comes from the NumPy Generator passed in.
 """
 
 from typing import NamedTuple
 
-from aeq_ros.core.algorithms import Algorithm
+from aeq_ros.core.algorithms import Rule
 from aeq_ros.core.environment import OUTCOME_COLLISION, OUTCOME_GOAL, step_cell
 from aeq_ros.core.paths import greedy_path_into
 from aeq_ros.core.schedules import learning_rate, schedule_epsilon
 from aeq_ros.core.updates import (
-    choose_action, dyna_update, q_learning_update, sarsa_update, sweeping_update)
+    choose_action, dyna_update, on_policy_update, q_learning_update, sweeping_update)
 from numba import njit
 import numpy as np
 
-# The algorithms' codes, as compile-time constants of the kernel.
-SARSA = int(Algorithm.SARSA)
-DYNA_AEQ = int(Algorithm.DYNA_AEQ)
-PRIORITIZED_SWEEPING = int(Algorithm.PRIORITIZED_SWEEPING)
+# The update rules' codes, as compile-time constants of the kernel.
+ON_POLICY = int(Rule.ON_POLICY)
+SWEEPING = int(Rule.SWEEPING)
 # Counters carried from one chunk to the next (``Learning.counters``, saved in checkpoints).
 (C_SEEN_PAIRS, C_PATH_MOVES, C_STABLE_EPISODES, C_CONVERGENCE_EPISODE, C_ENV_STEPS,
  C_PLANNING_UPDATES, C_BEST_MOVES, C_HEAP_SIZE, C_CERTIFIED_EPISODE, C_STOPPED,
@@ -50,7 +50,7 @@ class Problem(NamedTuple):
     """The grid a run learns on (rows and columns as in ``Grid``: row 0 the top)."""
 
     blocked: np.ndarray  # (rows, cols) bool
-    travel: np.ndarray  # what entering a cell costs beyond its length (go_explore); (1, 1): none
+    travel: np.ndarray  # what entering a cell costs beyond its length (costs); (1, 1): none
     start_row: int
     start_col: int
     goal_row: int
@@ -60,7 +60,9 @@ class Problem(NamedTuple):
 class Settings(NamedTuple):
     """The settings the episodes kernel reads, named as ``LearnerConfig``'s (codes as ints)."""
 
-    algorithm: int  # Algorithm's code
+    rule: int  # Rule's code: the registry entry's update rule
+    plans: bool  # Dyna's planning on remembered pairs after each real step (the entry's pairs)
+    stops_when_certain: bool  # the entry's: stop once the path is certain and converged
     schedule: int  # Schedule's code
     episodes: int
     T1: int
@@ -99,7 +101,7 @@ class Model(NamedTuple):
     next_cell: np.ndarray  # (cells, moves): the cell a move led to
     reward: np.ndarray  # (cells, moves)
     terminal: np.ndarray  # (cells, moves) int8: 1 it ended the episode, 0 not, -1 never tried
-    seen_pairs: np.ndarray  # dyna_aeq: state * 4 + action of each tried move, first tried first
+    seen_pairs: np.ndarray  # pairs: state * 4 + action of each tried move, first tried first
 
 
 class Heap(NamedTuple):
@@ -107,7 +109,7 @@ class Heap(NamedTuple):
 
     cells: np.ndarray  # the cells in heap order
     position: np.ndarray  # each cell's slot in ``cells``; negative: not queued
-    priority: np.ndarray  # each cell's priority (go_explore: its optimistic total cost)
+    priority: np.ndarray  # each cell's key, lowest first (min_heap; a return: its total cost)
 
 
 class Outputs(NamedTuple):
@@ -192,8 +194,9 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
     After each episode the greedy path is extracted into ``learning.path`` and compared with the
     one before it, for convergence (READING 8); the shortest one seen is kept in
     ``learning.best_path``. Results of episode k of the chunk go to ``out.*[k]``; success goes
-    to ``learning.success[first_episode + k]``. prioritized_sweeping stops early, once its
-    greedy path is certain (every move of it tried, no backup pending) and has converged.
+    to ``learning.success[first_episode + k]``. With ``stops_when_certain`` it stops early,
+    once its greedy path is certain (every move of it tried, no backup pending) and has
+    converged.
     """
     blocked, goal_row, goal_col = problem.blocked, problem.goal_row, problem.goal_col
     cols = blocked.shape[1]
@@ -205,11 +208,13 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
     model_next, model_reward, model_terminal = model.next_cell, model.reward, model.terminal
     heap_cells, heap_position, heap_priority = heap.cells, heap.position, heap.priority
     start_row, start_col = problem.start_row, problem.start_col
-    algorithm = settings.algorithm
+    rule = settings.rule
     gamma = settings.gamma
     max_steps, collision_ends = settings.max_steps, settings.collision_ends
-    planning_steps = settings.planning_steps if algorithm == DYNA_AEQ else 0
-    sweeping = algorithm == PRIORITIZED_SWEEPING
+    planning_steps = settings.planning_steps if settings.plans else 0
+    sweeping = rule == SWEEPING
+    on_policy = rule == ON_POLICY
+    stops_when_certain = settings.stops_when_certain
     for k in range(n_episodes):
         episode = first_episode + k
         epsilon = schedule_epsilon(
@@ -244,11 +249,12 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
                     q, cols, gamma, settings.planning_steps, state, action, reward, outcome,
                     next_state, terminal, model_next, model_reward, model_terminal, heap_cells,
                     heap_position, heap_priority, counters, C_HEAP_SIZE)
-            elif algorithm == SARSA:
-                if not terminal:  # the action SARSA bootstraps on, taken next
+            elif on_policy:
+                if not terminal:  # the action the rule bootstraps on, taken next
                     next_action = choose_action(q[next_state], epsilon, rng)
-                policy_changed = sarsa_update(q, state, action, reward, next_state, next_action,
-                                              terminal, gamma, alpha, policy_changed)
+                policy_changed = on_policy_update(q, state, action, reward, next_state,
+                                                  next_action, terminal, gamma, alpha,
+                                                  policy_changed)
             else:
                 policy_changed = q_learning_update(q, state, action, reward, next_state,
                                                    terminal, gamma, alpha, policy_changed)
@@ -263,7 +269,7 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
             if steps >= max_steps:
                 break
             row, col, state = next_row, next_col, next_state
-            if algorithm == SARSA:
+            if on_policy:
                 action = next_action
             else:
                 action = choose_action(q[state], epsilon, rng)
@@ -278,7 +284,7 @@ def train_chunk(problem: Problem, settings: Settings, learning: Learning, model:
         out.alpha[k] = alpha
         out.path_moves[k] = moves
         out.converged[k] = 1 if counters[C_CONVERGENCE_EPISODE] >= 0 else 0
-        if sweeping:
+        if stops_when_certain:
             if counters[C_CERTIFIED_EPISODE] < 0 and _certified(
                     model_terminal, path, moves, cols, counters[C_HEAP_SIZE]):
                 counters[C_CERTIFIED_EPISODE] = episode

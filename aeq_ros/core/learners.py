@@ -22,8 +22,9 @@ Q-table and path, compiled or not (``NUMBA_DISABLE_JIT=1``).
 from dataclasses import dataclass
 import json
 import time
-from typing import Dict, List, Optional
+from typing import Callable, Dict, List, Optional
 
+from aeq_ros.core import compiled_cache
 from aeq_ros.core.algorithms import ALGORITHMS, KERNEL_RETURNS, spec_of
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import REWARD_GOAL
@@ -43,9 +44,10 @@ from aeq_ros.core.trainer_arrays import (
     kernel_settings, model_arrays, new_counters, new_history, path_arrays, saved_whole_number,
     search_arrays, travel_costs)
 from aeq_ros.core.updates import N_ACTIONS
+import numba
 import numpy as np
 
-# go_explore's first chunk under a time limit, in returns; later ones follow the measured pace.
+# The returns kernel's first chunk under a time limit, in returns; later ones follow the measured pace.
 FIRST_RETURNS = 256
 ALL_RETURNS = 2**62
 
@@ -99,27 +101,23 @@ class Trainer:
             self.counters[C_HEAP_SIZE] = begin_run(self._problem(), self._search(),
                                                    self._heap(), moves)
         self._values_at = -1  # the episode value_table last derived the values at
-        self._path_cost = np.inf  # go_explore: the cost of the path in self.path
+        self._path_cost = np.inf  # a search: the cost of the path in self.path
         self.episode = 0
         self.elapsed_s = 0.0
         # The trainer's construction (initial values, tables), reported beside training time.
         self.setup_s = time.perf_counter() - began
 
-    LEARNED_STATE = ('q', 'counters', 'path', 'best_path', 'model_next', 'model_reward',
-                     'model_terminal', 'seen_pairs', 'heap', 'heap_position', 'heap_priority',
-                     'cost_to_come', 'parent', 'progress')
-
     def state_arrays(self) -> Dict[str, np.ndarray]:
         """
         Return everything a resumed run needs, as arrays (no pickling needed to save them).
 
-        That is the learned state, the counters and the successes of the last
-        ``success_window`` episodes (all sRate reads), so the size follows the map, not the
-        episode budget; the per-episode history before a resume is not kept. The Generator's
+        That is the learned state (the arrays its registry entry names, ``state_fields``) and
+        the successes of the last ``success_window`` episodes (all sRate reads), so the size
+        follows the map, not the episode budget; the per-episode history before a resume is not kept. The Generator's
         state goes in as its JSON text, so that a resumed run draws the same numbers the
         uninterrupted one would have.
         """
-        arrays = {name: getattr(self, name) for name in self.LEARNED_STATE}
+        arrays = {name: getattr(self, name) for name in self.spec.state_fields}
         arrays['recent_success'] = self.history['success'][self._recent_episodes()].copy()
         arrays['episode'] = np.array(self.episode, dtype=np.int64)
         arrays['elapsed_s'] = np.array(self.elapsed_s, dtype=np.float64)
@@ -138,7 +136,7 @@ class Trainer:
         leaves the trainer as it was. The values the kernel trusts are checked by the caller
         (aeq_ros.core.checkpoint) on the loaded trainer.
         """
-        targets = {name: getattr(self, name) for name in self.LEARNED_STATE}
+        targets = {name: getattr(self, name) for name in self.spec.state_fields}
         episode = saved_whole_number(arrays.get('episode'), 'episode')
         if not 0 <= episode <= self.config.episodes:
             raise ValueError(f'saved episode {episode} is outside the budget of this run')
@@ -165,7 +163,7 @@ class Trainer:
     @property
     def certified_episode(self) -> Optional[int]:
         """
-        For prioritized_sweeping: the first episode whose greedy path was certain, or None.
+        For the learners that stop when certain: the first episode whose greedy path was, or None.
 
         Certain means every move of the path was tried and no backup is pending: the optimistic
         values of all untried moves then cannot beat it, so it is a shortest path.
@@ -240,8 +238,8 @@ class Trainer:
         """
         Return the Q-table the views draw (rows * cols, 4).
 
-        go_explore keeps known costs, not values: its table is derived from its model of tried
-        moves when asked for (``go_explore.model_values``), and kept until the next episode.
+        A learner with a search keeps known costs, not values: its table is derived from its
+        model of tried moves when asked for (``model_values``), and kept until the next episode.
         """
         if self.spec.search and self._values_at != self.episode:
             if self.q.shape[0] != self.grid.rows * self.grid.cols:
@@ -261,7 +259,7 @@ class Trainer:
         Stops early when the run is finished (``finished``), or once ``max_seconds`` have
         passed. Under a time limit (this one or ``max_training_s``) the work goes in chunks
         sized from the pace of the last one, so that the limit is checked between them: it is
-        overshot by at most one chunk of about a quarter of the time left (go_explore), or one
+        overshot by at most one chunk of about a quarter of the time left (the returns kernel), or one
         episode (the others). Returns the range of episodes trained, which :meth:`results`
         describes.
         """
@@ -344,13 +342,13 @@ class Trainer:
                        history['path_moves'][first:last], history['converged'][first:last])
 
     def _episodes(self, first: int, count: int) -> int:
-        """Train episodes from the start (the paper's learners, prioritized_sweeping)."""
+        """Train episodes from the start (the episodes kernel)."""
         return train_fields(tuple(self._problem()), self._settings_fields,
                             tuple(self._learning()), tuple(self._model()), tuple(self._heap()),
                             self.rng, first, count, tuple(self._outputs(first, first + count)))
 
     def _explore(self, first: int, count: int, max_returns: int) -> int:
-        """Return and explore (go_explore); keep the best known path in ``path``."""
+        """Return and explore (the returns kernel); keep the best known path in ``path``."""
         done = explore_fields(
             tuple(self._problem()), tuple(self._search()), tuple(self._learning()),
             tuple(self._model()), tuple(self._heap()), first, count, max_returns,
@@ -380,13 +378,18 @@ class Trainer:
             elapsed_s=float(history['elapsed_s'][episode])) for episode in chosen]
 
 
-def warm_up() -> None:
+def warm_up(notify: Optional[Callable[[str], None]] = None) -> None:
     """
     Compile (or load from numba's cache) every compiled function, so no timed run pays for it.
 
     That is the training kernels, and what a learner runs before them on each map: the
-    inflation's distances and the breadth-first search that gives the optimum.
+    inflation's distances and the breadth-first search that gives the optimum. When they are
+    not cached yet (the first run after a change of the core), ``notify`` is told so first
+    (``compiled_cache.COMPILING_NOTICE``): a node's logger, the tests' terminal.
     """
+    cold = not compiled_cache.is_warm() and not numba.config.DISABLE_JIT
+    if cold and notify is not None:
+        notify(compiled_cache.COMPILING_NOTICE.format(folder=compiled_cache.current_folder()))
     grid = Grid(np.zeros((2, 2), dtype=np.bool_), (0, 0), (1, 1), 'warm-up')
     squared_distances(grid.blocked)
     shortest_path_length(grid)
@@ -395,3 +398,5 @@ def warm_up() -> None:
         trainer.train()
         trainer.train(1, max_seconds=1.0)
         trainer.value_table()
+    if cold:
+        compiled_cache.mark_warm()

@@ -13,10 +13,10 @@
 # limitations under the License.
 
 """
-An indexed binary min-heap of cells, compiled: go_explore's queue of returns, and the searches.
+An indexed binary min-heap of cells, compiled: the one queue of the learners and the searches.
 
 ``heap[:size]`` holds cells, ``position[cell]`` a cell's slot; a cell comes first by the lowest
-``key``, then the highest ``tie`` (go_explore: the deeper cell), then the lowest index, so
+``key``, then the highest ``tie`` (a return's queue: the deeper cell), then the lowest index, so
 every order is fixed. The caller keeps ``size`` and the positions of cells not in the heap.
 """
 

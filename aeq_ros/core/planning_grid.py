@@ -37,6 +37,7 @@ import math
 from typing import Optional, Sequence, Tuple
 
 from aeq_ros.core.grid import Cell, MAX_COST
+from aeq_ros.core.inputs import GridGeometry  # noqa: F401 (callers import it from here)
 from numba import njit
 import numpy as np
 from scipy import spatial
@@ -46,47 +47,6 @@ from scipy import spatial
 # resolution as a float32: 0.05 arrives as 0.0500000007), so a cell exactly at the radius is
 # always blocked.
 RADIUS_SLACK = 1e-6
-
-
-@dataclass(frozen=True)
-class GridGeometry:
-    """Where the cells of a grid lie: ``rows`` x ``cols`` cells of ``resolution`` metres."""
-
-    resolution: float
-    origin_x: float
-    origin_y: float
-    origin_yaw: float
-    rows: int
-    cols: int
-
-    def centre_of(self, cell: Cell) -> Tuple[float, float]:
-        """Return the map-frame (x, y) of a cell's centre; rows count from the top."""
-        local_x = (cell[1] + 0.5) * self.resolution
-        local_y = (self.rows - 1 - cell[0] + 0.5) * self.resolution
-        cos_yaw, sin_yaw = math.cos(self.origin_yaw), math.sin(self.origin_yaw)
-        return (self.origin_x + local_x * cos_yaw - local_y * sin_yaw,
-                self.origin_y + local_x * sin_yaw + local_y * cos_yaw)
-
-    def centres_of(self, cells: np.ndarray) -> np.ndarray:
-        """Return the map-frame (x, y) of many cells' centres, (n, 2), as :meth:`centre_of`."""
-        local_x = (cells[:, 1] + 0.5) * self.resolution
-        local_y = (self.rows - 1 - cells[:, 0] + 0.5) * self.resolution
-        cos_yaw, sin_yaw = math.cos(self.origin_yaw), math.sin(self.origin_yaw)
-        return np.stack((self.origin_x + local_x * cos_yaw - local_y * sin_yaw,
-                         self.origin_y + local_x * sin_yaw + local_y * cos_yaw), axis=1)
-
-    def cell_of(self, x: float, y: float) -> Optional[Cell]:
-        """Return the cell holding a map-frame position, or None when it lies off the grid."""
-        dx, dy = x - self.origin_x, y - self.origin_y
-        cos_yaw, sin_yaw = math.cos(self.origin_yaw), math.sin(self.origin_yaw)
-        local_x = (dx * cos_yaw + dy * sin_yaw) / self.resolution
-        local_y = (-dx * sin_yaw + dy * cos_yaw) / self.resolution
-        if not (math.isfinite(local_x) and math.isfinite(local_y)):
-            return None
-        col, row_from_bottom = math.floor(local_x), math.floor(local_y)
-        if not (0 <= col < self.cols and 0 <= row_from_bottom < self.rows):
-            return None
-        return (self.rows - 1 - row_from_bottom, col)
 
 
 @dataclass(frozen=True)

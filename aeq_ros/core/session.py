@@ -33,6 +33,7 @@ from aeq_ros.core.config import derive_for_grid, LearnerConfig, LearnerNodeConfi
 from aeq_ros.core.endpoints import (endpoints_grid, frame_problem, NO_VALID_PATH, PlanError,
                                     TIMEOUT)
 from aeq_ros.core.grid import Cell, Grid
+from aeq_ros.core.inputs import MapInput, PoseInput  # noqa: F401 (callers import them here)
 from aeq_ros.core.learners import EpisodeResult, Trainer, travel_costs
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
 from aeq_ros.core.search import least_cost_path, shortest_path_length
@@ -40,24 +41,6 @@ import numpy as np
 
 # The largest planning grid on which a learner node computes the least-cost optimum it logs.
 OPTIMUM_MAX_CELLS = 250_000
-
-
-@dataclass(frozen=True)
-class MapInput:
-    """A received map: its cell values (row 0 at the origin), where they lie, and its frame."""
-
-    values: np.ndarray
-    geometry: GridGeometry
-    frame_id: str
-
-
-@dataclass(frozen=True)
-class PoseInput:
-    """A received start or goal: map-frame metres, and the frame it was stamped in."""
-
-    x: float
-    y: float
-    frame_id: str
 
 
 @dataclass

@@ -32,6 +32,7 @@ which is what the tables hold (docs/real_maps.md).
 
 from aeq_ros.core.environment import OUTCOME_MOVED, REWARD_GOAL, REWARD_OTHERWISE
 from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS
+from aeq_ros.core.min_heap import pop_first, sift_up
 from numba import njit
 import numpy as np
 
@@ -94,52 +95,31 @@ def _value(q: np.ndarray, state: int) -> float:
 @njit(cache=True)
 def _push(heap: np.ndarray, position: np.ndarray, priority: np.ndarray, counters: np.ndarray,
           size_index: int, state: int, amount: float) -> None:
-    """Add ``amount`` to a state's priority in the indexed max-heap (insert if absent)."""
+    """
+    Raise a state's urgency by ``amount`` (queue it if absent).
+
+    The queue is ``min_heap``'s, lowest key first: ``priority`` holds minus each state's
+    urgency, which also breaks its ties (then the lower state first).
+    """
     if position[state] < 0:
         slot = counters[size_index]
         counters[size_index] += 1
         heap[slot] = state
         position[state] = slot
-        priority[state] = amount
+        priority[state] = -amount
     else:
-        slot = position[state]
-        priority[state] += amount
-    while slot > 0:  # sift up
-        parent = (slot - 1) // 2
-        if priority[heap[parent]] >= priority[state]:
-            break
-        heap[slot] = heap[parent]
-        position[heap[slot]] = slot
-        slot = parent
-    heap[slot] = state
-    position[state] = slot
+        priority[state] -= amount
+    sift_up(heap, position, priority, priority, position[state])
 
 
 @njit(cache=True)
 def _pop(heap: np.ndarray, position: np.ndarray, priority: np.ndarray, counters: np.ndarray,
          size_index: int) -> int:
-    """Remove and return the state of highest priority."""
+    """Remove and return the most urgent state."""
     top = heap[0]
+    pop_first(heap, position, priority, priority, counters[size_index])
+    counters[size_index] -= 1
     position[top] = -1
-    size = counters[size_index] - 1
-    counters[size_index] = size
-    if size == 0:
-        return top
-    last = heap[size]
-    slot = 0
-    while True:  # sift down
-        child = 2 * slot + 1
-        if child >= size:
-            break
-        if child + 1 < size and priority[heap[child + 1]] > priority[heap[child]]:
-            child += 1
-        if priority[heap[child]] <= priority[last]:
-            break
-        heap[slot] = heap[child]
-        position[heap[slot]] = slot
-        slot = child
-    heap[slot] = last
-    position[last] = slot
     return top
 
 

@@ -15,10 +15,10 @@
 """
 The arrays a Trainer keeps: made as its registry entry says, grown, and checked on a resume.
 
-Each learner's own arrays (a model, a heap, go_explore's search) exist only for the learners
+Each learner's own arrays (a model, a heap, a search's costs) exist only for the learners
 whose entry asks for them: the others get one element each, which the kernels never read.
-go_explore writes every array before it reads it, except the queue positions and the tried
-flags: only those are filled, so its setup costs little on a large map.
+A learner with a search writes every array before it reads it, except the queue positions and
+the tried flags: only those are filled, so its setup costs little on a large map.
 """
 
 import json
@@ -47,7 +47,7 @@ def initial_values(grid: Grid, config: LearnerConfig, spec: AlgorithmSpec,
     """
     Return the Q-table a run starts from (rows * cols, 4).
 
-    The optimistic learners: the values of an obstacle-free grid of this size; go_explore: an
+    The optimistic learners: the values of an obstacle-free grid of this size; a search: an
     empty table (its values are derived from its model when asked for); the others:
     ``q_init`` everywhere. A warm start (what an earlier run on this shape learned) replaces it.
     """
@@ -69,7 +69,9 @@ def initial_values(grid: Grid, config: LearnerConfig, spec: AlgorithmSpec,
 def kernel_settings(config: LearnerConfig, spec: AlgorithmSpec, cells: int) -> Settings:
     """Return the settings the episodes kernel reads, as the types it is compiled for."""
     return Settings(
-        algorithm=int(spec.algorithm), schedule=int(Schedule[config.schedule_name.upper()]),
+        rule=int(spec.rule), plans=bool(spec.pairs),
+        stops_when_certain=bool(spec.stops_when_certain),
+        schedule=int(Schedule[config.schedule_name.upper()]),
         episodes=int(config.episodes), T1=int(config.T1), T2=int(config.T2), T3=int(config.T3),
         success_window=int(config.success_window), max_steps=int(config.max_steps or cells),
         convergence_window=int(config.convergence_window),
@@ -89,7 +91,7 @@ def new_counters() -> np.ndarray:
 
 
 def path_arrays(cells: int, spec: AlgorithmSpec) -> Tuple[np.ndarray, ...]:
-    """Return the path, best path, scratch path and visited flags (go_explore: sized later)."""
+    """Return the path, best path, scratch path and visited flags (a search: sized later)."""
     paths = 1 if spec.search else cells
     return (np.zeros((paths, 2), dtype=np.int64), np.zeros((paths, 2), dtype=np.int64),
             np.zeros((paths, 2), dtype=np.int64), np.zeros(paths, dtype=np.bool_))
@@ -114,7 +116,7 @@ def heap_arrays(cells: int, spec: AlgorithmSpec) -> Heap:
 
 
 def search_arrays(cells: int, spec: AlgorithmSpec) -> Search:
-    """Return go_explore's costs, predecessors and progress (one element for the others)."""
+    """Return a search's costs, predecessors and progress (one element for the others)."""
     search_cells = cells if spec.search else 1
     allocate = np.empty if spec.search else np.zeros
     return Search(allocate(search_cells, dtype=np.float64),

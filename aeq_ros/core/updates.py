@@ -15,12 +15,13 @@
 """
 The update rules of the episodes kernel (``kernel.train_chunk``), one function each.
 
-Each is called once per real step with the transition just made. Q-learning's (eq. 1) serves
-AEQ, Q-learning and dyna_aeq; SARSA's bootstraps on the action it takes next; Dyna's adds
-planning updates on remembered transitions after the real one; prioritized sweeping's records
-the move in its model and backs it up through that model (``sweeping.sweep``). The behaviour
-policy they share, epsilon-greedy with epsilon the greedy probability (READING 1), is here too.
-A new algorithm adds its rule here and one branch in the kernel that calls it (docs/layout.md).
+Each is called once per real step with the transition just made. Q-learning's (eq. 1)
+bootstraps on the best value of the next state; the on-policy rule (SARSA's) on the action taken
+next; Dyna's adds planning updates on remembered transitions after the real one; the sweeping
+rule records the move in a model and backs it up through that model (``sweeping.sweep``). An
+algorithm's registry entry names its rule (``algorithms.Rule``). The behaviour policy they
+share, epsilon-greedy with epsilon the greedy probability (READING 1), is here too. A new rule
+adds its function here, its code to ``Rule`` and one branch in the kernel (docs/layout.md).
 """
 
 from typing import TYPE_CHECKING
@@ -108,11 +109,11 @@ def q_learning_update(q: np.ndarray, state: int, action: int, reward: float, nex
 
 
 @njit(cache=True)
-def sarsa_update(q: np.ndarray, state: int, action: int, reward: float, next_state: int,
-                 next_action: int, terminal: bool, gamma: float, alpha: float,
-                 policy_changed: bool) -> bool:
+def on_policy_update(q: np.ndarray, state: int, action: int, reward: float, next_state: int,
+                     next_action: int, terminal: bool, gamma: float, alpha: float,
+                     policy_changed: bool) -> bool:
     """
-    Update as SARSA does: bootstrap on the value of the action the agent takes next.
+    The on-policy update (SARSA's): bootstrap on the value of the action taken next.
 
     The kernel chooses ``next_action`` (with ``choose_action``) before this update, and none
     after a terminal step, which does not bootstrap. Returns whether a greedy action changed

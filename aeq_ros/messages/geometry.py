@@ -18,8 +18,7 @@ import math
 from typing import List, Optional, Union
 
 from aeq_ros.core.grid import Cell
-from aeq_ros.core.planning_grid import GridGeometry
-from aeq_ros.core.session import PoseInput
+from aeq_ros.core.inputs import GridGeometry, PoseInput
 from geometry_msgs.msg import Pose, PoseStamped, Quaternion
 from nav_msgs.msg import MapMetaData, Path
 import numpy as np

@@ -61,7 +61,7 @@ def policy_markers(q: np.ndarray, learned: np.ndarray, info: MapMetaData, frame_
     actions = greedy_actions(q, shape)[rows, cols]
     yaw = quaternion_to_yaw(info.origin.orientation)
     # The action's direction in the map frame: a column is +x, a row up is +y, then the yaw.
-    # (MOVE_* are the four actions, then go_explore's diagonals; arrows have unit length.)
+    # (MOVE_* are the four actions, then the diagonals of connectivity 8; arrows have unit length.)
     length = np.hypot(MOVE_COL_OFFSETS[actions], MOVE_ROW_OFFSETS[actions])
     local_x, local_y = MOVE_COL_OFFSETS[actions] / length, -MOVE_ROW_OFFSETS[actions] / length
     forward = np.stack([local_x * math.cos(yaw) - local_y * math.sin(yaw),

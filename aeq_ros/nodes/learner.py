@@ -64,7 +64,7 @@ class Learner(SettingsNode, Node):
         self.train_timer = self.create_timer(self.node_config.episode_period_s, self.on_train)
         self.train_timer.cancel()
         self.restarts = RestartBurst(self, self.node_config.restart_delay_s, self.restart)
-        warm_up()  # load the compiled kernel now, not when the first map arrives
+        warm_up(self.get_logger().info)  # compile now (saying so), not at the first map
         self.outputs.state.say('waiting for a map, a start and a goal')
 
     def on_map(self, msg: OccupancyGrid) -> None:

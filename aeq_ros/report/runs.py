@@ -17,7 +17,7 @@ The report's runs: one run function for every kind of run, and the blocks of wor
 
 :func:`run` is the core's one run loop, :func:`aeq_ros.core.runs.train_run` (the experiment
 command's run and its JSON), with the trainer returned for the per-episode history and the
-learned Q-table (test/test_report_runs.py checks it against ``run_once`` key for key). The
+learned Q-table (test/unit/test_report_runs.py checks it against ``run_once`` key for key). The
 blocks (``task_*``) are top-level functions so that worker processes can run them.
 """
 

@@ -162,8 +162,9 @@ def report_text(seeds: int, jobs: int, rows, results, scale_rows, qstar, figures
               'Dyna-Q planning: after each real step, `planning_steps` Q-learning updates on '
               '(state, action) pairs drawn from those the agent itself has tried, with the '
               "next state and reward it saw (the kernel's model stores only experienced "
-              'transitions; test/test_learners.py checks that a map differing only in cells the '
-              'agent never tried gives bit-identical Q-tables). Optimistic initial values '
+              'transitions; test/unit/test_algorithms_contract.py checks that a map differing '
+              'only in cells the agent never tried gives bit-identical Q-tables). Optimistic '
+              'initial values '
               '(`q_init`) make untried actions look good, so the greedy policy explores them '
               'on purpose instead of by chance, and short stages (T1 = T2 = T3 = T) let it act '
               "greedily (epsilon 1) from episode 3 T on. Medians here, AEQ's included, count a "

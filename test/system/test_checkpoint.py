@@ -309,7 +309,7 @@ def pending_heap(settings=SWEEPING):
     trainer.heap_position[trainer.heap[:trainer.counters[C_HEAP_SIZE]]] = -1
     trainer.heap[:3] = (5, 7, 9)
     trainer.heap_position[[5, 7, 9]] = (0, 1, 2)
-    trainer.heap_priority[[5, 7, 9]] = (3.0, 2.0, 1.0)
+    trainer.heap_priority[[5, 7, 9]] = (-3.0, -2.0, -1.0)  # min_heap: most urgent lowest
     trainer.counters[C_HEAP_SIZE] = 3
     return trainer
 

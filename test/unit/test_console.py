@@ -20,6 +20,7 @@ import signal
 
 import aeq_ros.nodes
 from aeq_ros.nodes import console
+from conftest import import_needing_interfaces
 import pytest
 
 
@@ -27,15 +28,15 @@ def handlers():
     return signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
 
 
-def test_importing_the_nodes_leaves_ctrl_c_alone():
+@pytest.mark.parametrize('module', sorted(set(console.NODE_MODULES.values())))
+def test_importing_the_nodes_leaves_ctrl_c_alone(module):
     before = handlers()
     defaults = (signal.default_int_handler, signal.SIG_DFL)
     try:
         signal.signal(signal.SIGINT, defaults[0])
         signal.signal(signal.SIGTERM, defaults[1])
         importlib.reload(aeq_ros.nodes)
-        for module in console.NODE_MODULES.values():
-            importlib.import_module(f'aeq_ros.nodes.{module}')
+        import_needing_interfaces(f'aeq_ros.nodes.{module}')
         assert handlers() == defaults  # Ctrl-C still raises KeyboardInterrupt: pytest reports
     finally:
         signal.signal(signal.SIGINT, before[0])

@@ -15,6 +15,7 @@
 """Documents that are generated from the code must match what the code generates today."""
 
 import os
+import re
 import runpy
 import sys
 
@@ -42,3 +43,29 @@ def test_shipped_parameter_files_hold_only_declared_parameters():
             document = yaml.safe_load(params_file)
         assert list(document) == [node]
         assert set(document[node]['ros__parameters']) <= names, node
+
+
+# A test file as the docs and the code's words name it: test/..., lower case (test_NAME.py is a
+# placeholder, not a file).
+TEST_PATH = re.compile(r'\btest/(?:[a-z_]+/)*test_[a-z0-9_]+\.py')
+
+
+def documents():
+    """Yield the README, every doc and every source file of the package, as repository paths."""
+    yield 'README.md'
+    for top in ('docs', 'aeq_ros', 'scripts'):
+        for folder, _, names in os.walk(os.path.join(REPO, top)):
+            for name in names:
+                if name.endswith(('.md', '.py')):
+                    yield os.path.relpath(os.path.join(folder, name), REPO)
+
+
+def test_every_test_file_a_doc_names_exists():
+    missing = []
+    for document in documents():
+        with open(os.path.join(REPO, document), encoding='utf-8') as text:
+            for number, line in enumerate(text, 1):
+                missing += [f'{document}:{number} names {path}'
+                            for path in TEST_PATH.findall(line)
+                            if not os.path.isfile(os.path.join(REPO, path))]
+    assert missing == []

@@ -18,7 +18,7 @@ from aeq_ros.core.environment import OUTCOME_GOAL, OUTCOME_MOVED, REWARD_CLOSER,
 from aeq_ros.core.kernel import Heap, Model
 from aeq_ros.core.sweeping import UNKNOWN
 from aeq_ros.core.updates import (
-    choose_action, dyna_update, q_learning_update, sarsa_update, sweeping_update)
+    choose_action, dyna_update, on_policy_update, q_learning_update, sweeping_update)
 from conftest import RIGHT
 import numpy as np
 import pytest
@@ -63,16 +63,16 @@ def test_q_learning_tells_when_the_greedy_action_changed():
 def test_sarsa_bootstraps_on_the_action_it_takes_next():
     q = two_states()
     # Left is worth 0.1 in the next state, right 0.3: SARSA uses the one it will take.
-    assert not sarsa_update(q, 0, RIGHT, REWARD_CLOSER, 1, 0, False, GAMMA, ALPHA, False)
+    assert not on_policy_update(q, 0, RIGHT, REWARD_CLOSER, 1, 0, False, GAMMA, ALPHA, False)
     assert q[0, RIGHT] == pytest.approx(0.5 + 0.5 * (0.2 + 0.9 * 0.1 - 0.5))
     q = two_states()
-    sarsa_update(q, 0, RIGHT, REWARD_CLOSER, 1, RIGHT, False, GAMMA, ALPHA, False)
+    on_policy_update(q, 0, RIGHT, REWARD_CLOSER, 1, RIGHT, False, GAMMA, ALPHA, False)
     assert q[0, RIGHT] == pytest.approx(0.5 + 0.5 * (0.2 + 0.9 * 0.3 - 0.5))
 
 
 def test_sarsa_does_not_bootstrap_after_a_terminal_step():
     q = two_states()
-    sarsa_update(q, 0, RIGHT, REWARD_GOAL, 1, RIGHT, True, GAMMA, ALPHA, False)
+    on_policy_update(q, 0, RIGHT, REWARD_GOAL, 1, RIGHT, True, GAMMA, ALPHA, False)
     assert q[0, RIGHT] == pytest.approx(0.5 + 0.5 * (1.0 - 0.5))
 
 
