@@ -38,11 +38,14 @@ interfaces: $(IFACE_STAMP)
 run: $(STAMP)
 	$(PY) -m aeq_ros.rosenv $(VENV)/bin/bringup --scene scene1 --algorithm aeq
 
-# Every layer (test/unit, test/node, test/system, the lint tests): CI's command.
+# Every layer (test/unit, test/node, test/system, the lint tests): CI's command. The unit
+# layer's fuzzers try all their examples here (AEQ_ROS_FUZZ=full), a tenth in test-fast.
 test: $(STAMP) $(IFACE_STAMP)
-	$(PY) -m aeq_ros.rosenv $(PY) -m pytest -q
+	AEQ_ROS_FUZZ=full $(PY) -m aeq_ros.rosenv $(PY) -m pytest -q
 
-# The unit layer only: no processes, no ROS graph; seconds once the kernel is compiled.
+# The unit layer only: no processes, no ROS graph, no built interfaces (the tests that need
+# them skip, saying so); seconds once the learners are compiled, which the first run after a
+# change of the core does, saying so.
 test-fast: $(STAMP)
 	$(PY) -m pytest -q test/unit
 

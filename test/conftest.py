@@ -87,6 +87,16 @@ def pytest_collection_finish(session):
         warm_up(lambda text: reporter.write_line(f'aeq_ros: {text}') if reporter else None)
 
 
+# Hypothesis: a fuzzer in the unit layer tries a tenth of its examples (at least 20) under
+# `make test-fast`, and all of them under `make test`, which sets AEQ_ROS_FUZZ=full.
+FULL_FUZZ = os.environ.get('AEQ_ROS_FUZZ') == 'full'
+
+
+def examples(full):
+    """Return how many examples a fuzzer of ``full`` examples tries in this run."""
+    return full if FULL_FUZZ else max(20, full // 10)
+
+
 # The interface packages the planner needs, which `make interfaces` builds into the venv.
 INTERFACE_PACKAGES = ('nav2_msgs', 'bond')
 INTERFACES_ABSENT = ('nav2_msgs and bond are not built: `make interfaces` builds them into the '

@@ -15,6 +15,9 @@
 """
 The compiled kernel and the same code as plain Python (NUMBA_DISABLE_JIT=1) agree bit for bit.
 
+Every entry of the registry on scene1 (a new entry is tested by being registered), then the
+learners that stop when certain on larger maps.
+
 Each mode runs in a process of its own, as numba reads NUMBA_DISABLE_JIT once, at import.
 """
 
@@ -22,15 +25,17 @@ import os
 import subprocess
 import sys
 
+from aeq_ros.core.algorithms import REGISTRY
 import numpy as np
+import pytest
 
 
-def assert_both_modes_agree(script, tmp_path):
-    """Run ``script OUT.npz`` compiled and as plain Python; assert the arrays are equal."""
+def assert_both_modes_agree(script, tmp_path, *arguments):
+    """Run ``script OUT.npz ARGUMENTS`` compiled and as plain Python; assert the arrays agree."""
     outputs = {}
     for mode in ('0', '1'):
         out = str(tmp_path / f'jit{mode}.npz')
-        subprocess.run([sys.executable, '-c', script, out], check=True,
+        subprocess.run([sys.executable, '-c', script, out, *arguments], check=True,
                        env=dict(os.environ, NUMBA_DISABLE_JIT=mode))
         outputs[mode] = dict(np.load(out))
     assert outputs['0'].keys() == outputs['1'].keys()
@@ -38,21 +43,19 @@ def assert_both_modes_agree(script, tmp_path):
         assert np.array_equal(outputs['0'][key], outputs['1'][key]), key
 
 
-def test_jitted_and_plain_python_runs_are_bit_identical(tmp_path):
+@pytest.mark.parametrize('algorithm', sorted(REGISTRY))
+def test_every_registered_algorithm_runs_bit_identical_compiled_and_plain(algorithm, tmp_path):
     script = (
         'import sys, numpy as np\n'
         'from aeq_ros.core.config import LearnerConfig\n'
         'from aeq_ros.core.scenes import load_scene\n'
         'from aeq_ros.core.learners import Trainer\n'
-        'tables = {}\n'
-        'for algorithm in ("aeq", "qlearning", "sarsa", "dyna_aeq"):\n'
-        '    t = Trainer(load_scene("scene1"), LearnerConfig(algorithm=algorithm, seed=11,\n'
-        '                episodes=120, T1=40, T2=40, T3=40, planning_steps=3))\n'
-        '    t.train()\n'
-        '    tables[algorithm] = t.q\n'
-        '    tables[algorithm + "_steps"] = t.history["steps"]\n'
-        'np.savez(sys.argv[1], **tables)\n')
-    assert_both_modes_agree(script, tmp_path)
+        't = Trainer(load_scene("scene1"), LearnerConfig(algorithm=sys.argv[2], seed=11,\n'
+        '            episodes=120, T1=40, T2=40, T3=40, planning_steps=3))\n'
+        't.train()\n'
+        'np.savez(sys.argv[1], values=t.value_table(), counters=t.counters, path=t.path,\n'
+        '         steps=t.history["steps"][:t.episode], returns=t.history["return"][:t.episode])\n')
+    assert_both_modes_agree(script, tmp_path, algorithm)
 
 
 def test_compiled_and_plain_python_runs_are_bit_identical(tmp_path):

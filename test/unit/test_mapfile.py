@@ -27,7 +27,7 @@ import tempfile
 from aeq_ros.core.map_saver import save_map
 from aeq_ros.core.mapfile import (IMAGE, load_map_yaml, MapData, MapFileError, METADATA,
                                   MISSING)
-from conftest import needs_shared_maps, SHARED_MAPS, TEST_DATA
+from conftest import examples, needs_shared_maps, SHARED_MAPS, TEST_DATA
 from hypothesis import event, given, HealthCheck, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -665,7 +665,7 @@ def image_blobs(draw):
 
 
 @pytest.mark.filterwarnings('ignore::UserWarning:PIL.TiffImagePlugin')  # corrupt TIFF tags
-@settings(max_examples=400, deadline=None,
+@settings(max_examples=examples(400), deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(yaml_texts(), image_blobs(), st.integers(0, 4).map(bool))
 def test_fuzz_only_map_file_errors(yaml_bytes, image_bytes, write_image):
@@ -689,7 +689,7 @@ def test_fuzz_only_map_file_errors(yaml_bytes, image_bytes, write_image):
         assert m.resolution > 0 and len(m.origin) == 3
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=examples(150), deadline=None)
 @given(st.integers(1, 9), st.integers(1, 9), st.integers(0, 2 ** 32 - 1),
        st.sampled_from(['trinary', 'scale', 'raw']))
 def test_fuzz_round_trip(height, width, seed, mode):

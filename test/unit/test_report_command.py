@@ -12,50 +12,15 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The report command: every file written, in an order that does not depend on the workers."""
+"""The report command: its blocks in an order that does not depend on the workers.
 
-import json
-import os
+The whole command, end to end, is test/system/test_report_end_to_end.py.
+"""
+
 import random
 
-from aeq_ros import report
 from aeq_ros.report import command, real_map_plans
 from aeq_ros.report.variants import MAIN_VARIANTS, RECONVERGENCE_MAPS, SCENES
-
-RUN_KEYS = {'algorithm', 'seed', 'converged', 'convergence_episode', 'convergence_time_s',
-            'run_time_s', 'env_steps', 'path_length', 'turns', 'path'}
-
-
-def test_report_command_writes_every_file(tmp_path, capsys):
-    out = tmp_path / 'results'
-    assert report.main(['--seeds', '2', '--out', str(out), '--no-scaling', '--no-tuning',
-                        '--no-real-maps', '--jobs', '1']) == 0
-    printed = capsys.readouterr().out
-    assert 'main scene1 aeq: 2 runs' in printed and 'wrote' in printed
-    names = set(os.listdir(out))
-    assert {'table.md', 'README.md', 'results.json', 'paths_scene1.png', 'paths_scene2.png',
-            'curves_scene1.png', 'curves_scene2.png', 'schedules.png'} <= names
-    for name in names:
-        assert os.path.getsize(out / name) > 0
-    with open(out / 'results.json', encoding='utf-8') as source:
-        document = json.load(source)
-    main_docs = [doc for doc in document['documents'] if doc['section'] == 'main']
-    assert [(doc['scene'], doc['variant']) for doc in main_docs] == [
-        (scene, name) for scene in SCENES for name in MAIN_VARIANTS]
-    for doc in document['documents']:
-        assert {'scene', 'optimal_length', 'runs'} <= set(doc)
-        assert len(doc['runs']) == 2
-        for run in doc['runs']:
-            assert RUN_KEYS <= set(run)
-    assert {doc['start'] for doc in document['documents']
-            if doc['section'] == 'reconvergence'} == {'cold', 'warm', 'warm_greedy'}
-    table = (out / 'table.md').read_text()
-    for heading in ("## The paper's Table 1 beside ours", '## Rank tests',
-                    "## The paper's claims, here", '## Beyond the paper',
-                    '## Warm against cold'):
-        assert heading in table
-    assert all(f'{number}. **' in table for number in range(1, 5))
-    assert '![paths_scene1.png](paths_scene1.png)' in (out / 'README.md').read_text()
 
 
 def test_results_are_put_in_a_fixed_order():

@@ -16,6 +16,7 @@
 
 from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.scenes import check_endpoints, load_scene, parse_scene, scene_text
+from conftest import examples
 from hypothesis import given, settings, strategies
 import numpy as np
 import pytest
@@ -61,7 +62,7 @@ def test_unknown_scene_name():
         load_scene('scene9')
 
 
-@settings(max_examples=700, deadline=None)
+@settings(max_examples=examples(700), deadline=None)
 @given(strategies.text(alphabet='#.SGx \n\t\r', max_size=80))
 def test_generated_scene_files_parse_or_are_refused_with_a_reason(text):
     try:

@@ -108,21 +108,10 @@ def test_sweeping_backs_a_new_value_up_to_the_moves_that_lead_there():
     assert model.terminal[1, RIGHT] == 1 and counters[0] == 0
 
 
-def test_greedy_ties_are_broken_uniformly():
+def test_choose_action_is_greedy_at_epsilon_1_and_tries_every_action_at_0():
+    """A few hundred draws; the frequencies over 100k are test/system/test_updates_statistics.py."""
     rng = np.random.default_rng(0)
-    picks = np.array([choose_action(np.zeros(4), 1.0, rng) for _ in range(40_000)])
-    assert np.allclose(np.bincount(picks, minlength=4) / picks.size, 0.25, atol=0.01)
-    picks = np.array([choose_action(np.array([1.0, 0.0, 1.0, 0.0]), 1.0, rng)
-                      for _ in range(20_000)])
-    counts = np.bincount(picks, minlength=4) / picks.size
-    assert counts[1] == counts[3] == 0 and counts[0] == pytest.approx(0.5, abs=0.015)
-
-
-def test_epsilon_is_the_greedy_probability():
-    rng = np.random.default_rng(1)
     q_row = np.array([0.0, 1.0, 0.0, 0.0])
-    picks = np.array([choose_action(q_row, 0.8, rng) for _ in range(40_000)])
-    # greedy with 0.8, plus a quarter of the 0.2 of random actions
-    assert np.mean(picks == RIGHT) == pytest.approx(0.8 + 0.2 / 4, abs=0.01)
-    picks = np.array([choose_action(q_row, 0.0, rng) for _ in range(40_000)])
-    assert np.allclose(np.bincount(picks, minlength=4) / picks.size, 0.25, atol=0.01)
+    assert {choose_action(q_row, 1.0, rng) for _ in range(200)} == {RIGHT}
+    assert {choose_action(q_row, 0.0, rng) for _ in range(200)} == {0, 1, 2, 3}
+    assert {choose_action(np.array([1.0, 0.0, 1.0, 0.0]), 1.0, rng) for _ in range(200)} == {0, 2}

@@ -15,13 +15,14 @@
 """map_problem, the check of every received map's header, fed generated garbage."""
 
 from aeq_ros.core.validation import map_problem
+from conftest import examples
 from hypothesis import given, settings, strategies
 import numpy as np
 
 finite = strategies.floats(allow_nan=True, allow_infinity=True, width=64)
 
 
-@settings(max_examples=700, deadline=None)
+@settings(max_examples=examples(700), deadline=None)
 @given(width=strategies.integers(-3, 2 ** 16), height=strategies.integers(-3, 2 ** 16),
        cells=strategies.integers(0, 10 ** 7), resolution=finite,
        origin=strategies.tuples(finite, finite, finite),
