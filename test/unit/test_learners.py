@@ -13,9 +13,11 @@
 # limitations under the License.
 
 """
-Whole training runs: seeded, chunked, converged as defined (READING 8).
+Whole training runs: converged as defined (READING 8), AEQ's paths on the paper's scenes.
 
-And Dyna-AEQ's model, which holds only the transitions the agent experienced.
+And Dyna-AEQ's model, which holds only the transitions the agent experienced. What every
+registered algorithm keeps (same seed same run, chunks, plans, checkpoints, refusals) is
+test/unit/test_algorithms_contract.py.
 """
 
 from aeq_ros.core.config import LearnerConfig
@@ -28,33 +30,6 @@ from aeq_ros.core.updates import N_ACTIONS
 from aeq_ros.report.variants import FAST
 import numpy as np
 import pytest
-
-
-@pytest.mark.parametrize('algorithm', ['aeq', 'qlearning', 'sarsa', 'dyna_aeq'])
-def test_same_seed_same_q_table_and_path(algorithm):
-    grid = load_scene('scene1')
-    first = Trainer(grid, LearnerConfig(algorithm=algorithm, seed=7))
-    second = Trainer(grid, LearnerConfig(algorithm=algorithm, seed=7))
-    other = Trainer(grid, LearnerConfig(algorithm=algorithm, seed=8))
-    for trainer in (first, second, other):
-        trainer.train()
-    assert np.array_equal(first.q, second.q)
-    assert first.greedy_path() == second.greedy_path()
-    assert first.results() == [
-        result.__class__(**{**vars(result), 'elapsed_s': first_result.elapsed_s})
-        for result, first_result in zip(second.results(), first.results())]
-    assert not np.array_equal(first.q, other.q)
-
-
-def test_chunks_give_the_same_run_as_one_call():
-    grid = load_scene('scene2')
-    whole = Trainer(grid, LearnerConfig(seed=3))
-    whole.train()
-    chunked = Trainer(grid, LearnerConfig(seed=3))
-    while not chunked.finished:
-        chunked.train(7)
-    assert np.array_equal(whole.q, chunked.q)
-    assert whole.convergence_episode == chunked.convergence_episode
 
 
 def test_convergence_matches_its_definition():
