@@ -87,7 +87,7 @@ def is_warm(folder: str = '') -> bool:
 
 
 def mark_warm(folder: str = '') -> None:
-    """Record that every compiled function is cached; a folder that cannot be written stays cold."""
+    """Record that every compiled function is cached (a folder not writable stays cold)."""
     try:
         with open(os.path.join(folder or current_folder(), WARM_MARKER), 'w') as marker:
             marker.write('numba cached every compiled function of these sources\n')

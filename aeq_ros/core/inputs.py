@@ -68,7 +68,6 @@ class GridGeometry:
         return (self.rows - 1 - row_from_bottom, col)
 
 
-
 @dataclass(frozen=True)
 class MapInput:
     """A received map: its cell values (row 0 at the origin), where they lie, and its frame."""

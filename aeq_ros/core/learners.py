@@ -47,7 +47,7 @@ from aeq_ros.core.updates import N_ACTIONS
 import numba
 import numpy as np
 
-# The returns kernel's first chunk under a time limit, in returns; later ones follow the measured pace.
+# The returns kernel's first chunk under a time limit, in returns; later ones follow the pace.
 FIRST_RETURNS = 256
 ALL_RETURNS = 2**62
 
@@ -113,9 +113,9 @@ class Trainer:
 
         That is the learned state (the arrays its registry entry names, ``state_fields``) and
         the successes of the last ``success_window`` episodes (all sRate reads), so the size
-        follows the map, not the episode budget; the per-episode history before a resume is not kept. The Generator's
-        state goes in as its JSON text, so that a resumed run draws the same numbers the
-        uninterrupted one would have.
+        follows the map, not the episode budget; the per-episode history before a resume is
+        not kept. The Generator's state goes in as its JSON text, so that a resumed run draws
+        the same numbers the uninterrupted one would have.
         """
         arrays = {name: getattr(self, name) for name in self.spec.state_fields}
         arrays['recent_success'] = self.history['success'][self._recent_episodes()].copy()
@@ -259,8 +259,8 @@ class Trainer:
         Stops early when the run is finished (``finished``), or once ``max_seconds`` have
         passed. Under a time limit (this one or ``max_training_s``) the work goes in chunks
         sized from the pace of the last one, so that the limit is checked between them: it is
-        overshot by at most one chunk of about a quarter of the time left (the returns kernel), or one
-        episode (the others). Returns the range of episodes trained, which :meth:`results`
+        overshot by at most one chunk of about a quarter of the time left (the returns kernel),
+        or one episode (the others). Returns the range of episodes trained, which :meth:`results`
         describes.
         """
         first = self.episode

@@ -34,7 +34,7 @@ cells keeps the robot clear of what the map shows.
 
 from dataclasses import dataclass
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Optional, Sequence
 
 from aeq_ros.core.grid import Cell, MAX_COST
 from aeq_ros.core.inputs import GridGeometry  # noqa: F401 (callers import it from here)

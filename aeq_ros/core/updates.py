@@ -113,7 +113,7 @@ def on_policy_update(q: np.ndarray, state: int, action: int, reward: float, next
                      next_action: int, terminal: bool, gamma: float, alpha: float,
                      policy_changed: bool) -> bool:
     """
-    The on-policy update (SARSA's): bootstrap on the value of the action taken next.
+    Update on policy (as SARSA does): bootstrap on the value of the action taken next.
 
     The kernel chooses ``next_action`` (with ``choose_action``) before this update, and none
     after a terminal step, which does not bootstrap. Returns whether a greedy action changed

@@ -53,8 +53,9 @@ def test_every_registered_algorithm_runs_bit_identical_compiled_and_plain(algori
         't = Trainer(load_scene("scene1"), LearnerConfig(algorithm=sys.argv[2], seed=11,\n'
         '            episodes=120, T1=40, T2=40, T3=40, planning_steps=3))\n'
         't.train()\n'
+        'done = t.episode\n'
         'np.savez(sys.argv[1], values=t.value_table(), counters=t.counters, path=t.path,\n'
-        '         steps=t.history["steps"][:t.episode], returns=t.history["return"][:t.episode])\n')
+        '         steps=t.history["steps"][:done], returns=t.history["return"][:done])\n')
     assert_both_modes_agree(script, tmp_path, algorithm)
 
 

@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The report command: its blocks in an order that does not depend on the workers.
+"""
+The report command: its blocks in an order that does not depend on the workers.
 
 The whole command, end to end, is test/system/test_report_end_to_end.py.
 """

@@ -109,7 +109,7 @@ def test_sweeping_backs_a_new_value_up_to_the_moves_that_lead_there():
 
 
 def test_choose_action_is_greedy_at_epsilon_1_and_tries_every_action_at_0():
-    """A few hundred draws; the frequencies over 100k are test/system/test_updates_statistics.py."""
+    """A few hundred draws; their frequencies: test/system/test_updates_statistics.py."""
     rng = np.random.default_rng(0)
     q_row = np.array([0.0, 1.0, 0.0, 0.0])
     assert {choose_action(q_row, 1.0, rng) for _ in range(200)} == {RIGHT}
