@@ -15,6 +15,7 @@
 import os
 
 from aeq_ros.core import compiled_cache, kernel
+from aeq_ros.core.learners import warm_up
 import numba
 
 
@@ -44,3 +45,16 @@ def test_the_kernel_is_cached_in_the_folder_of_these_sources():
     assert compiled and all(each._cache._cache_path.startswith(folder + os.sep)
                             for each in compiled)
     assert not folder.startswith(os.path.dirname(compiled_cache.CORE) + os.sep)
+
+
+def test_a_cold_cache_is_announced_once_and_then_warm(tmp_path, monkeypatch):
+    # The marker's folder only: numba keeps its own cache folder, read at its import.
+    monkeypatch.setenv('NUMBA_CACHE_DIR', str(tmp_path))
+    assert not compiled_cache.is_warm()
+    said = []
+    warm_up(said.append)
+    assert said == [compiled_cache.COMPILING_NOTICE.format(folder=str(tmp_path))]
+    assert 'compiling the learners, about a minute, once' in said[0]
+    assert compiled_cache.is_warm()
+    warm_up(said.append)
+    assert len(said) == 1
