@@ -439,6 +439,8 @@ def _fuzz_values(array, cells):
 
 def copies_in_the_queue(arrays):
     """Yield queues that hold one state several times, their positions agreeing as they can."""
+    if 'heap' not in arrays:  # a learner without a queue saves none (its state_fields)
+        return
     heap, size = arrays['heap'], int(arrays['counters'][C_HEAP_SIZE])
     for count in (size + 2, heap.size):  # a duplicate; a queue marked full, all copies
         if heap.size < 2 or count > heap.size:
