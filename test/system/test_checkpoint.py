@@ -309,7 +309,7 @@ def pending_heap(settings=SWEEPING):
     trainer.heap_position[trainer.heap[:trainer.counters[C_HEAP_SIZE]]] = -1
     trainer.heap[:3] = (5, 7, 9)
     trainer.heap_position[[5, 7, 9]] = (0, 1, 2)
-    trainer.heap_priority[[5, 7, 9]] = (3.0, 2.0, 1.0)
+    trainer.heap_priority[[5, 7, 9]] = (-3.0, -2.0, -1.0)  # min_heap: most urgent lowest
     trainer.counters[C_HEAP_SIZE] = 3
     return trainer
 
@@ -439,6 +439,8 @@ def _fuzz_values(array, cells):
 
 def copies_in_the_queue(arrays):
     """Yield queues that hold one state several times, their positions agreeing as they can."""
+    if 'heap' not in arrays:  # a learner without a queue saves none (its state_fields)
+        return
     heap, size = arrays['heap'], int(arrays['counters'][C_HEAP_SIZE])
     for count in (size + 2, heap.size):  # a duplicate; a queue marked full, all copies
         if heap.size < 2 or count > heap.size:

@@ -18,7 +18,7 @@ from aeq_ros.core.environment import OUTCOME_GOAL, OUTCOME_MOVED, REWARD_CLOSER,
 from aeq_ros.core.kernel import Heap, Model
 from aeq_ros.core.sweeping import UNKNOWN
 from aeq_ros.core.updates import (
-    choose_action, dyna_update, q_learning_update, sarsa_update, sweeping_update)
+    choose_action, dyna_update, on_policy_update, q_learning_update, sweeping_update)
 from conftest import RIGHT
 import numpy as np
 import pytest
@@ -63,16 +63,16 @@ def test_q_learning_tells_when_the_greedy_action_changed():
 def test_sarsa_bootstraps_on_the_action_it_takes_next():
     q = two_states()
     # Left is worth 0.1 in the next state, right 0.3: SARSA uses the one it will take.
-    assert not sarsa_update(q, 0, RIGHT, REWARD_CLOSER, 1, 0, False, GAMMA, ALPHA, False)
+    assert not on_policy_update(q, 0, RIGHT, REWARD_CLOSER, 1, 0, False, GAMMA, ALPHA, False)
     assert q[0, RIGHT] == pytest.approx(0.5 + 0.5 * (0.2 + 0.9 * 0.1 - 0.5))
     q = two_states()
-    sarsa_update(q, 0, RIGHT, REWARD_CLOSER, 1, RIGHT, False, GAMMA, ALPHA, False)
+    on_policy_update(q, 0, RIGHT, REWARD_CLOSER, 1, RIGHT, False, GAMMA, ALPHA, False)
     assert q[0, RIGHT] == pytest.approx(0.5 + 0.5 * (0.2 + 0.9 * 0.3 - 0.5))
 
 
 def test_sarsa_does_not_bootstrap_after_a_terminal_step():
     q = two_states()
-    sarsa_update(q, 0, RIGHT, REWARD_GOAL, 1, RIGHT, True, GAMMA, ALPHA, False)
+    on_policy_update(q, 0, RIGHT, REWARD_GOAL, 1, RIGHT, True, GAMMA, ALPHA, False)
     assert q[0, RIGHT] == pytest.approx(0.5 + 0.5 * (1.0 - 0.5))
 
 
@@ -108,21 +108,10 @@ def test_sweeping_backs_a_new_value_up_to_the_moves_that_lead_there():
     assert model.terminal[1, RIGHT] == 1 and counters[0] == 0
 
 
-def test_greedy_ties_are_broken_uniformly():
+def test_choose_action_is_greedy_at_epsilon_1_and_tries_every_action_at_0():
+    """A few hundred draws; their frequencies: test/system/test_updates_statistics.py."""
     rng = np.random.default_rng(0)
-    picks = np.array([choose_action(np.zeros(4), 1.0, rng) for _ in range(40_000)])
-    assert np.allclose(np.bincount(picks, minlength=4) / picks.size, 0.25, atol=0.01)
-    picks = np.array([choose_action(np.array([1.0, 0.0, 1.0, 0.0]), 1.0, rng)
-                      for _ in range(20_000)])
-    counts = np.bincount(picks, minlength=4) / picks.size
-    assert counts[1] == counts[3] == 0 and counts[0] == pytest.approx(0.5, abs=0.015)
-
-
-def test_epsilon_is_the_greedy_probability():
-    rng = np.random.default_rng(1)
     q_row = np.array([0.0, 1.0, 0.0, 0.0])
-    picks = np.array([choose_action(q_row, 0.8, rng) for _ in range(40_000)])
-    # greedy with 0.8, plus a quarter of the 0.2 of random actions
-    assert np.mean(picks == RIGHT) == pytest.approx(0.8 + 0.2 / 4, abs=0.01)
-    picks = np.array([choose_action(q_row, 0.0, rng) for _ in range(40_000)])
-    assert np.allclose(np.bincount(picks, minlength=4) / picks.size, 0.25, atol=0.01)
+    assert {choose_action(q_row, 1.0, rng) for _ in range(200)} == {RIGHT}
+    assert {choose_action(q_row, 0.0, rng) for _ in range(200)} == {0, 1, 2, 3}
+    assert {choose_action(np.array([1.0, 0.0, 1.0, 0.0]), 1.0, rng) for _ in range(200)} == {0, 2}
