@@ -34,9 +34,9 @@ import sys
 from typing import Any, Dict, List, Optional, Tuple
 
 from aeq_ros.core.config import (ALGORITHMS, check_value, LearnerConfig, LearnerNodeConfig,
-                                 problems_of, settings)
+                                 parse_value, problems_of, settings)
 from aeq_ros.core.endpoints import endpoints_grid, PlanError
-from aeq_ros.core.files import open_regular, path_problem
+from aeq_ros.core.files import owned_file_problem, write_owned_file
 from aeq_ros.core.grid import Grid, SceneError
 from aeq_ros.core.learners import travel_costs, warm_up
 from aeq_ros.core.map_source import load_source, MAP_FILE, source_kind
@@ -47,7 +47,6 @@ from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, occupi
 from aeq_ros.core.runs import run_once, summarize
 from aeq_ros.core.session import optimal_moves
 import numpy as np
-import yaml
 
 # A scene's cells are 1 m, from the origin, as gridmap publishes a scene by default.
 SCENE_RESOLUTION = 1.0
@@ -59,6 +58,9 @@ POINT_OPTIONS = ('--start', '--goal')
 NODE_ONLY = {name for name, _, _ in settings(LearnerNodeConfig)}
 # Of those, the ones that shape the planning grid of a map file, as they shape the node's.
 PLANNING_NODE_SETTINGS = ('occupied_from',)
+# The first key of every --json file: a file that begins otherwise is not replaced.
+JSON_MARK = {'written_by': 'aeq_ros experiment'}
+JSON_SIGNATURE = json.dumps(JSON_MARK)[:-1].encode('utf-8') + b','
 
 
 def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
@@ -154,13 +156,17 @@ def training_settings(params_file: Optional[str],
     shape the planning grid (PLANNING_NODE_SETTINGS); the node's other settings are ignored.
     """
     known = {name: default for name, default, _ in settings(LearnerConfig)}
+    kinds = {name: type(default) for name, default, _ in settings(LearnerNodeConfig)}
+    kinds.update((name, type(default)) for name, default in known.items())
     found: Dict[str, Any] = {}
     found.update(node_parameters_of(params_file, 'learner'))  # ParamsFileError: a ValueError
     for assignment in assignments:
         name, equals, text = assignment.partition('=')
         if not equals:
-            raise ValueError(f'--set takes NAME=VALUE, got {assignment!r}')
-        found[name] = yaml.safe_load(text) if text else ''
+            raise ValueError(f'--set takes NAME=VALUE, got {assignment[:40]!r}')
+        if name not in kinds:
+            raise ValueError(f'--set: unknown training setting {name[:40]!r}')
+        found[name] = parse_value(f'--set {name}', text, kinds[name])  # as -p reads it
     chosen = {name: value for name, value in found.items() if name in known}
     unknown = sorted(set(found) - set(known) - NODE_ONLY)
     if unknown:
@@ -296,8 +302,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = parse_args(argv)
     geometry, described, obstacles = None, '', None
     problems = setting_problems(args.algorithms, args.settings)
-    if args.json and path_problem(args.json):  # a FIFO would block after all the work
-        problems.append(f'--json: {path_problem(args.json)}')
+    if args.json and owned_file_problem(args.json, JSON_SIGNATURE):  # before all the work
+        problems.append(f'--json: {owned_file_problem(args.json, JSON_SIGNATURE)}')
     if problems:
         print(f'experiment: {"; ".join(problems)}', file=sys.stderr)
         return 2
@@ -323,9 +329,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     print(format_table(document, args.algorithms))
     if args.json:
         try:
-            with os.fdopen(open_regular(args.json, os.O_WRONLY | os.O_CREAT | os.O_TRUNC),
-                           'w', encoding='utf-8') as out:
-                json.dump(document, out)
+            write_owned_file(args.json, json.dumps(dict(JSON_MARK, **document)),
+                             JSON_SIGNATURE)
         except OSError as error:
             print(f'experiment: cannot write {args.json}: {error.strerror}', file=sys.stderr)
             return 2

@@ -79,6 +79,9 @@ def descriptor(name: str, default: Any, meta: Dict[str, Any]) -> ParameterDescri
         bounds.append('exclusive upper bound')
     if meta.get('choices'):
         bounds.append('one of ' + ', '.join(repr(choice) for choice in meta['choices']))
+    if meta.get('read_only'):  # rclpy then refuses every change at run time
+        result.read_only = True
+        bounds.append('set at start-up only')
     result.additional_constraints = '; '.join(bounds)
     if meta.get('low') is not None and kind is float:
         result.floating_point_range = [FloatingPointRange(
@@ -156,6 +159,8 @@ def apply_changes(current: Settings, parameters: List[Parameter]) -> Tuple[Setti
             continue
         default, meta = known[parameter.name]
         value = parameter.value
+        if meta.get('read_only') and value != getattr(current, parameter.name):
+            problems.append(f'{parameter.name} is set at start-up only, not at run time')
         if isinstance(default, list) and value is not None:
             value = [float(item) for item in value]
         problem = check_value(parameter.name, value, meta, type(default))

@@ -198,9 +198,8 @@ def load_checkpoint(path: str, max_bytes: Optional[int] = None
 
 
 def _short(error: BaseException) -> str:
-    """Name an error in a few words (its type, and the start of its message)."""
-    text = str(error)
-    return type(error).__name__ + (f': {text[:120]}' if text else '')
+    """Name an error by its type alone: its message may quote the file's bytes."""
+    return type(error).__name__
 
 
 def kernel_problems(trainer: Trainer) -> List[str]:

@@ -34,11 +34,18 @@ DEFAULT_SCHEDULE = {name: spec.schedule for name, spec in REGISTRY.items()}
 def _setting(default: Any, description: str, low: Optional[float] = None,
              high: Optional[float] = None, open_low: bool = False, open_high: bool = False,
              choices: Tuple[str, ...] = (), restarts: bool = True,
-             lengths: Tuple[int, ...] = ()):
-    """Declare a field with what a ROS ParameterDescriptor needs and what validation checks."""
+             lengths: Tuple[int, ...] = (), read_only: bool = False):
+    """
+    Declare a field with what a ROS ParameterDescriptor needs and what validation checks.
+
+    ``read_only``: set at start-up only (command line, parameter file), refused at run time. A
+    bound (max_cells) and a file a node writes (checkpoint_path, csv_path, bag_path) are so: a
+    bound any peer on the domain can lift is no bound, and a path it can name is a file it
+    can have written anywhere (docs/security.md).
+    """
     metadata = {'description': description, 'low': low, 'high': high, 'open_low': open_low,
                 'open_high': open_high, 'choices': choices, 'restarts': restarts,
-                'lengths': lengths}
+                'lengths': lengths, 'read_only': read_only}
     if isinstance(default, list):
         return field(default_factory=lambda: list(default), metadata=metadata)
     return field(default=default, metadata=metadata)
@@ -191,6 +198,42 @@ def problems_of(settings_object: Any) -> List[str]:
     return found
 
 
+# The words rcl's parameter parser reads as booleans (a `-p name:=value`).
+_TRUE_WORDS = frozenset('y Y yes Yes YES true True TRUE on On ON'.split())
+_FALSE_WORDS = frozenset('n N no No NO false False FALSE off Off OFF'.split())
+_SPECIAL_FLOATS = {'.inf': math.inf, '+.inf': math.inf, '-.inf': -math.inf, '.nan': math.nan}
+
+
+def parse_value(name: str, text: str, kind: type) -> Any:
+    """
+    Read a command-line value of a setting of type ``kind`` as ROS's ``-p name:=value`` does.
+
+    Plain text, never YAML: no tags, no aliases, no nesting; ``1e6`` is a number. Raises
+    ValueError naming the setting and what it takes (never repeating a long value).
+    """
+    word = text.strip()
+    shown = repr(word) if len(word) <= 40 else f'a value of {len(word)} characters'
+    if kind is bool:
+        if word in _TRUE_WORDS or word in _FALSE_WORDS:
+            return word in _TRUE_WORDS
+        raise ValueError(f'{name} must be true or false, got {shown}')
+    if kind is int:
+        try:
+            return int(word, 0) if word[:2].lower() in ('0x', '0o', '0b') else int(word)
+        except ValueError:
+            raise ValueError(f'{name} must be an integer, got {shown}') from None
+    if kind is float:
+        if word.lower() in _SPECIAL_FLOATS:
+            return _SPECIAL_FLOATS[word.lower()]
+        try:
+            return float(word)
+        except ValueError:
+            raise ValueError(f'{name} must be a number, got {shown}') from None
+    if kind is str:
+        return text
+    raise ValueError(f'{name} cannot be given on the command line')
+
+
 def check_value(name: str, value: Any, meta: Dict[str, Any], kind: type) -> Optional[str]:
     """Return why ``value`` is not acceptable for setting ``name``, or None."""
     if kind is list:
@@ -260,14 +303,14 @@ class LearnerNodeConfig:
     occupied_from: int = _setting(50, 'map cells with at least this value are obstacles', 1,
                                   100)
     max_cells: int = _setting(4_000_000, 'largest map accepted, in cells', 1, 2**30,
-                              restarts=False)
+                              restarts=False, read_only=True)
     warm_start: bool = _setting(True, 'after a new map of the same shape (same start, goal and '
                                 'settings), start from the Q-table learned so far and explore '
                                 'with the constant schedule (greedy with probability epsilon)',
                                 restarts=False)
     checkpoint_path: str = _setting('', 'save the learned state to this file; the first run '
                                     'after start-up resumes from it when it matches; empty: no '
-                                    'checkpoints', restarts=False)
+                                    'checkpoints', restarts=False, read_only=True)
     checkpoint_every: int = _setting(50, 'episodes between checkpoints', 1, 100_000_000,
                                      restarts=False)
     plan_period_s: float = _setting(0.5, 'while training, publish a changed greedy path on plan '
@@ -313,7 +356,7 @@ class MonitorConfig:
                            1_000_000)
     log_every: int = _setting(10, 'log a line every this many episodes', 1, 1_000_000)
     csv_path: str = _setting('', 'write every episode to this CSV file (appending to one this '
-                             'monitor wrote before); empty: none')
+                             'monitor wrote before); empty: none', read_only=True)
     exit_when_done: bool = _setting(False, "end the node once a run's last episode has arrived; "
                                     'exit code 1 if any of its episodes never did',
                                     restarts=False)
@@ -327,7 +370,7 @@ class RecorderConfig:
     """The bag recorder's settings."""
 
     bag_path: str = _setting('', 'folder of the rosbag2 bag to write (MCAP storage); it must '
-                             'not exist yet')
+                             'not exist yet', read_only=True)
 
     def problems(self) -> List[str]:
         """Every reason the recorder cannot start with these settings."""

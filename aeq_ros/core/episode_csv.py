@@ -17,27 +17,48 @@ A monitor's CSV file of episodes: one row each, flushed as it is written.
 
 A new file starts with the header; a file this monitor wrote before (its first line is the
 header) is appended to; any other file is left as it is. Every field is written so that no
-field can end a line or hide one: a run_id holding a line break and a command must not give
-the command a line of its own in a file that something reads as a script.
+field can end a line or hide one, nor run in a shell that sources the file or in a spreadsheet
+that opens it: a field holds letters, digits, spaces and ``_ . : / , - + @`` as they are, and
+every other character (line breaks, ``$``, backticks, ``=``, ``;``, ``|``, ``&``, ``<``,
+``>``, quotes, brackets, the backslash itself) as ``\\xNN`` (or ``\\uNNNN``); a field that
+begins with ``-``, ``+`` or ``@`` and is not a number has that first character so written too,
+so that no spreadsheet reads it as a formula.
 """
 
 import csv
 import os
-import re
 from typing import Sequence
 
 from aeq_ros.core.files import open_regular
 
-# Characters that could end a line or hide one: written as \xNN (or \uNNNN).
-_LINE_BREAKING = re.compile('[\x00-\x1f\x7f\x85\u2028\u2029\\\\]')
+# What a field holds as it is: inert in a shell line and in a spreadsheet cell.
+_INERT_PUNCTUATION = frozenset(' _.:/,-+@')
+_FORMULA_START = frozenset('-+@')
+
+
+def _escaped(character: str) -> str:
+    code = ord(character)
+    return f'\\x{code:02x}' if code < 256 else f'\\u{code:04x}' if code < 0x10000 else \
+        f'\\U{code:08x}'
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def csv_word(value) -> str:
-    """Write a value as a CSV field: booleans in lower case, line breaks escaped."""
+    """Write a value as a CSV field: booleans in lower case, anything a shell runs escaped."""
     text = '' if value is None else str(value).lower() if isinstance(value, bool) else str(value)
-    return _LINE_BREAKING.sub(lambda found: f'\\x{ord(found.group()):02x}'
-                              if ord(found.group()) < 256 else f'\\u{ord(found.group()):04x}',
-                              text)
+    word = ''.join(character if character in _INERT_PUNCTUATION or
+                   (character.isalnum() and character.isprintable()) else _escaped(character)
+                   for character in text)
+    if word[:1] in _FORMULA_START and not _is_number(text):
+        word = _escaped(word[0]) + word[1:]
+    return word
 
 
 class EpisodeCsv:

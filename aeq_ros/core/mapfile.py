@@ -44,7 +44,7 @@ OccupancyGrid's type: 1e-320 would be 0 there, 1e300 infinite), an origin that i
 not finite, and a scale-mode map whose in-between formula is undefined (a 0 / 0).
 
 A MapFileError says which part failed, as map_server's LoadMap result does: ``MISSING`` (no
-file at the YAML's path), ``METADATA`` (the YAML: unreadable, not YAML, a bad or missing key) or
+readable regular file at the YAML's path: missing, unreadable or a folder alike), ``METADATA`` (the YAML: unreadable, not YAML, a bad or missing key) or
 ``IMAGE`` (the image: missing, unreadable, empty, or values scale mode cannot compute).
 """
 
@@ -54,6 +54,7 @@ import os
 import re
 from typing import Any, Dict, Optional, Tuple
 
+from aeq_ros.core.files import NO_FILE, open_regular, read_named_file, UnreadableFile
 import numpy as np
 from PIL import Image
 import yaml
@@ -127,19 +128,6 @@ class MapData:
 # --- YAML -----------------------------------------------------------------------------------
 
 
-def _describe(value: Any) -> str:
-    """Name what a value is, never what it says: a refusal must not show a file's contents."""
-    kind = type(value).__name__
-    if isinstance(value, (str, bytes, list, dict)):
-        return f'a {kind} of length {len(value)}'
-    return f'a {kind}'
-
-
-def _yaml_problem(exc: Exception) -> str:
-    """Say where YAML failed (line and column), never the text it quotes from the file."""
-    mark = getattr(exc, 'problem_mark', None) or getattr(exc, 'context_mark', None)
-    where = f' at line {mark.line + 1}, column {mark.column + 1}' if mark is not None else ''
-    return f'not valid YAML ({type(exc).__name__}{where})'
 
 
 def _as_number(value: Any) -> Optional[float]:
@@ -178,7 +166,7 @@ def _number(doc: Dict[Any, Any], key: str, yaml_path: str) -> float:
     value = _require(doc, key, yaml_path)
     number = _as_number(value)
     if number is None:
-        raise MapFileError(yaml_path, f'{key!r} must be a number, not {_describe(value)}')
+        raise MapFileError(yaml_path, f'{key!r} must be a number')
     return number
 
 
@@ -196,21 +184,15 @@ def _negate(doc: Dict[Any, Any], yaml_path: str) -> bool:
         word = _as_bool_word(text)
         if word is not None:
             return word
-    raise MapFileError(yaml_path, f"'negate' must be 0, 1 or a boolean, not {_describe(value)}")
+    raise MapFileError(yaml_path, "'negate' must be 0, 1 or a boolean")
 
 
 def _read_yaml(yaml_path: str) -> Dict[Any, Any]:
-    if os.path.isdir(yaml_path):
-        raise MapFileError(yaml_path, 'is a directory, not a map YAML file')
-    if os.path.exists(yaml_path) and not os.path.isfile(yaml_path):
-        raise MapFileError(yaml_path, 'is not a regular file')
+    # Missing, unreadable or not a file: one answer (map_server's MAP_DOES_NOT_EXIST for all).
     try:
-        with open(yaml_path, 'rb') as stream:
-            text = stream.read()
-    except FileNotFoundError:
-        raise MapFileError(yaml_path, 'the map YAML file does not exist', MISSING) from None
-    except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
-        raise MapFileError(yaml_path, f'cannot read the map YAML file: {exc}') from None
+        text = read_named_file(yaml_path, 'a map')
+    except UnreadableFile:
+        raise MapFileError(yaml_path, f'cannot be read as a map: {NO_FILE}', MISSING) from None
     # Like yaml-cpp's LoadFile, take the first document of the stream.
     try:
         documents = yaml.safe_load_all(text)
@@ -218,11 +200,11 @@ def _read_yaml(yaml_path: str) -> Dict[Any, Any]:
             doc = next(documents, None)
         finally:
             documents.close()
-    except Exception as exc:  # noqa: B902 PyYAML raises others too, e.g. ValueError on a date
-        raise MapFileError(yaml_path, _yaml_problem(exc)) from None
+    except Exception:  # noqa: B902 PyYAML raises others too, e.g. ValueError on a date
+        raise MapFileError(yaml_path, 'cannot be read as a map: it is not valid YAML') from None
     if not isinstance(doc, dict):
-        raise MapFileError(yaml_path, f'a map YAML file must be a mapping of keys to values, '
-                           f'not {_describe(doc)}')
+        raise MapFileError(yaml_path, 'cannot be read as a map: a map YAML file is a mapping '
+                           'of keys to values')
     return doc
 
 
@@ -230,8 +212,7 @@ def _parse(doc: Dict[Any, Any], yaml_path: str) -> Dict[str, Any]:
     """Check and convert the keys, in map_server's order, so the first problem is reported."""
     image = _require(doc, 'image', yaml_path)
     if not isinstance(image, str):
-        raise MapFileError(yaml_path, f"'image' must be a file name (a string), not "
-                           f'{_describe(image)}')
+        raise MapFileError(yaml_path, "'image' must be a file name (a string)")
     if not image:
         raise MapFileError(yaml_path, "'image' is empty")
     if '\x00' in image:
@@ -244,24 +225,21 @@ def _parse(doc: Dict[Any, Any], yaml_path: str) -> Dict[str, Any]:
                            'cell that a float32 holds (about 1.2e-38 to 3.4e38)')
     origin = _require(doc, 'origin', yaml_path)
     if not isinstance(origin, list):
-        raise MapFileError(yaml_path, f"'origin' must be a list [x, y, yaw], not "
-                           f'{_describe(origin)}')
+        raise MapFileError(yaml_path, "'origin' must be a list [x, y, yaw]")
     if len(origin) != 3:
-        raise MapFileError(yaml_path, f"'origin' must have 3 elements [x, y, yaw], not "
-                           f'{len(origin)}')
+        raise MapFileError(yaml_path, "'origin' must have 3 elements [x, y, yaw]")
     numbers = [_as_number(element) for element in origin]
     for element, number in zip(origin, numbers):
         if number is None or not math.isfinite(number):
-            raise MapFileError(yaml_path, f"'origin' elements must be finite numbers, not "
-                               f'{_describe(element)}')
+            raise MapFileError(yaml_path, "'origin' elements must be finite numbers")
     free_thresh = _number(doc, 'free_thresh', yaml_path)
     occupied_thresh = _number(doc, 'occupied_thresh', yaml_path)
     mode = 'trinary'
     if 'mode' in doc:
         value = doc['mode']
         if not isinstance(value, str) or value.lower() not in MODES:
-            raise MapFileError(yaml_path, f"unknown 'mode' {_describe(value)}; map_server "
-                               f'knows {", ".join(MODES)}')
+            raise MapFileError(yaml_path, f"unknown 'mode'; map_server knows "
+                               f'{", ".join(MODES)}')
         mode = value.lower()
     negate = _negate(doc, yaml_path)
     return {'image': image, 'resolution': resolution, 'origin': tuple(numbers),
@@ -314,26 +292,27 @@ class _TooLarge(Exception):
 
 def _read_image(image_path: str, yaml_path: str,
                 max_cells: Optional[int] = None) -> Tuple[np.ndarray, Optional[np.ndarray], int]:
-    if not os.path.exists(image_path):
-        raise MapFileError(yaml_path, f'its image file {image_path!r} is missing '
-                           '(no such file)', IMAGE)
-    if not os.path.isfile(image_path):
-        raise MapFileError(yaml_path, f'its image {image_path!r} is not a regular file', IMAGE)
+    # Missing or unreadable alike; nor is what Pillow says of the bytes repeated.
     try:
-        with Image.open(image_path) as img:
+        handle = open_regular(image_path, os.O_RDONLY)
+    except (OSError, ValueError):
+        raise MapFileError(yaml_path, f'its image {image_path!r} cannot be read as an image: '
+                           f'{NO_FILE}', IMAGE) from None
+    try:
+        with os.fdopen(handle, 'rb') as stream, Image.open(stream) as img:
             if max_cells is not None and img.width * img.height > max_cells:
-                raise _TooLarge(f'its image {image_path!r} has {img.width} x {img.height} = '
+                raise _TooLarge(f'its image has {img.width} x {img.height} = '
                                 f'{img.width * img.height} cells, more than max_cells '
                                 f'({max_cells})')
             img.load()
             total, alpha, top = _samples(img)
     except _TooLarge as exc:
         raise MapFileError(yaml_path, str(exc), IMAGE) from None
-    except Exception as exc:  # Pillow raises many exception types on a corrupt file.
-        raise MapFileError(yaml_path, f'cannot read its image file {image_path!r}: '
-                           f'{type(exc).__name__}: {exc}', IMAGE) from None
+    except Exception:  # noqa: B902 Pillow raises many exception types on a corrupt file.
+        raise MapFileError(yaml_path, f'its image {image_path!r} cannot be read as an image: '
+                           'it is no PGM, PNG or other image Pillow reads', IMAGE) from None
     if total.ndim != 2 or total.shape[0] == 0 or total.shape[1] == 0:
-        raise MapFileError(yaml_path, f'its image file {image_path!r} has no pixels', IMAGE)
+        raise MapFileError(yaml_path, 'its image has no pixels', IMAGE)
     return total, alpha, top
 
 

@@ -23,6 +23,7 @@ The one reader of that layout: bringup, the experiment command and the real-maps
 
 from typing import Any, Dict, Optional
 
+from aeq_ros.core.files import cannot_read_as, NO_FILE, read_named_file, UnreadableFile
 import yaml
 
 PARAMETERS_KEY = 'ros__parameters'
@@ -35,11 +36,17 @@ class ParamsFileError(ValueError):
 
 def read_params_file(path: str) -> Dict[str, Any]:
     """Return a parameters file's node keys and what each holds; raise ParamsFileError."""
+    # What YAML quotes of a file, and whether it is there, stay out of the refusal.
     try:
-        with open(path, encoding='utf-8') as params:
-            document = yaml.safe_load(params)
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as error:
-        raise ParamsFileError(f'cannot read parameters file {path}: {error}') from None
+        text = read_named_file(path, 'a parameters file').decode('utf-8')
+    except (UnreadableFile, UnicodeDecodeError):
+        raise ParamsFileError(cannot_read_as(path, 'a parameters file', f'{NO_FILE} (UTF-8 '
+                                             'text)')) from None
+    try:
+        document = yaml.safe_load(text)
+    except yaml.YAMLError:
+        raise ParamsFileError(cannot_read_as(path, 'a parameters file',
+                                             'it is not valid YAML')) from None
     if document is None:
         return {}
     if not isinstance(document, dict):

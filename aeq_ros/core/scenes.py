@@ -22,6 +22,7 @@ import os
 from typing import List, Optional
 
 from aeq_ros.core.endpoints import endpoints_grid, PlanError
+from aeq_ros.core.files import read_named_file, UnreadableFile
 from aeq_ros.core.generators import generate, is_generated
 from aeq_ros.core.grid import Cell, Grid, SceneError
 import numpy as np
@@ -53,12 +54,11 @@ def parse_scene(text: str, source: str = '<scene>') -> Grid:
     for row, raw in enumerate(lines):
         line = raw.rstrip()
         if len(line) != width:
-            raise SceneError(f'ragged rows: this row has {len(line)} cells, the first has '
-                             f'{width}', source, row + 1)
+            raise SceneError('ragged rows: its rows are not all as wide as the first', source)
         for col, char in enumerate(line):
             if char not in allowed:
-                raise SceneError(f'unknown character {char!r} in column {col + 1} (use # . S G)',
-                                 source, row + 1)
+                raise SceneError('a scene holds only # . S G (and spaces at the ends of rows); '
+                                 'this holds other characters', source)
             if char in found:
                 found[char].append((row, col))
             blocked[row, col] = char == SCENE_OCCUPIED
@@ -66,9 +66,7 @@ def parse_scene(text: str, source: str = '<scene>') -> Grid:
         if not found[char]:
             raise SceneError(f'no {what} ({char}) in the scene', source)
         if len(found[char]) > 1:
-            second = found[char][1]
-            raise SceneError(f'more than one {what} ({char}): also at column {second[1] + 1}',
-                             source, second[0] + 1)
+            raise SceneError(f'more than one {what} ({char})', source)
     grid = Grid(blocked, found[SCENE_START][0], found[SCENE_GOAL][0], source)
     check_endpoints(grid, source)
     return grid
@@ -112,19 +110,16 @@ def load_scene(name_or_path: str) -> Grid:
     if is_generated(name_or_path):
         return generate(name_or_path)
     builtin = os.path.join(scenes_dir(), name_or_path + '.txt')
-    if os.path.isfile(name_or_path):
-        path = name_or_path
-    elif os.sep not in name_or_path and os.path.isfile(builtin):
-        path = builtin
-    else:
-        known = ', '.join(builtin_scene_names())
-        raise SceneError(f'no such scene file, and no built-in scene of that name (built-in: '
-                         f'{known})', name_or_path)
+    path = builtin if os.sep not in name_or_path and os.path.isfile(builtin) and \
+        not os.path.lexists(name_or_path) else name_or_path
+    # Missing or unreadable alike: a refusal does not say whether a file is there.
     try:
-        with open(path, encoding='utf-8') as scene_file:
-            text = scene_file.read()
-    except (OSError, UnicodeDecodeError) as error:
-        raise SceneError(f'cannot read the scene file: {error}', name_or_path) from None
+        text = read_named_file(path, 'a scene').decode('utf-8')
+    except (UnreadableFile, UnicodeDecodeError):
+        known = ', '.join(builtin_scene_names())
+        raise SceneError(f'cannot be read as a scene: no built-in scene of that name (built-in: '
+                         f'{known}) and no readable scene file (UTF-8 text) there',
+                         name_or_path) from None
     grid = parse_scene(text, name_or_path)
     return Grid(grid.blocked, grid.start, grid.goal, os.path.basename(name_or_path))
 

@@ -141,9 +141,7 @@ class Monitor(SettingsNode, Node):
             self.csv = None
 
     def settings_changed(self, previous) -> None:
-        self.tracker.set_window(self.config.window)
-        if self.config.csv_path != previous['config'].csv_path:
-            self.open_csv()
+        self.tracker.set_window(self.config.window)  # csv_path is set at start-up only
 
     def destroy_node(self) -> None:
         """Log the summary and close the CSV file, then destroy the node."""

@@ -28,9 +28,11 @@ import json
 import os
 import platform
 import subprocess
+import sys
 import time
 from typing import Any, Dict, List, Optional, Tuple
 
+from aeq_ros.core.files import claim_folder, seal_folder
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import shortest_path_length
@@ -221,7 +223,7 @@ def write_json(path: str, results: Dict[str, List[Dict[str, Any]]], optimum) -> 
                 'least_cost_m': result['least_cost_m'],
                 'path_cost_on': "the preset's costs (learner_real_maps.yaml), for both plans",
                 'runs': runs})
-    with open(path, 'w', encoding='utf-8') as out:
+    with open(path, 'x', encoding='utf-8') as out:
         json.dump({'format': "a list of documents in the experiment command's format "
                    '({"scene", "optimal_length", "runs"}), one per section, scene and '
                    'variant, with the keys section, variant and settings added',
@@ -254,7 +256,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     """Run the report command."""
     args = parse_args(argv)
     began = time.perf_counter()
-    os.makedirs(args.out, exist_ok=True)
+    try:  # only into a folder the report made: nothing of the user's is replaced
+        claim_folder(args.out, 'report')
+    except OSError as error:
+        print(f'report: --out: {error.strerror or error}', file=sys.stderr)
+        return 2
     warm_up()
     optimum = {scene: shortest_path_length(load_scene(scene)) for scene in SCENES}
     tasks = build_tasks(args)
@@ -290,10 +296,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     total_s = time.perf_counter() - began
     text = report_text(args.seeds, args.jobs, rows, results, scale_rows, qstar, figures,
                        (compute_s, total_s, cpu_s), machine_text(), code_version(), real_lines)
-    with open(os.path.join(args.out, 'table.md'), 'w', encoding='utf-8') as out:
+    with open(os.path.join(args.out, 'table.md'), 'x', encoding='utf-8') as out:
         out.write(text)
-    with open(os.path.join(args.out, 'README.md'), 'w', encoding='utf-8') as out:
+    with open(os.path.join(args.out, 'README.md'), 'x', encoding='utf-8') as out:
         out.write(readme_text(rows, figures, total_s, scale_rows))
+    seal_folder(args.out, 'report')
     print(f'[{time.perf_counter() - began:6.1f} s] wrote {args.out}/table.md, README.md, '
           f'results.json and {len(figures)} figures', flush=True)
     return 0

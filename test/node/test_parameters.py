@@ -14,7 +14,8 @@
 
 """The settings mixin (parameters.py) on a node built in this process, never spun."""
 
-from aeq_ros.core.config import MonitorConfig
+from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig, MonitorConfig,
+                                 RecorderConfig, settings)
 from aeq_ros.parameters import SettingsError, SettingsNode
 import pytest
 import rclpy
@@ -71,4 +72,36 @@ def test_a_change_out_of_range_or_refused_by_the_node_leaves_the_settings(contex
     assert (unlucky.successful, unlucky.reason) == (False, '13 is unlucky')
     assert (node.config.window, node.changes) == (10, [])
     assert node.get_parameter('window').value == 10
+    node.destroy_node()
+
+
+class Holder(SettingsNode, Node):
+    """A node with every settings table of the nodes."""
+
+    def __init__(self, **kwargs):
+        super().__init__('holder', **kwargs)
+        self.declare_all_settings(config=LearnerConfig, node_config=LearnerNodeConfig,
+                                  monitor=MonitorConfig, recorder=RecorderConfig,
+                                  gridmap=GridmapConfig)
+
+
+def test_bounds_and_written_files_are_set_at_start_up_only(context, tmp_path):
+    read_only = {name for table in (LearnerConfig, LearnerNodeConfig, MonitorConfig,
+                                    RecorderConfig, GridmapConfig)
+                 for name, _, meta in settings(table) if meta['read_only']}
+    assert read_only == {'max_cells', 'checkpoint_path', 'csv_path', 'bag_path'}
+    node = Holder(context=context, parameter_overrides=[Parameter('max_cells', value=100)])
+    assert node.node_config.max_cells == 100  # the start-up value is taken
+    changes = [Parameter('max_cells', value=2**30),
+               Parameter('checkpoint_path', value=str(tmp_path / 'x.npz')),
+               Parameter('csv_path', value=str(tmp_path / 'x.sh')),
+               Parameter('bag_path', value=str(tmp_path / 'bag'))]
+    for change in changes:  # what a peer's set_parameters does
+        result = node.set_parameters([change])[0]
+        assert not result.successful and 'read-only' in result.reason and \
+            change.name in result.reason
+    assert node.node_config.max_cells == 100 and node.get_parameter('max_cells').value == 100
+    assert (node.node_config.checkpoint_path, node.monitor.csv_path) == ('', '')
+    assert node.describe_parameters(['max_cells'])[0].read_only
+    assert list(tmp_path.iterdir()) == []
     node.destroy_node()

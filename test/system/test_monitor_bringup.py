@@ -554,27 +554,30 @@ def test_a_second_monitor_appends_to_its_csv(client, processes, tmp_path):
 
 
 def test_no_csv_field_can_start_a_line(client, processes, tmp_path):
-    # A peer on the domain names a new file and sends a run_id that would put a command on a
-    # line of its own; an empty file there already is not the monitor's either.
+    # A run_id that would put a command on a line of its own, or run one where it is; a peer
+    # on the domain naming another file: refused (csv_path is set at start-up only).
     script = tmp_path / 'profile.sh'
-    empty = tmp_path / 'empty.csv'
-    empty.write_text('')
+    other = tmp_path / 'other.csv'
     monitor = start_monitor(processes, '/csv_escape', f'csv_path:={script}')
     publisher, received = connect(client, '/csv_escape')
     hostile = '\n$(touch pwned)\r\n\u2028x\\n'
     publisher.publish(episode_message(hostile, 0, True, 22, False))
     spin_until(client, lambda: received.rates, 15.0, 'a success rate')
     parameters = AsyncParameterClient(client.node, '/csv_escape/monitor')
-    future = parameters.set_parameters([Parameter('csv_path', value=str(empty))])
+    future = parameters.set_parameters([Parameter('csv_path', value=str(other))])
     spin_until(client, future.done, 15.0, 'the set_parameters answer')
+    assert not future.result().results[0].successful
+    assert 'read-only' in future.result().results[0].reason
     assert processes.stop(monitor) == 0
     lines = script.read_text(encoding='utf-8').split('\n')
     assert len(lines) == 3 and lines[2] == '', lines  # the header, one row, the last newline
-    assert lines[1].startswith('\\x0a$(touch pwned)\\x0d\\x0a\\u2028x\\x5cn,0,'), lines
+    escaped = '\\x0a\\x24\\x28touch pwned\\x29\\x0d\\x0a\\u2028x\\x5cn'
+    assert lines[1].startswith(escaped + ',0,'), lines
     with open(script, newline='', encoding='utf-8') as file:
-        assert [row['run_id'] for row in csv.DictReader(file)] == [
-            '\\x0a$(touch pwned)\\x0d\\x0a\\u2028x\\x5cn']
-    assert empty.read_text() == '' and 'not a CSV file of this monitor' in output(monitor)
+        assert [row['run_id'] for row in csv.DictReader(file)] == [escaped]
+    assert not other.exists()
+    subprocess.run(['sh', str(script)], cwd=tmp_path, capture_output=True, timeout=60)
+    assert not (tmp_path / 'pwned').exists()
 
 
 def test_no_node_imports_from_the_working_folder(tmp_path):

@@ -35,7 +35,7 @@ def test_a_map_file_needs_start_and_goal_from_the_params_file(tmp_path):
 def test_an_unreadable_params_file_is_named_not_taken_for_an_empty_one(tmp_path):
     params = tmp_path / 'broken.yaml'
     params.write_text('gridmap: [unclosed\n')
-    with pytest.raises(BringupError, match=f'cannot read parameters file {params}'):
+    with pytest.raises(BringupError, match=f'{params} cannot be read as a parameters file'):
         check_map_source(parse_args(['--map-yaml', WARD, '--params-file', str(params)]))
 
 

@@ -14,6 +14,8 @@
 
 """The monitor's CSV file of episodes (core/episode_csv.py)."""
 
+import subprocess
+
 from aeq_ros.core.episode_csv import csv_word, EpisodeCsv
 import pytest
 
@@ -46,5 +48,27 @@ def test_another_file_is_refused_and_left_as_it_is(tmp_path):
 
 
 def test_a_field_cannot_end_a_line_or_hide_one():
-    assert csv_word('a\n$(reboot)\u2028\\') == 'a\\x0a$(reboot)\\u2028\\x5c'
+    assert csv_word('a\n$(reboot)\u2028\\') == 'a\\x0a\\x24\\x28reboot\\x29\\u2028\\x5c'
     assert (csv_word(True), csv_word(None), csv_word(3)) == ('true', '', '3')
+
+
+def test_no_field_runs_in_a_shell_or_a_spreadsheet(tmp_path):
+    hostile = ['$(touch pwned)', '`touch pwned`', 'x;touch pwned', 'a|b&c>out<in',
+               'PATH=/tmp', "'quoted' \"twice\"", '=HYPERLINK("http://x")', '+1+cmd|x',
+               '-2+3', '@SUM(A1)', '\U0001f600']
+    words = [csv_word(text) for text in hostile]
+    for word in words:
+        assert not set(word) & set('$`;|&<>=()\'"') and word[:1] not in '=+-@'
+    assert words[0] == '\\x24\\x28touch pwned\\x29' and words[-1] == '\\U0001f600'
+    # Numbers, names and run ids stay as they are.
+    assert [csv_word(text) for text in ('-0.5', '+3', '1e-05', 'suite-run_3', 'Straße 2:a/b',
+                                         'x@y.org')] == [
+        '-0.5', '+3', '1e-05', 'suite-run_3', 'Straße 2:a/b', 'x@y.org']
+    # Sourced by a shell, the file runs nothing of a field.
+    path = tmp_path / 'episodes.csv'
+    csv_file = EpisodeCsv(str(path), ('run_id', 'episode'))
+    for word in words:
+        csv_file.write([word, '1'])
+    csv_file.close()
+    done = subprocess.run(['sh', str(path)], cwd=tmp_path, capture_output=True, timeout=60)
+    assert sorted(item.name for item in tmp_path.iterdir()) == ['episodes.csv'], done.stderr

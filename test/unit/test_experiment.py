@@ -23,7 +23,7 @@ from aeq_ros.core.map_saver import save_map
 from aeq_ros.core.mapfile import load_map_yaml
 from aeq_ros.core.planning_grid import build_planning_grid, clearance
 from aeq_ros.core.search import shortest_path_length
-from aeq_ros.experiment import main
+from aeq_ros.experiment import main, training_settings
 from conftest import needs_shared_maps, REPO, SHARED_MAPS
 import numpy as np
 import pytest
@@ -160,7 +160,7 @@ def test_experiment_command_refuses_a_malformed_scene(tmp_path, experiment):
     scene.write_text('S...\n..\n...G\n')
     done = experiment('--scene', str(scene))
     assert done.returncode == 2
-    assert 'ragged.txt:2: ragged rows' in done.stderr
+    assert 'ragged.txt: ragged rows' in done.stderr
     assert 'Traceback' not in done.stderr
 
 
@@ -242,3 +242,39 @@ def test_a_map_file_given_as_the_scene_is_planned_on_as_a_map_file(tmp_path, exp
                       '--algorithms', 'go_explore', '--seeds', '1', *FOUR_MOVES)
     assert done.returncode == 0, done.stderr
     assert 'shortest path 15 moves' in done.stdout
+
+
+def test_json_over_a_file_the_command_did_not_write_is_refused_and_kept(tmp_path, experiment):
+    users = tmp_path / 'notes.json'
+    users.write_text('{"mine": true}')
+    done = experiment('--scene', 'scene1', '--seeds', '1', '--episodes', '5', '--json',
+                      str(users))
+    assert done.returncode == 2 and 'was not written by this command' in done.stderr
+    assert users.read_text() == '{"mine": true}'
+    ours = tmp_path / 'runs.json'
+    for _ in range(2):  # its own file it replaces
+        assert experiment('--scene', 'scene1', '--seeds', '1', '--episodes', '5', '--json',
+                          str(ours)).returncode == 0
+    assert json.loads(ours.read_text())['written_by'] == 'aeq_ros experiment'
+
+
+@pytest.mark.parametrize('assignment, words', [
+    ('gamma=[', '--set gamma must be a number'),
+    ('gamma=!!python/object/apply:os.system ["touch pwned"]', '--set gamma must be a number'),
+    ('seed=&a [*a, *a]', '--set seed must be an integer'),
+    ('alpha=' + '[' * 100_000, '--set alpha must be a number, got a value of 100000 characters'),
+    ('no_such=1', "unknown training setting 'no_such'"),
+    ('warm_start=maybe', '--set warm_start must be true or false'),
+])
+def test_set_values_are_data_refused_with_the_setting_and_the_reason(assignment, words,
+                                                                      experiment, tmp_path):
+    done = experiment('--scene', 'scene1', '--seeds', '1', '--set', assignment)
+    assert done.returncode == 2 and words in done.stderr, done.stderr[-300:]
+    assert 'Traceback' not in done.stderr and len(done.stderr) < 2000
+    assert not (tmp_path / 'pwned').exists()
+
+
+def test_set_reads_numbers_as_ros_p_does():
+    # YAML 1.1 reads 1e6 as a string; rcl's -p (and --set) as a number.
+    settings, _ = training_settings(None, ['max_training_s=1e6', 'gamma=.99', 'episodes=7'])
+    assert settings == {'max_training_s': 1e6, 'gamma': 0.99, 'episodes': 7}

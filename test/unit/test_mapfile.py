@@ -154,7 +154,7 @@ def test_missing_image_is_named():
     with pytest.raises(MapFileError) as info:
         load_map_yaml(MISSING_IMAGE)
     message = str(info.value)
-    assert 'missing' in message
+    assert 'cannot be read as an image: there is no readable regular file there' in message
     assert os.path.join(TEST_DATA, 'absent.pgm') in message
     assert 'missing_image.yaml' in message
     assert isinstance(info.value, ValueError)
@@ -263,7 +263,7 @@ def test_empty_room_image_is_missing():
     with pytest.raises(MapFileError) as info:
         load_map_yaml(EMPTY_ROOM)
     message = str(info.value)
-    assert 'missing' in message
+    assert 'cannot be read as an image' in message
     assert os.path.join(SHARED_MAPS, 'empty.pgm') in message
     assert 'empty_room.yaml' in message
 
@@ -469,7 +469,7 @@ def test_numbers_as_yaml_cpp_reads_them(tmp_path):
     ({'image': None}, ["missing required key 'image'"]),
     ({'negate': None}, ["'negate'"]),
     ({'free_thresh': None}, ["'free_thresh'"]),
-    ({'mode': 'bogus'}, ["unknown 'mode'", 'a str of length 5']),
+    ({'mode': 'bogus'}, ["unknown 'mode'; map_server knows"]),
     ({'mode': 3}, ["unknown 'mode'"]),
     ({'image': ['a.png', 'b.png']}, ["'image' must be a file name"]),
     ({'image': 123}, ["'image' must be a file name"]),
@@ -551,14 +551,18 @@ def test_binary_yaml_file(tmp_path):
 
 
 def test_missing_yaml_and_directories(tmp_path):
-    with pytest.raises(MapFileError, match='does not exist'):
-        load_map_yaml(str(tmp_path / 'nowhere.yaml'))
-    with pytest.raises(MapFileError):
-        load_map_yaml(str(tmp_path / 'nul\x00.yaml'))
-    with pytest.raises(MapFileError, match='directory'):
-        load_map_yaml(str(tmp_path))
+    # Missing, a folder, a FIFO, unreadable: one reason, so a refusal does not say which.
+    os.mkfifo(tmp_path / 'fifo.yaml')
+    locked = tmp_path / 'locked.yaml'
+    locked.write_text('image: a.png\n')
+    locked.chmod(0)
+    for name in ('nowhere.yaml', 'nul\x00.yaml', '', 'fifo.yaml', 'locked.yaml'):
+        with pytest.raises(MapFileError) as info:
+            load_map_yaml(str(tmp_path / name))
+        assert info.value.problem == 'cannot be read as a map: there is no readable regular ' \
+            'file there' or os.geteuid() == 0 and name == 'locked.yaml'
     os.mkdir(str(tmp_path / 'img.png'))
-    with pytest.raises(MapFileError, match='not a regular file'):
+    with pytest.raises(MapFileError, match='cannot be read as an image: there is no readable'):
         load_map_yaml(write_yaml(tmp_path / 'map.yaml'))
 
 
@@ -570,7 +574,7 @@ def test_each_error_says_which_part_failed(tmp_path):
         return info.value.part
 
     assert part(tmp_path / 'nowhere.yaml') == MISSING
-    assert part(tmp_path) == METADATA
+    assert part(tmp_path) == MISSING  # as map_server: a YAML it cannot open does not exist
     (tmp_path / 'words.yaml').write_text('plain words')
     assert part(tmp_path / 'words.yaml') == METADATA
     (tmp_path / 'no_res.yaml').write_text('image: img.png\norigin: [0, 0, 0]\n')
@@ -586,7 +590,7 @@ def test_each_error_says_which_part_failed(tmp_path):
 ])
 def test_unreadable_image(tmp_path, blob):
     (tmp_path / 'img.png').write_bytes(blob)
-    with pytest.raises(MapFileError, match='cannot read its image'):
+    with pytest.raises(MapFileError, match='cannot be read as an image'):
         load_map_yaml(write_yaml(tmp_path / 'map.yaml'))
 
 

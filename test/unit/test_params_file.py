@@ -50,7 +50,7 @@ def test_a_file_for_other_nodes_only_is_refused_when_the_node_needs_it(tmp_path)
 
 @pytest.mark.parametrize('text, words', [
     ('- a list\n', 'top level is not a mapping'),
-    ('learner: [unclosed\n', 'cannot read parameters file'),
+    ('learner: [unclosed\n', 'cannot be read as a parameters file: it is not valid YAML$'),
 ])
 def test_unreadable_files_are_named(tmp_path, text, words):
     path = tmp_path / 'bad.yaml'
@@ -58,8 +58,15 @@ def test_unreadable_files_are_named(tmp_path, text, words):
     with pytest.raises(ParamsFileError, match=words) as raised:
         read_params_file(str(path))
     assert str(path) in str(raised.value)
-    with pytest.raises(ParamsFileError, match='cannot read parameters file'):
-        read_params_file(str(tmp_path / 'absent.yaml'))
+    # Missing, a folder, not UTF-8: one reason, which says nothing of what is (or is not) there.
+    (tmp_path / 'latin.yaml').write_bytes(b'learner: \xe9\n')
+    reasons = set()
+    for name in ('absent.yaml', '', 'latin.yaml'):
+        with pytest.raises(ParamsFileError) as raised:
+            read_params_file(str(tmp_path / name))
+        reasons.add(str(raised.value).replace(str(tmp_path / name), 'PATH'))
+    assert reasons == {'PATH cannot be read as a parameters file: there is no readable regular '
+                       'file there (UTF-8 text)'}
 
 
 def test_relative_keys_move_under_the_namespace_and_the_rest_stay():

@@ -23,12 +23,12 @@ import pytest
 
 @pytest.mark.parametrize('text, line, words', [
     ('', None, 'empty'),
-    ('S..\n..\n..G\n', 2, 'ragged'),
+    ('S..\n..\n..G\n', None, 'ragged'),
     ('...\n..G\n', None, 'no start'),
     ('S..\n...\n', None, 'no goal'),
-    ('S.S\n..G\n', 1, 'more than one start'),
-    ('S.G\n..G\n', 2, 'more than one goal'),
-    ('S.x\n..G\n', 1, "unknown character 'x'"),
+    ('S.S\n..G\n', None, 'more than one start'),
+    ('S.G\n..G\n', None, 'more than one goal'),
+    ('S.x\n..G\n', None, 'this holds other characters'),
     ('S#.\n#.G\n', 2, 'NO_VALID_PATH'),
 ])
 def test_malformed_scenes_name_the_problem_and_line(text, line, words):
@@ -38,6 +38,21 @@ def test_malformed_scenes_name_the_problem_and_line(text, line, words):
     assert raised.value.line == line
     if line is not None:
         assert str(raised.value).startswith(f'bad.txt:{line}:')
+
+
+def test_a_refusal_of_a_named_file_reveals_nothing_of_it(tmp_path):
+    secret = tmp_path / 'secret'
+    secret.write_text('DB_PASSWORD=' + 'x' * 63 + '\n')
+    (tmp_path / 'folder').mkdir()
+    reasons = {}
+    for name in ('secret', 'absent', 'folder'):
+        with pytest.raises(SceneError) as raised:
+            load_scene(str(tmp_path / name))
+        reasons[name] = str(raised.value).replace(str(tmp_path / name), 'PATH')
+    assert reasons['absent'] == reasons['folder']  # whether a file is there: not said
+    for reason in reasons.values():
+        assert 'cannot be read as a scene' in reason or 'only # . S G' in reason
+        assert not any(word in reason for word in ("'D'", 'column', '75', 'length', ':1:'))
 
 
 def test_endpoints_on_obstacles_are_refused():
