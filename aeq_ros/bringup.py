@@ -298,6 +298,9 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     if early is None and suite.processes['learner'].returncode == 0:
         # The monitor ends by itself once it has every episode (or says how many it lacks).
         early = suite.wait_for('monitor', DRAIN_S, ended=('learner',))
+    # A monitor still waiting after the drain lacks episodes of a finished run: a failure.
+    undelivered = early is None and suite.signalled is None and \
+        suite.processes['learner'].returncode == 0 and suite.processes['monitor'].poll() is None
     forced = suite.stop()
     codes = {name: process.returncode for name, process in suite.processes.items()}
     if suite.signalled is not None:
@@ -305,6 +308,9 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
               f'{codes}', flush=True)
         return 128 + suite.signalled
     failures = [f'{early} ended early with code {codes[early]}'] if early else []
+    if undelivered:
+        failures.append(f'the monitor had not had every episode {DRAIN_S:g} s after the '
+                        'learner finished')
     failures += forced + [f"{name} {'then ' if early else ''}exited with code {code}"
                           for name, code in codes.items() if code != 0 and name != early]
     if failures:

@@ -25,19 +25,20 @@ from visualization_msgs.msg import MarkerArray
 # map, aeq/start, aeq/goal and plan: as nav2's map_server latches the map, so late joiners get it.
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# aeq/episode: reliable, and the last 10,000 episodes kept for a subscriber whose discovery lags
-# (a reader that has not matched the writer yet would otherwise miss the first episodes), so
-# that none is lost; a volatile subscriber (ros2 topic echo) is compatible.
-EPISODES = QoSProfile(depth=10_000, history=HistoryPolicy.KEEP_LAST,
+# aeq/episode: reliable, and the last 100,000 episodes kept (about 66 MB when full) for a reader
+# whose discovery lags (it would miss the first episodes) or that falls behind (the monitor on a
+# busy machine takes a few hundred a second): training never waits for a reader, so this depth
+# is how far behind a reader may fall and still lose nothing. KEEP_LAST: a reader that takes
+# nothing (a stopped `ros2 topic echo`, a full KEEP_ALL reader) only loses the oldest, and the
+# learner goes on; a volatile subscriber is compatible.
+EPISODES = QoSProfile(depth=100_000, history=HistoryPolicy.KEEP_LAST,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# The learner publishes at most this many episodes after the last moment its reliable
-# subscribers had acknowledged all, then waits until they have: far below the depth above, so
-# the writer never drops an episode a subscriber has not had.
-EPISODES_IN_FLIGHT = 1_000
+# The most episodes a learner trains between two looks at its executor's other work.
+EPISODES_PER_CHUNK = 1_000
 # The monitor's side of aeq/episode: KEEP_ALL, so that a sample, once acknowledged, stays until
-# the monitor has taken it. A KEEP_LAST reader acknowledges and then drops what it has no room
-# for; a full KEEP_ALL reader stops acknowledging, and the learner waits for it.
+# the monitor has taken it (a KEEP_LAST reader acknowledges and then drops what it has no room
+# for). Fast DDS's reader holds 5,000 unread samples at most; behind that, the writer's depth.
 EPISODES_KEPT = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
                            reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -58,6 +58,27 @@ needs_shared_maps = pytest.mark.skipif(
 
 
 LAYERS = ('unit', 'node', 'system')
+# The bound of every wait for a node's event: generous, as CI's busy 2-core machine (a full run
+# beside another) needs; a test waits for the event, so a fast machine never waits this long.
+# AEQ_TEST_WAIT_S sets another. A timeout a test gives is raised to it, never lowered.
+WAIT_S = float(os.environ.get('AEQ_TEST_WAIT_S', '180'))
+
+
+def wait_until(condition, what='the condition', timeout=None, step=None):
+    """
+    Wait until ``condition()`` is true, calling ``step()`` between looks (a spin, or a pause).
+
+    Fails the test, saying what was awaited, after the larger of ``timeout`` and WAIT_S.
+    """
+    bound = max(timeout or 0.0, WAIT_S)
+    deadline = time.monotonic() + bound
+    while not condition():
+        if time.monotonic() > deadline:
+            pytest.fail(f'timed out after {bound:g} s waiting for {what}')
+        if step is None:
+            time.sleep(0.1)  # polling a file or a process: there is no message to wait for
+        else:
+            step()
 
 
 def pytest_collection_modifyitems(config, items):
@@ -189,13 +210,9 @@ class Client:
         self.node.create_subscription(msg_type, topic, messages.append, qos)
         return messages
 
-    def wait_for(self, condition, timeout=30.0, what='the condition'):
-        """Spin until ``condition()`` is true; fail the test after ``timeout`` seconds."""
-        deadline = time.monotonic() + timeout
-        while not condition():
-            if time.monotonic() > deadline:
-                pytest.fail(f'timed out after {timeout} s waiting for {what}')
-            self.executor.spin_once(timeout_sec=0.05)
+    def wait_for(self, condition, timeout=None, what='the condition'):
+        """Spin until ``condition()`` is true (see wait_until: at least WAIT_S)."""
+        wait_until(condition, what, timeout, lambda: self.executor.spin_once(timeout_sec=0.05))
 
     def close(self):
         """Destroy the node."""

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""
+r"""
 A monitor's CSV file of episodes: one row each, flushed as it is written.
 
 A new file starts with the header; a file this monitor wrote before (its first line is the
@@ -20,7 +20,7 @@ header) is appended to; any other file is left as it is. Every field is written 
 field can end a line or hide one, nor run in a shell that sources the file or in a spreadsheet
 that opens it: a field holds letters, digits, spaces and ``_ . : / , - + @`` as they are, and
 every other character (line breaks, ``$``, backticks, ``=``, ``;``, ``|``, ``&``, ``<``,
-``>``, quotes, brackets, the backslash itself) as ``\\xNN`` (or ``\\uNNNN``); a field that
+``>``, quotes, brackets, the backslash itself) as ``\xNN`` (or ``\uNNNN``); a field that
 begins with ``-``, ``+`` or ``@`` and is not a number has that first character so written too,
 so that no spreadsheet reads it as a formula.
 """

@@ -132,7 +132,7 @@ def write_owned_file(path: str, text: str, signature: bytes) -> None:
 
 
 def _listed(path: str) -> Optional[List[str]]:
-    """The names a folder's marker lists, or None when it has no marker of ours."""
+    """Return the names a folder's marker lists, or None when it has no marker of ours."""
     marker = os.path.join(path, MARKER)
     if path_problem(marker) or not os.path.lexists(marker):
         return None
@@ -208,7 +208,7 @@ class UnreadableFile(ValueError):
 
 
 def cannot_read_as(path: str, what: str, why: str = NO_FILE) -> str:
-    """The one sentence of a refusal of a named file: '{path} cannot be read as {what}: why'."""
+    """Return the one sentence of a refusal of a named file: '{path} cannot be read as ...'."""
     return f'{path} cannot be read as {what}: {why}'
 
 

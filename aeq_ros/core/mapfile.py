@@ -44,7 +44,8 @@ OccupancyGrid's type: 1e-320 would be 0 there, 1e300 infinite), an origin that i
 not finite, and a scale-mode map whose in-between formula is undefined (a 0 / 0).
 
 A MapFileError says which part failed, as map_server's LoadMap result does: ``MISSING`` (no
-readable regular file at the YAML's path: missing, unreadable or a folder alike), ``METADATA`` (the YAML: unreadable, not YAML, a bad or missing key) or
+readable regular file at the YAML's path: missing, unreadable or a folder alike), ``METADATA``
+(the YAML: not YAML, a bad or missing key) or
 ``IMAGE`` (the image: missing, unreadable, empty, or values scale mode cannot compute).
 """
 
@@ -126,8 +127,6 @@ class MapData:
 
 
 # --- YAML -----------------------------------------------------------------------------------
-
-
 
 
 def _as_number(value: Any) -> Optional[float]:

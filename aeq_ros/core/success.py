@@ -56,6 +56,14 @@ class RunTally:
         """Whether the run's last episode (by its budget) has arrived."""
         return self.budget is not None and self.last_episode == self.budget - 1
 
+    def interrupted(self) -> Optional[str]:
+        """Say what had arrived of a run stopped before its last episode; None if it ended."""
+        if self.budget is None or self.complete:
+            return None
+        return (f'run {self.run_id} was interrupted: {self.episodes} of its '
+                f'{self.budget - self.first_episode} episodes had arrived (the learner may '
+                'never have trained the rest)')
+
     @property
     def lost(self) -> Optional[int]:
         """How many of the run's episodes (from its first to its last) did not arrive."""

@@ -73,9 +73,10 @@ class Recorder(SettingsNode, Node):
         if self.failure is None:
             try:
                 self.bag.write(topic, self.get_clock().now().nanoseconds, data)
-            except OSError as error:  # a full disk, say: say so once, and record no more
-                self.failure = f'cannot write to {self.bag.path}: {error}'
-                self.get_logger().error(f'{self.failure}; recording stops')
+            except OSError:  # a full disk, say: say so once, and record no more
+                self.failure = f'the bag {self.bag.path} is cut: {self.bag.cut}'
+                self.get_logger().error(f'{self.failure}; recording stops, and what was '
+                                        'written before is kept')
                 return
             self.written += 1
 
@@ -85,14 +86,18 @@ class Recorder(SettingsNode, Node):
 
     def close(self) -> None:
         try:
-            self.bag.close(damaged=self.failure or '')
+            self.bag.close()
         except BagError as error:
             self.failure = str(error)
             self.get_logger().error(self.failure)
             return
         counts = ', '.join(f'{topic} {count}' for topic, count in self.bag.counts.items())
-        self.get_logger().info(f'wrote {self.written} messages ({self.bag.size():,} bytes) to '
-                               f'{self.bag.path}: {counts}')
+        kept = sum(self.bag.counts.values())
+        line = (f'wrote {kept} messages ({self.bag.size():,} bytes) to {self.bag.path}: '
+                f'{counts}')
+        if self.bag.cut:  # readable, and its metadata says where and why it ends
+            return self.get_logger().error(f'{line}; the bag is cut: {self.bag.cut}')
+        self.get_logger().info(line)
 
 
 def main(args=None):
@@ -102,6 +107,7 @@ def main(args=None):
     stop = []
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda signum, frame: stop.append(signum))
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a file size limit: a failed write, said
     try:
         node = Recorder()
     except SettingsError as error:

@@ -14,55 +14,44 @@
 
 
 """
-A learner's ``aeq/episode``: every episode published, and none lost to a slow subscriber.
+A learner's ``aeq/episode``: every episode published, and publishing never waits on a reader.
 
-The writer keeps the last 10,000 episodes; training pauses while more than EPISODES_IN_FLIGHT
-may lack a subscriber's acknowledgement, so a subscriber that falls behind slows training
-instead of losing episodes. A scripted learner (exit_when_done) waits at the end until every
-episode is acknowledged, or says that some were not.
+The writer keeps the last 100,000 episodes for its reliable readers; training never waits for
+their acknowledgements, so a subscriber that takes nothing (a stopped ``ros2 topic echo``, a
+full KEEP_ALL reader) cannot stall the learner or its get_plan answers: a reader more than
+100,000 episodes behind loses the oldest, and the monitor says how many never arrived. A
+scripted learner (exit_when_done) waits at the end, at most ACK_WAIT_S, for every episode to be
+acknowledged, or says that some were not.
 """
 
 from aeq_ros.messages.episodes import episode_status
-from aeq_ros.topics import EPISODES, EPISODES_IN_FLIGHT, publish_while_up
+from aeq_ros.topics import EPISODES, EPISODES_PER_CHUNK, publish_while_up
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.duration import Duration
 
-ACK_POLL_S = 0.005  # how often to look again while a subscriber of aeq/episode is behind
 ACK_WAIT_S = 30.0  # how long a scripted learner waits at the end for its episodes to arrive
 
 
 class EpisodeFlow:
-    """Publish a run's episodes on ``aeq/episode`` at the pace its subscribers acknowledge."""
+    """Publish a run's episodes on ``aeq/episode``, at the pace of training alone."""
 
     def __init__(self, node):
         self.node = node
         self.publisher = node.create_publisher(DiagnosticStatus, 'aeq/episode', EPISODES)
-        self.in_flight = 0  # published since all were acknowledged
         self.first_episode = 0  # of the run, after a resume from a checkpoint
 
     def room(self, train_timer, episode_period_s: float, subscribers: int) -> int:
-        """
-        Return how many episodes may be trained now (0: wait).
-
-        While a subscriber is behind, ``train_timer`` looks again every ACK_POLL_S (the last
-        few are acknowledged only at the writer's next heartbeat, so waiting for all of them
-        after each chunk would crawl).
-        """
+        """Return how many episodes may be trained now (0: fewer subscribers than awaited)."""
+        train_timer.timer_period_ns = int(episode_period_s * 1e9)
         if self.publisher.get_subscription_count() < subscribers:
             return 0
-        if self.publisher.wait_for_all_acked(Duration()):  # a look, not a wait
-            self.in_flight = 0
-        behind = self.in_flight >= EPISODES_IN_FLIGHT
-        train_timer.timer_period_ns = int(
-            (max(episode_period_s, ACK_POLL_S) if behind else episode_period_s) * 1e9)
-        return 0 if behind else EPISODES_IN_FLIGHT - self.in_flight
+        return EPISODES_PER_CHUNK
 
     def publish(self, session, results, algorithm: str, finished: bool) -> bool:
         """Publish one message per result; False when the node is shutting down."""
         trainer = session.trainer
         # The run's budget; a run that ends early (certain, or out of time) says so in its last.
         budget = trainer.episode if finished else trainer.config.episodes
-        self.in_flight += len(results)
         for result in results:
             if not publish_while_up(self.node, self.publisher, episode_status(
                     self.node.get_name(), session.run_id, result, session.optimal_length,

@@ -86,12 +86,11 @@ class Monitor(SettingsNode, Node):
     def end_run(self) -> None:
         """Say whether every episode of the run arrived (exit code 1 if not), then end."""
         tally = self.tracker.current
-        if tally is not None and (not tally.complete or tally.lost):
+        if tally is not None and tally.lost:
             self.exit_code = 1
-            when = 'never arrived' if tally.complete else 'had not arrived when it was stopped'
             rclpy.logging.get_logger(self.get_logger().name).error(
                 f'run {tally.run_id}: {tally.lost} of its {tally.budget - tally.first_episode} '
-                f'episodes {when}')
+                'episodes never arrived')
         if self.context.ok():  # its last rate must reach its readers (bringup's bag) first
             self.rate_pub.wait_for_all_acked(Duration(seconds=2.0))
         rclpy.try_shutdown(context=self.context)
@@ -146,9 +145,10 @@ class Monitor(SettingsNode, Node):
     def destroy_node(self) -> None:
         """Log the summary and close the CSV file, then destroy the node."""
         self.log_summary()
-        if self.config.exit_when_done and self.exit_code == 0 and \
-                getattr(self.tracker.current, 'budget', None) is not None:
-            self.end_run()  # stopped before the run's last episode came
+        tally = self.tracker.current
+        if tally is not None and tally.interrupted():  # stopped (Ctrl-C) before the run's end
+            rclpy.logging.get_logger(f'{self.get_logger().name}.summary').warn(
+                tally.interrupted())
         self.close_csv()
         super().destroy_node()
 

@@ -76,32 +76,33 @@ def test_a_change_out_of_range_or_refused_by_the_node_leaves_the_settings(contex
 
 
 class Holder(SettingsNode, Node):
-    """A node with every settings table of the nodes."""
+    """A node with one settings table of the nodes."""
 
-    def __init__(self, **kwargs):
-        super().__init__('holder', **kwargs)
-        self.declare_all_settings(config=LearnerConfig, node_config=LearnerNodeConfig,
-                                  monitor=MonitorConfig, recorder=RecorderConfig,
-                                  gridmap=GridmapConfig)
+    def __init__(self, table, **kwargs):
+        super().__init__(f'holder_{table.__name__.lower()}', **kwargs)
+        self.declare_all_settings(config=table)
+
+
+TABLES = (LearnerConfig, LearnerNodeConfig, MonitorConfig, RecorderConfig, GridmapConfig)
 
 
 def test_bounds_and_written_files_are_set_at_start_up_only(context, tmp_path):
-    read_only = {name for table in (LearnerConfig, LearnerNodeConfig, MonitorConfig,
-                                    RecorderConfig, GridmapConfig)
-                 for name, _, meta in settings(table) if meta['read_only']}
+    read_only = {name for table in TABLES for name, _, meta in settings(table)
+                 if meta['read_only']}
     assert read_only == {'max_cells', 'checkpoint_path', 'csv_path', 'bag_path'}
-    node = Holder(context=context, parameter_overrides=[Parameter('max_cells', value=100)])
-    assert node.node_config.max_cells == 100  # the start-up value is taken
-    changes = [Parameter('max_cells', value=2**30),
-               Parameter('checkpoint_path', value=str(tmp_path / 'x.npz')),
-               Parameter('csv_path', value=str(tmp_path / 'x.sh')),
-               Parameter('bag_path', value=str(tmp_path / 'bag'))]
-    for change in changes:  # what a peer's set_parameters does
-        result = node.set_parameters([change])[0]
-        assert not result.successful and 'read-only' in result.reason and \
-            change.name in result.reason
-    assert node.node_config.max_cells == 100 and node.get_parameter('max_cells').value == 100
-    assert (node.node_config.checkpoint_path, node.monitor.csv_path) == ('', '')
-    assert node.describe_parameters(['max_cells'])[0].read_only
+    start_up = {'max_cells': 100, 'bag_path': str(tmp_path / 'first')}
+    for table in TABLES:
+        names = {name for name, _, _ in settings(table)}
+        node = Holder(table, context=context, parameter_overrides=[
+            Parameter(name, value=value) for name, value in start_up.items() if name in names])
+        before = node.config
+        for name in read_only & names:  # what a peer's set_parameters does
+            value = 2**30 if name == 'max_cells' else str(tmp_path / 'x')
+            result = node.set_parameters([Parameter(name, value=value)])[0]
+            assert not result.successful and 'read-only' in result.reason and \
+                name in result.reason
+            assert node.describe_parameters([name])[0].read_only
+        assert node.config == before
+        assert getattr(before, 'bag_path', start_up['bag_path']) == start_up['bag_path']
+        node.destroy_node()
     assert list(tmp_path.iterdir()) == []
-    node.destroy_node()

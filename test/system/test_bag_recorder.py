@@ -120,15 +120,15 @@ def test_a_recorder_without_a_bag_path_is_refused(start_node, parameters):
     assert 'bag_path is empty' in recorder.output()
 
 
-def test_a_bag_that_cannot_be_finished_is_removed_not_left_unreadable(tmp_path, client):
+def test_a_bag_cut_by_a_full_disk_keeps_what_was_written_readable(tmp_path, client):
     import resource
     import signal
     from aeq_ros.topics import EPISODES
     from diagnostic_msgs.msg import DiagnosticStatus
 
-    def full_disk():  # files of the recorder stop growing at 20 kB: a full disk, in effect
+    def full_disk():  # files of the recorder stop growing at 300 kB: a full disk, in effect
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, 20_000))
+        resource.setrlimit(resource.RLIMIT_FSIZE, (300_000, 300_000))
 
     bag, log_path = tmp_path / 'bag', tmp_path / 'recorder.log'
     with open(log_path, 'w') as log_file:
@@ -139,14 +139,19 @@ def test_a_bag_that_cannot_be_finished_is_removed_not_left_unreadable(tmp_path, 
     watcher = client()
     publisher = watcher.node.create_publisher(DiagnosticStatus, 'aeq/episode', EPISODES)
     watcher.wait_for(lambda: publisher.get_subscription_count() >= 1, what='the recorder')
-    filler = DiagnosticStatus(name='learner', message='x' * 10_000)
+    sent = []
 
     def filling():
-        publisher.publish(filler)  # 10 kB more, until a write fails
+        sent.append(DiagnosticStatus(name='learner', message=f'{len(sent)} ' + 'x' * 10_000))
+        publisher.publish(sent[-1])  # 10 kB more, until a write fails
         return 'recording stops' in log_path.read_text()
     watcher.wait_for(filling, what='a write to fail')
     recorder.send_signal(signal.SIGINT)
-    assert recorder.wait(timeout=30) == 1, log_path.read_text()
+    assert recorder.wait(timeout=60) == 1, log_path.read_text()
     log = log_path.read_text()
-    assert 'as a bag without its end cannot be read' in log and 'removed it' in log, log
-    assert not bag.exists()
+    assert 'the bag is cut: a write failed' in log and 'Traceback' not in log, log
+    metadata, messages, _ = read_bag(bag)
+    kept = messages['/aeq/episode']
+    assert len(kept) >= 10 and metadata['message_count'] == len(kept), log
+    assert [m.message for m in kept] == [m.message for m in sent[:len(kept)]]
+    assert metadata['custom_data']['aeq_ros.cut'].startswith('a write failed')

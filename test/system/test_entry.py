@@ -29,6 +29,7 @@ import time
 from aeq_ros.core.learners import EpisodeResult
 from aeq_ros.messages.episodes import episode_status
 from builtin_interfaces.msg import Time
+from conftest import wait_until
 from diagnostic_msgs.msg import DiagnosticStatus
 from feeder import EVERY, Feeder, latest_state, SCENE1, states
 import pytest
@@ -127,12 +128,12 @@ def test_mistyped_parameters_are_named(start_node, tmp_path):
                 from_file.kill()
 
 
-def wait_for_words(output, alive, words, timeout=30.0):
+def wait_for_words(output, alive, words, timeout=None):
     """Wait until ``output()`` holds ``words``, while ``alive()``."""
-    deadline = time.monotonic() + timeout
-    while words not in output():
-        assert alive() and time.monotonic() < deadline, output()
-        time.sleep(0.1)  # polling a log file: there is no message to wait for
+    def seen():
+        assert alive(), output()
+        return words in output()
+    wait_until(seen, repr(words), timeout)
 
 
 def test_use_sim_time_without_a_clock_is_said(start_node, client):

@@ -22,6 +22,7 @@ synchronise: the tests wait for messages, service answers and process exits, wit
 
 import csv
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -34,7 +35,7 @@ from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.success import MAX_RUNS, SuccessTracker
 from aeq_ros.messages.episodes import episode_fields, EPISODE_KEYS, episode_status
 from aeq_ros.rosenv import ensure_local_ros_env
-from conftest import REPO as ROOT
+from conftest import REPO as ROOT, wait_until
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Path
 import pytest
@@ -242,18 +243,13 @@ def client():
 
 
 def spin_until(client, condition, timeout, what):
-    """Spin the client until ``condition()`` holds; fail, saying what was awaited, if not."""
-    deadline = time.monotonic() + timeout
-    while not condition():
-        remaining = deadline - time.monotonic()
-        assert remaining > 0, f'timed out after {timeout} s waiting for {what}'
-        client.executor.spin_once(timeout_sec=min(remaining, 0.05))
+    """Spin the client until ``condition()`` holds; the conftest's generous bound at least."""
+    wait_until(condition, what, timeout, lambda: client.executor.spin_once(timeout_sec=0.05))
 
 
-def answer(client, future, timeout=10.0):
+def answer(client, future, timeout=None):
     """Spin until a service future completes; return its result."""
-    client.executor.spin_until_future_complete(future, timeout_sec=timeout)
-    assert future.done(), 'no answer from the parameter service'
+    spin_until(client, future.done, timeout, 'the answer of the parameter service')
     return future.result()
 
 
@@ -427,6 +423,10 @@ def test_bringup_passes_ctrl_c_on(client, processes, tmp_path):
     log = output(bringup)
     assert '[r2.monitor.summary]: run ' in log and 'bringup: interrupted by SIGINT' in log
     assert 'Traceback' not in log
+    # Episodes never trained are not lost: the run says it was interrupted, and what came.
+    assert re.search(r'was interrupted: \d+ of its 100000 episodes had arrived', log), log
+    assert 'ERROR' not in log and 'had not arrived' not in log
+    assert re.search(r"node exit codes \{[^}]*'monitor': 0", log), log
 
 
 def test_bringup_says_which_node_died(processes, tmp_path):

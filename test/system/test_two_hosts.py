@@ -36,7 +36,7 @@ from aeq_ros.core.learners import Trainer
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.messages.episodes import episode_fields
 from aeq_ros.messages.geometry import path_cells
-from conftest import REPO
+from conftest import REPO, wait_until
 from diagnostic_msgs.msg import DiagnosticStatus
 from mcap.reader import make_reader
 from nav_msgs.msg import OccupancyGrid, Path
@@ -174,11 +174,7 @@ def episode_rows(path):
 
 def wait(condition, timeout, what):
     """Poll ``condition`` (files and logs: this process cannot reach the namespaces' DDS)."""
-    deadline = time.monotonic() + timeout
-    while not condition():
-        if time.monotonic() > deadline:
-            pytest.fail(f'timed out after {timeout} s waiting for {what}')
-        time.sleep(0.1)
+    wait_until(condition, what, timeout)
 
 
 def test_two_hosts_lose_nothing_over_a_link_outage(hosts, tmp_path):

@@ -61,9 +61,8 @@ def test_no_field_runs_in_a_shell_or_a_spreadsheet(tmp_path):
         assert not set(word) & set('$`;|&<>=()\'"') and word[:1] not in '=+-@'
     assert words[0] == '\\x24\\x28touch pwned\\x29' and words[-1] == '\\U0001f600'
     # Numbers, names and run ids stay as they are.
-    assert [csv_word(text) for text in ('-0.5', '+3', '1e-05', 'suite-run_3', 'Straße 2:a/b',
-                                         'x@y.org')] == [
-        '-0.5', '+3', '1e-05', 'suite-run_3', 'Straße 2:a/b', 'x@y.org']
+    kept = ['-0.5', '+3', '1e-05', 'suite-run_3', 'Straße 2:a/b', 'x@y.org']
+    assert [csv_word(text) for text in kept] == kept
     # Sourced by a shell, the file runs nothing of a field.
     path = tmp_path / 'episodes.csv'
     csv_file = EpisodeCsv(str(path), ('run_id', 'episode'))

@@ -262,12 +262,12 @@ def test_json_over_a_file_the_command_did_not_write_is_refused_and_kept(tmp_path
     ('gamma=[', '--set gamma must be a number'),
     ('gamma=!!python/object/apply:os.system ["touch pwned"]', '--set gamma must be a number'),
     ('seed=&a [*a, *a]', '--set seed must be an integer'),
-    ('alpha=' + '[' * 100_000, '--set alpha must be a number, got a value of 100000 characters'),
+    ('gamma=' + '[' * 100_000, '--set gamma must be a number, got a value of 100000 characters'),
     ('no_such=1', "unknown training setting 'no_such'"),
     ('warm_start=maybe', '--set warm_start must be true or false'),
 ])
-def test_set_values_are_data_refused_with_the_setting_and_the_reason(assignment, words,
-                                                                      experiment, tmp_path):
+def test_set_values_are_data_refused_with_the_setting_and_the_reason(
+        assignment, words, experiment, tmp_path):
     done = experiment('--scene', 'scene1', '--seeds', '1', '--set', assignment)
     assert done.returncode == 2 and words in done.stderr, done.stderr[-300:]
     assert 'Traceback' not in done.stderr and len(done.stderr) < 2000
