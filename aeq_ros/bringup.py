@@ -280,6 +280,11 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     defaults = config_dir()
     if args.params_file and not os.path.isfile(args.params_file):
         raise BringupError(f'no parameters file {args.params_file}')
+    try:  # a name in another encoding: bag_path, a ROS parameter, holds UTF-8 text only
+        (args.record or '').encode('utf-8')
+    except UnicodeEncodeError:
+        raise BringupError('--record: the name is not UTF-8 text, the only text a ROS '
+                           'parameter (bag_path) holds; choose another') from None
     if args.record and os.path.lexists(args.record):
         raise BringupError(f'--record {args.record} exists already: a bag goes in a new folder')
     every = [args.params_file] if args.params_file else []

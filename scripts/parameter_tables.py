@@ -47,15 +47,16 @@ SECTIONS = (
 
 
 def allowed(meta: dict) -> str:
-    """Describe a setting's range or choices."""
+    """Describe a setting's range or choices, and whether it is set at start-up only."""
+    fixed = '; set at start-up only' if meta.get('read_only') else ''
     if meta['choices']:
-        return ', '.join(repr(choice) for choice in meta['choices'])
+        return ', '.join(repr(choice) for choice in meta['choices']) + fixed
     if meta['low'] is None:
-        return ''
+        return fixed.removeprefix('; ')
     low, high = (f'{value:g}' if isinstance(value, float) else f'{value:,}'
                  for value in (meta['low'], meta['high']))
     return ('(' if meta['open_low'] else '[') + f'{low}, {high}' + \
-        (')' if meta['open_high'] else ']')
+        (')' if meta['open_high'] else ']') + fixed
 
 
 def page() -> str:

@@ -28,6 +28,7 @@ import time
 
 from aeq_ros.bag_writer import Bag, BagError
 from aeq_ros.core.config import RecorderConfig
+from aeq_ros.nodes.entry import BAD_COMMAND_LINE, CommandLineError, USAGE_ERROR
 from aeq_ros.parameters import SettingsError, SettingsNode
 
 from aeq_ros.topics import SUITE_TOPICS
@@ -103,7 +104,12 @@ class Recorder(SettingsNode, Node):
 def main(args=None):
     # rclpy's own signal handlers would shut the context down at once, losing the messages DDS
     # has received but the node has not taken yet; so a signal only asks the loop to end.
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except BAD_COMMAND_LINE as error:  # as every node says it (entry.py), never a traceback
+        rclpy.logging.get_logger('recorder').fatal(
+            f'refusing to start: ROS cannot use the command line: {CommandLineError(error)}')
+        raise SystemExit(USAGE_ERROR)
     stop = []
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda signum, frame: stop.append(signum))

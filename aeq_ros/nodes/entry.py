@@ -60,8 +60,10 @@ STOPPED_BY_SHUTDOWN = (KeyboardInterrupt, ExternalShutdownException)
 FAILED_BY_SHUTDOWN = (rclpy_implementation.RCLError, InvalidHandle)
 # What a command line that ROS cannot parse raises: in rcl's init (``-p gamma:=[``, a missing
 # --params-file, ``-r __ns:=/1abc``), or when the node is named (an invalid namespace).
+# UnicodeError: an argument that is no UTF-8 text (a file name in another encoding), which rcl
+# cannot take.
 BAD_COMMAND_LINE = (rclpy_implementation.RCLError, rclpy_implementation.UnknownROSArgsError,
-                    NameValidationException)
+                    NameValidationException, UnicodeError)
 USAGE_ERROR = 2  # as argparse exits on a command line it cannot parse
 
 
@@ -69,6 +71,9 @@ class CommandLineError(Exception):
     """A command line that ROS cannot parse; the message is rcl's reason, without its source."""
 
     def __init__(self, error: Exception):
+        if isinstance(error, UnicodeError):
+            super().__init__('an argument is not UTF-8 text, the only text ROS takes')
+            return
         super().__init__(str(error).split(', at /')[0].removeprefix('failed to initialize rcl: '))
 
 

@@ -20,8 +20,9 @@ The writer keeps the last 100,000 episodes for its reliable readers; training ne
 their acknowledgements, so a subscriber that takes nothing (a stopped ``ros2 topic echo``, a
 full KEEP_ALL reader) cannot stall the learner or its get_plan answers: a reader more than
 100,000 episodes behind loses the oldest, and the monitor says how many never arrived. A
-scripted learner (exit_when_done) waits at the end, at most ACK_WAIT_S, for every episode to be
-acknowledged, or says that some were not.
+scripted learner (exit_when_done), whose writer must outlive the last repair a reader asks for,
+waits at the end (at most ACK_WAIT_S, and a second for every ACK_RATE episodes published) for
+every episode to be acknowledged, or says that some were not.
 """
 
 from aeq_ros.messages.episodes import episode_status
@@ -29,7 +30,8 @@ from aeq_ros.topics import EPISODES, EPISODES_PER_CHUNK, publish_while_up
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.duration import Duration
 
-ACK_WAIT_S = 30.0  # how long a scripted learner waits at the end for its episodes to arrive
+ACK_WAIT_S = 30.0  # how long a scripted learner waits at the end for its episodes to arrive,
+ACK_RATE = 100.0  # and a second more for every this many episodes published (a busy monitor)
 
 
 class EpisodeFlow:
@@ -39,6 +41,7 @@ class EpisodeFlow:
         self.node = node
         self.publisher = node.create_publisher(DiagnosticStatus, 'aeq/episode', EPISODES)
         self.first_episode = 0  # of the run, after a resume from a checkpoint
+        self.published = 0
 
     def room(self, train_timer, episode_period_s: float, subscribers: int) -> int:
         """Return how many episodes may be trained now (0: fewer subscribers than awaited)."""
@@ -52,6 +55,7 @@ class EpisodeFlow:
         trainer = session.trainer
         # The run's budget; a run that ends early (certain, or out of time) says so in its last.
         budget = trainer.episode if finished else trainer.config.episodes
+        self.published += len(results)
         for result in results:
             if not publish_while_up(self.node, self.publisher, episode_status(
                     self.node.get_name(), session.run_id, result, session.optimal_length,
@@ -60,9 +64,10 @@ class EpisodeFlow:
         return True
 
     def all_arrived(self) -> bool:
-        """Wait up to ACK_WAIT_S for every episode to be acknowledged; say it if not."""
-        if self.publisher.wait_for_all_acked(Duration(seconds=ACK_WAIT_S)):
+        """Wait (see the module) for every episode to be acknowledged; say it if not."""
+        bound = ACK_WAIT_S + self.published / ACK_RATE
+        if self.publisher.wait_for_all_acked(Duration(seconds=bound)):
             return True
         self.node.get_logger().error(f'the last episodes were not acknowledged by every '
-                                     f'subscriber of aeq/episode in {ACK_WAIT_S:g} s')
+                                     f'subscriber of aeq/episode in {bound:g} s')
         return False

@@ -19,6 +19,8 @@ Bad maps, start and goal errors with nav2's names, parameters refused at start-u
 time, unusable goal poses.
 """
 
+import os
+
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.nodes.learner import Learner
@@ -189,3 +191,18 @@ def test_unusable_goal_poses_are_refused(start_node, client, pose, words):
     feeder.wait_state(words)
     assert states(feeder.client)[-1].level == DiagnosticStatus.ERROR
     assert learner.alive() and 'Traceback' not in learner.output()
+
+
+def test_a_peer_cannot_name_a_checkpoint_or_lift_max_cells(start_node, client, tmp_path):
+    users = tmp_path / 'notes.npz'
+    users.write_bytes(b'mine')
+    start_node('learner', {'seed': 1})
+    watcher = client()
+    parameters = AsyncParameterClient(watcher.node, 'learner')
+    watcher.wait_for(parameters.services_are_ready, what='the parameter services')
+    for name, value in (('checkpoint_path', str(users)), ('max_cells', 2**30)):
+        future = parameters.set_parameters([Parameter(name, value=value)])
+        watcher.wait_for(future.done, what='the set_parameters answer')
+        result = future.result().results[0]
+        assert not result.successful and 'read-only' in result.reason, result.reason
+    assert sorted(os.listdir(tmp_path)) == ['notes.npz']  # no notes.npz.lock beside it

@@ -16,7 +16,7 @@
 
 import os
 
-from aeq_ros.bringup import BringupError, check_map_source, parse_args
+from aeq_ros.bringup import BringupError, check_map_source, main, parse_args
 from conftest import TEST_DATA
 import pytest
 
@@ -42,3 +42,10 @@ def test_an_unreadable_params_file_is_named_not_taken_for_an_empty_one(tmp_path)
 def test_an_unknown_scene_is_refused_before_any_node_starts():
     with pytest.raises(BringupError, match='no built-in scene of that name'):
         check_map_source(parse_args(['--scene', 'scene9']))
+
+
+def test_a_record_name_that_is_not_utf8_is_refused_before_any_node_starts(tmp_path, capsys):
+    name = os.fsdecode(os.path.join(os.fsencode(tmp_path), b'bag\xff'))
+    assert main(['--record', name]) == 2
+    assert '--record: the name is not UTF-8 text' in capsys.readouterr().err
+    assert os.listdir(tmp_path) == []
