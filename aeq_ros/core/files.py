@@ -84,6 +84,7 @@ def open_regular(path: str, flags: int, mode: int = 0o666) -> int:
 
 MARKER = '.aeq_ros-output'
 _MARKER_HEAD = 'aeq_ros output folder, written by '
+_IN_PROGRESS = '(a run in progress: every file here is its own)'
 
 
 class NotOurs(OSError):
@@ -141,6 +142,8 @@ def _listed(path: str) -> Optional[List[str]]:
         lines = source.read().splitlines()
     if not lines or not lines[0].startswith(_MARKER_HEAD):
         return None
+    if lines[1:] == [_IN_PROGRESS]:  # a run cut short: what it left is its own, files alone
+        return [name for name in os.listdir(path) if name != MARKER]
     return [line for line in lines[1:] if line and os.sep not in line and line not in
             ('.', '..', MARKER)]
 
@@ -172,7 +175,7 @@ def claim_folder(path: str, command: str) -> None:
     for name in entries:
         if name != MARKER:
             os.unlink(os.path.join(path, name))
-    _write_marker(path, command, [])
+    _write_marker(path, command, [_IN_PROGRESS])
 
 
 def seal_folder(path: str, command: str) -> None:

@@ -31,6 +31,9 @@ def test_a_new_folder_is_made_and_marked_and_replaced_the_next_time(tmp_path):
     assert 'old.png' in (out / MARKER).read_text()
     claim_folder(str(out), 'report')  # the next run: what the last one wrote goes
     assert os.listdir(out) == [MARKER]
+    (out / 'half.png').write_bytes(b'cut short')  # a run that ended before its seal
+    claim_folder(str(out), 'report')
+    assert os.listdir(out) == [MARKER]
 
 
 def test_a_folder_the_command_did_not_make_is_refused_and_left_as_it_is(tmp_path):
