@@ -25,7 +25,7 @@ from aeq_ros.core.scenes import load_scene
 from aeq_ros.messages.episodes import episode_fields
 from aeq_ros.messages.geometry import path_cells
 from aeq_ros.topics import EPISODES, LATCHED, SUITE_TOPICS
-from conftest import REPO
+from conftest import REPO, WAIT_S
 from mcap.reader import make_reader
 from nav_msgs.msg import OccupancyGrid
 import pytest
@@ -61,7 +61,7 @@ def test_bringup_records_every_topic_of_the_run(tmp_path):
     bag = tmp_path / 'run'
     done = subprocess.run([sys.executable, '-m', 'aeq_ros.bringup', '--scene', 'scene1',
                            '--seed', '4', '--record', str(bag)], capture_output=True, text=True,
-                          timeout=120, cwd=REPO)
+                          timeout=WAIT_S, cwd=REPO)
     assert done.returncode == 0, done.stdout + done.stderr
     assert 'recorder, monitor, gridmap stopped cleanly' in done.stdout.splitlines()[-1]
     metadata, messages, channels = read_bag(str(bag))
@@ -94,7 +94,7 @@ def test_bringup_records_every_topic_of_the_run(tmp_path):
 
 def test_an_existing_bag_folder_is_refused(tmp_path, start_node):
     done = subprocess.run([sys.executable, '-m', 'aeq_ros.bringup', '--record', str(tmp_path)],
-                          capture_output=True, text=True, timeout=60, cwd=REPO)
+                          capture_output=True, text=True, timeout=WAIT_S, cwd=REPO)
     assert done.returncode == 2 and 'exists already' in done.stderr
     recorder = start_node('recorder', {'bag_path': str(tmp_path)})
     assert recorder.process.wait(60) == 1
@@ -106,7 +106,7 @@ def test_a_recorder_that_cannot_start_ends_bringup_at_once(tmp_path):
     # Nothing can make a folder in /proc, not even root; the learner, which waits for the
     # recorder, must not keep bringup waiting for ever.
     done = subprocess.run([sys.executable, '-m', 'aeq_ros.bringup', '--record',
-                           '/proc/aeq_ros_bag'], capture_output=True, text=True, timeout=90,
+                           '/proc/aeq_ros_bag'], capture_output=True, text=True, timeout=WAIT_S,
                           cwd=REPO)
     assert done.returncode == 1, done.stdout + done.stderr
     assert 'refusing to start: bag_path: cannot write a bag in /proc/aeq_ros_bag' in done.stderr

@@ -29,7 +29,7 @@ import time
 from aeq_ros.core.learners import EpisodeResult
 from aeq_ros.messages.episodes import episode_status
 from builtin_interfaces.msg import Time
-from conftest import wait_until
+from conftest import WAIT_S, wait_until
 from diagnostic_msgs.msg import DiagnosticStatus
 from feeder import EVERY, Feeder, latest_state, SCENE1, states
 import pytest
@@ -172,7 +172,7 @@ def test_an_end_that_hangs_is_cut_short_with_its_exit_code():
 ])
 def test_a_command_line_ros_cannot_parse_ends_with_2_and_the_reason(arguments, words):
     done = subprocess.run([sys.executable, '-P', '-m', 'aeq_ros.nodes.monitor', '--ros-args',
-                           *arguments], capture_output=True, text=True, timeout=60)
+                           *arguments], capture_output=True, text=True, timeout=WAIT_S)
     log = done.stdout + done.stderr
     assert done.returncode == 2, log
     assert 'refusing to start: ROS cannot use the command line: ' in log and words in log, log

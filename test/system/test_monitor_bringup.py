@@ -35,7 +35,7 @@ from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.success import MAX_RUNS, SuccessTracker
 from aeq_ros.messages.episodes import episode_fields, EPISODE_KEYS, episode_status
 from aeq_ros.rosenv import ensure_local_ros_env
-from conftest import REPO as ROOT, wait_until
+from conftest import REPO as ROOT, WAIT_S, wait_until
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Path
 import pytest
@@ -268,7 +268,7 @@ def test_parameter_files_load_into_the_nodes(client, processes, tmp_path):
         with open(defaults, encoding='utf-8') as file:
             expected[name] = dict(yaml.safe_load(file)[name]['ros__parameters'], **{key: value})
     for name, parameters in parameter_clients.items():
-        assert parameters.wait_for_services(timeout_sec=15.0), output(children[name])
+        spin_until(client, parameters.services_are_ready, None, f'the parameters of {name}')
         # An empty list has no type in ROS: the gridmap declares start and goal, but unset,
         # and a get of an unset parameter answers nothing at all; list those instead.
         unset = [key for key, value in expected[name].items() if value == []]
@@ -311,7 +311,7 @@ def test_monitor_rates_gap_new_run_and_csv(client, processes, tmp_path):
                             f'csv_path:={csv_path}')
     publisher, received = connect(client, '/monitor_check')
     parameters = AsyncParameterClient(client.node, '/monitor_check/monitor')
-    assert parameters.wait_for_services(timeout_sec=10.0)
+    spin_until(client, parameters.services_are_ready, None, 'the parameter services')
     refused = answer(client, parameters.set_parameters([Parameter('window', value=0)]))
     assert not refused.results[0].successful and 'window' in refused.results[0].reason
     episodes = hand_made_episodes()
@@ -589,7 +589,7 @@ def test_no_node_imports_from_the_working_folder(tmp_path):
             f'raise ImportError("the planted {name}.py")\n')
     bringup = os.path.join(os.path.dirname(sys.executable), 'bringup')
     done = subprocess.run([bringup], capture_output=True, text=True, env=ENV, cwd=tmp_path,
-                          timeout=120)
+                          timeout=WAIT_S)
     assert done.returncode == 0, done.stdout + done.stderr
     assert not hijacked.exists(), hijacked.read_text()
 
@@ -601,7 +601,7 @@ def test_a_map_file_with_the_default_learner_warns_and_no_path_fails(tmp_path):
     done = subprocess.run([os.path.join(os.path.dirname(sys.executable), 'bringup'),
                            '--map-yaml', os.path.join(ROOT, 'test', 'data', 'ward.yaml'),
                            '--params-file', str(params), '--episodes', '2', '--seed', '0'],
-                          capture_output=True, text=True, env=ENV, cwd=tmp_path, timeout=120)
+                          capture_output=True, text=True, env=ENV, cwd=tmp_path, timeout=WAIT_S)
     log = done.stdout + done.stderr
     assert 'msg_configs/learner_real_maps.yaml in your --params-file' in done.stderr, log
     assert done.returncode == 1, log

@@ -31,6 +31,7 @@ from aeq_ros.core.grid import Grid
 from aeq_ros.core.learners import Trainer
 from aeq_ros.core.paths import is_valid_path
 from aeq_ros.messages.episodes import episode_fields
+from conftest import WAIT_S
 from diagnostic_msgs.msg import DiagnosticStatus
 from feeder import core_run, EVERY, Feeder, finished_runs, latest_state, map_msg, SCENE1
 from nav_msgs.srv import GetPlan
@@ -45,7 +46,7 @@ def test_a_bad_parameter_file_ends_the_node_with_exit_code_1(tmp_path):
     params.write_text('learner:\n  ros__parameters:\n    episodes: 0\n')
     done = subprocess.run([sys.executable, '-m', 'aeq_ros.nodes', 'learner', '--ros-args',
                            '--params-file', str(params)], capture_output=True, text=True,
-                          timeout=60)
+                          timeout=WAIT_S)
     assert done.returncode == 1
     assert 'refusing to start: episodes must be at least 1, got 0\n' in done.stderr + done.stdout
     assert 'Traceback' not in done.stderr
@@ -72,7 +73,7 @@ def test_an_unplannable_map_ends_a_scripted_bringup_with_an_error(tmp_path):
     params.write_text('gridmap:\n  ros__parameters:\n    goal: [6.5, 11.5]\n')
     done = subprocess.run([sys.executable, '-m', 'aeq_ros.bringup', '--scene', 'scene1',
                            '--params-file', str(params)], capture_output=True, text=True,
-                          timeout=120)
+                          timeout=WAIT_S)
     assert done.returncode == 1
     assert 'GOAL_OCCUPIED' in done.stdout + done.stderr
     assert 'learner' in done.stdout.splitlines()[-1]
