@@ -280,6 +280,11 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     defaults = config_dir()
     if args.params_file and not os.path.isfile(args.params_file):
         raise BringupError(f'no parameters file {args.params_file}')
+    try:  # a name in another encoding: bag_path, a ROS parameter, holds UTF-8 text only
+        (args.record or '').encode('utf-8')
+    except UnicodeEncodeError:
+        raise BringupError('--record: the name is not UTF-8 text, the only text a ROS '
+                           'parameter (bag_path) holds; choose another') from None
     if args.record and os.path.lexists(args.record):
         raise BringupError(f'--record {args.record} exists already: a bag goes in a new folder')
     every = [args.params_file] if args.params_file else []
@@ -298,6 +303,9 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
     if early is None and suite.processes['learner'].returncode == 0:
         # The monitor ends by itself once it has every episode (or says how many it lacks).
         early = suite.wait_for('monitor', DRAIN_S, ended=('learner',))
+    # A monitor still waiting after the drain lacks episodes of a finished run: a failure.
+    undelivered = early is None and suite.signalled is None and \
+        suite.processes['learner'].returncode == 0 and suite.processes['monitor'].poll() is None
     forced = suite.stop()
     codes = {name: process.returncode for name, process in suite.processes.items()}
     if suite.signalled is not None:
@@ -305,6 +313,9 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
               f'{codes}', flush=True)
         return 128 + suite.signalled
     failures = [f'{early} ended early with code {codes[early]}'] if early else []
+    if undelivered:
+        failures.append(f'the monitor had not had every episode {DRAIN_S:g} s after the '
+                        'learner finished')
     failures += forced + [f"{name} {'then ' if early else ''}exited with code {code}"
                           for name, code in codes.items() if code != 0 and name != early]
     if failures:

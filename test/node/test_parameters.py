@@ -14,7 +14,8 @@
 
 """The settings mixin (parameters.py) on a node built in this process, never spun."""
 
-from aeq_ros.core.config import MonitorConfig
+from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig, MonitorConfig,
+                                 RecorderConfig, settings)
 from aeq_ros.parameters import SettingsError, SettingsNode
 import pytest
 import rclpy
@@ -72,3 +73,36 @@ def test_a_change_out_of_range_or_refused_by_the_node_leaves_the_settings(contex
     assert (node.config.window, node.changes) == (10, [])
     assert node.get_parameter('window').value == 10
     node.destroy_node()
+
+
+class Holder(SettingsNode, Node):
+    """A node with one settings table of the nodes."""
+
+    def __init__(self, table, **kwargs):
+        super().__init__(f'holder_{table.__name__.lower()}', **kwargs)
+        self.declare_all_settings(config=table)
+
+
+TABLES = (LearnerConfig, LearnerNodeConfig, MonitorConfig, RecorderConfig, GridmapConfig)
+
+
+def test_bounds_and_written_files_are_set_at_start_up_only(context, tmp_path):
+    read_only = {name for table in TABLES for name, _, meta in settings(table)
+                 if meta['read_only']}
+    assert read_only == {'max_cells', 'checkpoint_path', 'csv_path', 'bag_path'}
+    start_up = {'max_cells': 100, 'bag_path': str(tmp_path / 'first')}
+    for table in TABLES:
+        names = {name for name, _, _ in settings(table)}
+        node = Holder(table, context=context, parameter_overrides=[
+            Parameter(name, value=value) for name, value in start_up.items() if name in names])
+        before = node.config
+        for name in read_only & names:  # what a peer's set_parameters does
+            value = 2**30 if name == 'max_cells' else str(tmp_path / 'x')
+            result = node.set_parameters([Parameter(name, value=value)])[0]
+            assert not result.successful and 'read-only' in result.reason and \
+                name in result.reason
+            assert node.describe_parameters([name])[0].read_only
+        assert node.config == before
+        assert getattr(before, 'bag_path', start_up['bag_path']) == start_up['bag_path']
+        node.destroy_node()
+    assert list(tmp_path.iterdir()) == []

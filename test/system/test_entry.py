@@ -29,6 +29,7 @@ import time
 from aeq_ros.core.learners import EpisodeResult
 from aeq_ros.messages.episodes import episode_status
 from builtin_interfaces.msg import Time
+from conftest import WAIT_S, wait_until
 from diagnostic_msgs.msg import DiagnosticStatus
 from feeder import EVERY, Feeder, latest_state, SCENE1, states
 import pytest
@@ -127,12 +128,12 @@ def test_mistyped_parameters_are_named(start_node, tmp_path):
                 from_file.kill()
 
 
-def wait_for_words(output, alive, words, timeout=30.0):
+def wait_for_words(output, alive, words, timeout=None):
     """Wait until ``output()`` holds ``words``, while ``alive()``."""
-    deadline = time.monotonic() + timeout
-    while words not in output():
-        assert alive() and time.monotonic() < deadline, output()
-        time.sleep(0.1)  # polling a log file: there is no message to wait for
+    def seen():
+        assert alive(), output()
+        return words in output()
+    wait_until(seen, repr(words), timeout)
 
 
 def test_use_sim_time_without_a_clock_is_said(start_node, client):
@@ -171,7 +172,7 @@ def test_an_end_that_hangs_is_cut_short_with_its_exit_code():
 ])
 def test_a_command_line_ros_cannot_parse_ends_with_2_and_the_reason(arguments, words):
     done = subprocess.run([sys.executable, '-P', '-m', 'aeq_ros.nodes.monitor', '--ros-args',
-                           *arguments], capture_output=True, text=True, timeout=60)
+                           *arguments], capture_output=True, text=True, timeout=WAIT_S)
     log = done.stdout + done.stderr
     assert done.returncode == 2, log
     assert 'refusing to start: ROS cannot use the command line: ' in log and words in log, log

@@ -22,6 +22,7 @@ synchronise: the tests wait for messages, service answers and process exits, wit
 
 import csv
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -34,7 +35,7 @@ from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.success import MAX_RUNS, SuccessTracker
 from aeq_ros.messages.episodes import episode_fields, EPISODE_KEYS, episode_status
 from aeq_ros.rosenv import ensure_local_ros_env
-from conftest import REPO as ROOT
+from conftest import REPO as ROOT, WAIT_S, wait_until
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Path
 import pytest
@@ -242,18 +243,13 @@ def client():
 
 
 def spin_until(client, condition, timeout, what):
-    """Spin the client until ``condition()`` holds; fail, saying what was awaited, if not."""
-    deadline = time.monotonic() + timeout
-    while not condition():
-        remaining = deadline - time.monotonic()
-        assert remaining > 0, f'timed out after {timeout} s waiting for {what}'
-        client.executor.spin_once(timeout_sec=min(remaining, 0.05))
+    """Spin the client until ``condition()`` holds; the conftest's generous bound at least."""
+    wait_until(condition, what, timeout, lambda: client.executor.spin_once(timeout_sec=0.05))
 
 
-def answer(client, future, timeout=10.0):
+def answer(client, future, timeout=None):
     """Spin until a service future completes; return its result."""
-    client.executor.spin_until_future_complete(future, timeout_sec=timeout)
-    assert future.done(), 'no answer from the parameter service'
+    spin_until(client, future.done, timeout, 'the answer of the parameter service')
     return future.result()
 
 
@@ -272,7 +268,7 @@ def test_parameter_files_load_into_the_nodes(client, processes, tmp_path):
         with open(defaults, encoding='utf-8') as file:
             expected[name] = dict(yaml.safe_load(file)[name]['ros__parameters'], **{key: value})
     for name, parameters in parameter_clients.items():
-        assert parameters.wait_for_services(timeout_sec=15.0), output(children[name])
+        spin_until(client, parameters.services_are_ready, None, f'the parameters of {name}')
         # An empty list has no type in ROS: the gridmap declares start and goal, but unset,
         # and a get of an unset parameter answers nothing at all; list those instead.
         unset = [key for key, value in expected[name].items() if value == []]
@@ -315,7 +311,7 @@ def test_monitor_rates_gap_new_run_and_csv(client, processes, tmp_path):
                             f'csv_path:={csv_path}')
     publisher, received = connect(client, '/monitor_check')
     parameters = AsyncParameterClient(client.node, '/monitor_check/monitor')
-    assert parameters.wait_for_services(timeout_sec=10.0)
+    spin_until(client, parameters.services_are_ready, None, 'the parameter services')
     refused = answer(client, parameters.set_parameters([Parameter('window', value=0)]))
     assert not refused.results[0].successful and 'window' in refused.results[0].reason
     episodes = hand_made_episodes()
@@ -427,6 +423,10 @@ def test_bringup_passes_ctrl_c_on(client, processes, tmp_path):
     log = output(bringup)
     assert '[r2.monitor.summary]: run ' in log and 'bringup: interrupted by SIGINT' in log
     assert 'Traceback' not in log
+    # Episodes never trained are not lost: the run says it was interrupted, and what came.
+    assert re.search(r'was interrupted: \d+ of its 100000 episodes had arrived', log), log
+    assert 'ERROR' not in log and 'had not arrived' not in log
+    assert re.search(r"node exit codes \{[^}]*'monitor': 0", log), log
 
 
 def test_bringup_says_which_node_died(processes, tmp_path):
@@ -554,27 +554,30 @@ def test_a_second_monitor_appends_to_its_csv(client, processes, tmp_path):
 
 
 def test_no_csv_field_can_start_a_line(client, processes, tmp_path):
-    # A peer on the domain names a new file and sends a run_id that would put a command on a
-    # line of its own; an empty file there already is not the monitor's either.
+    # A run_id that would put a command on a line of its own, or run one where it is; a peer
+    # on the domain naming another file: refused (csv_path is set at start-up only).
     script = tmp_path / 'profile.sh'
-    empty = tmp_path / 'empty.csv'
-    empty.write_text('')
+    other = tmp_path / 'other.csv'
     monitor = start_monitor(processes, '/csv_escape', f'csv_path:={script}')
     publisher, received = connect(client, '/csv_escape')
     hostile = '\n$(touch pwned)\r\n\u2028x\\n'
     publisher.publish(episode_message(hostile, 0, True, 22, False))
     spin_until(client, lambda: received.rates, 15.0, 'a success rate')
     parameters = AsyncParameterClient(client.node, '/csv_escape/monitor')
-    future = parameters.set_parameters([Parameter('csv_path', value=str(empty))])
+    future = parameters.set_parameters([Parameter('csv_path', value=str(other))])
     spin_until(client, future.done, 15.0, 'the set_parameters answer')
+    assert not future.result().results[0].successful
+    assert 'read-only' in future.result().results[0].reason
     assert processes.stop(monitor) == 0
     lines = script.read_text(encoding='utf-8').split('\n')
     assert len(lines) == 3 and lines[2] == '', lines  # the header, one row, the last newline
-    assert lines[1].startswith('\\x0a$(touch pwned)\\x0d\\x0a\\u2028x\\x5cn,0,'), lines
+    escaped = '\\x0a\\x24\\x28touch pwned\\x29\\x0d\\x0a\\u2028x\\x5cn'
+    assert lines[1].startswith(escaped + ',0,'), lines
     with open(script, newline='', encoding='utf-8') as file:
-        assert [row['run_id'] for row in csv.DictReader(file)] == [
-            '\\x0a$(touch pwned)\\x0d\\x0a\\u2028x\\x5cn']
-    assert empty.read_text() == '' and 'not a CSV file of this monitor' in output(monitor)
+        assert [row['run_id'] for row in csv.DictReader(file)] == [escaped]
+    assert not other.exists()
+    subprocess.run(['sh', str(script)], cwd=tmp_path, capture_output=True, timeout=60)
+    assert not (tmp_path / 'pwned').exists()
 
 
 def test_no_node_imports_from_the_working_folder(tmp_path):
@@ -586,7 +589,7 @@ def test_no_node_imports_from_the_working_folder(tmp_path):
             f'raise ImportError("the planted {name}.py")\n')
     bringup = os.path.join(os.path.dirname(sys.executable), 'bringup')
     done = subprocess.run([bringup], capture_output=True, text=True, env=ENV, cwd=tmp_path,
-                          timeout=120)
+                          timeout=WAIT_S)
     assert done.returncode == 0, done.stdout + done.stderr
     assert not hijacked.exists(), hijacked.read_text()
 
@@ -598,7 +601,7 @@ def test_a_map_file_with_the_default_learner_warns_and_no_path_fails(tmp_path):
     done = subprocess.run([os.path.join(os.path.dirname(sys.executable), 'bringup'),
                            '--map-yaml', os.path.join(ROOT, 'test', 'data', 'ward.yaml'),
                            '--params-file', str(params), '--episodes', '2', '--seed', '0'],
-                          capture_output=True, text=True, env=ENV, cwd=tmp_path, timeout=120)
+                          capture_output=True, text=True, env=ENV, cwd=tmp_path, timeout=WAIT_S)
     log = done.stdout + done.stderr
     assert 'msg_configs/learner_real_maps.yaml in your --params-file' in done.stderr, log
     assert done.returncode == 1, log
