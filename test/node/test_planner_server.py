@@ -151,6 +151,8 @@ def test_fifty_goals_at_once_are_all_answered_and_the_newest_plans(start_node, c
 
 def test_the_bond_ignores_a_third_instance_and_says_so(start_node, client):
     planner, test, manager, _ = up(start_node, client)
+    # The planner has heard the manager: its sister (the first other instance heard) is set.
+    test.wait_for(lambda: planner.node.bond.formed, what="the planner's side of the bond")
     statuses = []
     test.node.create_subscription(Status, 'bond', statuses.append, 100)
     stray = test.node.create_publisher(Status, 'bond', 5)
