@@ -174,9 +174,10 @@ def warm_up_for(config: LearnerConfig) -> None:
     values = np.zeros((6, 6), dtype=np.int8)
     values[2, 2] = 100
     tiny = MapInput(values, GridGeometry(1.0, 0.0, 0.0, 0.0, 6, 6), 'map')
+    # Two episodes at most: the code paths compile, whatever the budget of a goal.
     session = PlanningSession(replace(config, max_training_s=0.0, planning_resolution=0.0,
-                                      robot_radius=0.0, inflation_radius=min(
-                                          config.inflation_radius, 1.0)),
+                                      robot_radius=0.0, episodes=2, derive_from_map=False,
+                                      inflation_radius=min(config.inflation_radius, 1.0)),
                               LearnerNodeConfig(warm_start=False))
     plan_goal(session, lambda: tiny, PoseInput(0.5, 0.5, 'map'), PoseInput(5.5, 5.5, 'map'),
               lambda: '')

@@ -21,7 +21,7 @@ from aeq_ros.core.endpoints import TIMEOUT, UNKNOWN
 from aeq_ros.core.params_file import node_parameters_of
 from aeq_ros.core.planner import (CANCELED, GOAL_BUDGET_S, GoalOrder, plan_goal,
                                   planner_id_problem, PlannerConfig, PlannerTrainingConfig,
-                                  PREEMPTED, REAL_MAPS_PRESET)
+                                  PREEMPTED, REAL_MAPS_PRESET, warm_up_for)
 from aeq_ros.core.planning_grid import GridGeometry
 from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
 import numpy as np
@@ -251,3 +251,9 @@ def test_a_refused_map_is_the_reason_a_goal_is_told():
     answer = plan_goal(session(), held(None), PoseInput(1.5, 1.5, ''), PoseInput(7.5, 7.5, ''),
                        never, no_map='the map on /map was refused: 4,000,001 cells')
     assert answer.code == UNKNOWN and 'refused: 4,000,001 cells' in answer.message
+
+
+def test_the_warm_up_ends_whatever_the_goal_budget():
+    warm_up_for(replace(PlannerTrainingConfig(), algorithm='qlearning', max_steps=3,
+                        episodes=10_000_000, max_training_s=0.0, derive_from_map=False,
+                        connectivity=4, inflation_radius=0.0))
