@@ -22,6 +22,7 @@ with the learner. Skipped, saying why, only when nav2_msgs and bond are not buil
 """
 
 import os
+import time
 
 from action_msgs.msg import GoalStatus
 from aeq_ros.parameters import undeclared_parameters
@@ -178,7 +179,9 @@ def test_one_preset_file_serves_the_learner_and_the_planner(graph):
 
 
 def test_a_goal_a_new_map_walls_in_is_never_answered_with_its_old_plan(start_node, client):
-    _, test, _, publisher = up(start_node, client, SLOW, lambda stamp: maze_map(stamp, 201))
+    # Time enough to learn the old maze (about 20 s): an answer on it would come.
+    _, test, _, publisher = up(start_node, client, dict(SLOW, max_training_s=120.0),
+                               lambda stamp: maze_map(stamp, 201))
     navigator = Navigator(test)
     for _ in range(100):
         if navigator.plan(pose(0.5, 200.5), pose(0.5, 200.5))[1].error_code == Result.NONE:
@@ -189,6 +192,8 @@ def test_a_goal_a_new_map_walls_in_is_never_answered_with_its_old_plan(start_nod
     values[0:2, 199:201] = 100  # around the goal cell (row 0, column 200 bottom-up) ...
     values[0, 200] = 0  # ... itself free: walled in
     walled.data = values.ravel().tolist()
-    publisher.publish(walled)  # while the goal trains on the old map
+    began = time.monotonic()  # the reproducer's 0.3 s: the goal trains on the old map by then
+    test.wait_for(lambda: time.monotonic() - began > 0.3, what='0.3 s of training')
+    publisher.publish(walled)
     status, result = navigator.result(handle)
     assert result.error_code != Result.NONE and not result.path.poses, result.error_msg
