@@ -25,10 +25,12 @@ import os
 import time
 
 from action_msgs.msg import GoalStatus
+from aeq_ros.core.bond import BondTimes
 from aeq_ros.parameters import undeclared_parameters
 from aeq_ros.topics import LATCHED
 from conftest import REPO
 from lifecycle_msgs.msg import State, Transition
+from lifecycle_msgs.srv import ChangeState
 from nav_msgs.msg import OccupancyGrid
 import numpy as np
 import pytest
@@ -39,7 +41,8 @@ pytest.importorskip('nav2_msgs.action', reason='nav2_msgs is not built: `make in
                     'builds it (it needs cmake and a C/C++ compiler)')
 pytest.importorskip('bond.msg', reason='bond is not built: `make interfaces` builds it')
 
-from aeq_ros.nodes.learner import Learner  # noqa: E402, I100 (these need the builds)
+from aeq_ros.nodes.bond_link import BondLink  # noqa: E402, I100 (these need the builds)
+from aeq_ros.nodes.learner import Learner  # noqa: E402
 from aeq_ros.nodes.planner import Planner  # noqa: E402
 from bond.msg import Status  # noqa: E402
 from nav2_msgs.action import ComputePathToPose  # noqa: E402
@@ -197,3 +200,24 @@ def test_a_goal_a_new_map_walls_in_is_never_answered_with_its_old_plan(start_nod
     publisher.publish(walled)
     status, result = navigator.result(handle)
     assert result.error_code != Result.NONE and not result.path.poses, result.error_msg
+
+
+def test_a_manager_that_comes_after_the_connect_timeout_still_forms_the_bond(start_node,
+                                                                             client):
+    planner, test, manager, _ = up(start_node, client, active=False)
+    for transition in (Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE):
+        manager.state()
+        assert manager.call(manager.change, ChangeState.Request(
+            transition=Transition(id=transition))).success  # no bond from this manager yet
+    test.wait_for(lambda: 'connect timeout' in planner.output(), 30.0,
+                  "the planner's side to give up waiting (10 s, bond's default)")
+    statuses = []
+    test.node.create_subscription(Status, 'bond', statuses.append, 100)
+    late = BondLink(test.node, NAME, BondTimes(0.1, 2.0))
+    test.wait_for(lambda: late.formed and planner.node.bond.formed, 10.0, 'the bond formed')
+    assert 'came late' in planner.output()
+    # Beats for longer than the late manager's heartbeat timeout (2 s): the bond holds.
+    mine = late.bond.instance_id
+    test.wait_for(lambda: sum(s.active and s.instance_id != mine for s in statuses) >= 30,
+                  what="the planner's heartbeats to the late manager")
+    assert not late.broken
