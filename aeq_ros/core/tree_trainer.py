@@ -147,7 +147,7 @@ class TreeTrainer:
         if self._status == UNREACHABLE:
             return 'every reachable cell explored: the goal cannot be reached'
         if self._status == CERTAIN:
-            return 'path certain'
+            return 'path certain and converged'
         if self.out_of_time:
             return f'time budget of {self.config.max_training_s:g} s spent (TIMEOUT)'
         if self.episode >= self.config.episodes:

@@ -15,8 +15,8 @@
 """
 Plans a robot would drive: the preset's cost-aware 8-connected plan beside the shortest one.
 
-On nav2's maps (when ../shared/maps is there) and on a drawn office and warehouse, go_explore
-plans twice on the same planning grid (robot radius 0.15 m): on 4 moves without costs (the
+On nav2's maps (when ../shared/maps is there) and on a drawn office and warehouse, the preset's
+learner (goal_tree) plans twice on the same planning grid (robot radius 0.15 m): on 4 moves without costs (the
 shortest path, as the paper's moves give it) and with ``msg_configs/learner_real_maps.yaml``
 as it is (8 moves, nav2's inflation costs). Both are measured on the preset's costs
 (:mod:`aeq_ros.core.plan_measures`: length, cost, clearance from the map's obstacles), the
@@ -46,7 +46,8 @@ PRESET = 'learner_real_maps.yaml'
 # plan: (label, changes to the preset)
 PLANS = {'shortest': ('4-connected shortest', SHORTEST_CHANGES),
          'cost_aware': ('cost-aware 8-connected (the preset)', {})}
-# go_explore draws no random number: the seeds repeat one run, for the median of its time.
+# The preset's learner draws no random number: the seeds repeat one run, for the median of its
+# time.
 SEEDS = 3
 # The plan's cost against Dijkstra's: plan_measures rounds to 10^-6 m.
 COST_TOLERANCE_M = 1e-6
@@ -196,7 +197,7 @@ def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool)
     """Compose the plans section of table.md."""
     lines = ['## Plans a robot would drive: cost-aware 8-connected beside 4-connected shortest',
              '',
-             'go_explore plans twice on each planning grid (robot radius '
+             "The preset's learner plans twice on each planning grid (robot radius "
              f'{ROBOT_RADIUS:g} m): with `msg_configs/{PRESET}` changed to 4 moves without '
              'costs (`connectivity` 4, `inflation_radius` 0: the shortest path), and with the '
              "preset as it is (8 moves without corner cutting, nav2's inflation costs: "
@@ -212,8 +213,9 @@ def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool)
              "*clearance*: from each pose to the nearest centre of the map's obstacle cells "
              '(occupied or unknown), least, least between the ends (start and goal, chosen far '
              'apart, lie beside walls, so the least of a whole plan is often at one of them) and '
-             f'mean. *Learner seconds*: setup and training, median of {SEEDS} seeds (go_explore '
-             'draws no random number: every seed gives the same plan), measured while the '
+             f'mean. *Learner seconds*: setup and training, median of {SEEDS} seeds (the '
+             "preset's learner draws no random number: every seed gives the same plan), "
+             'measured while the '
              'report runs its other blocks on the same cores: they vary with the load (`make '
              'bench` times the learners alone). The yardstick of the shortest plan is the '
              'breadth-first search, that of the cost-aware plan the compiled Dijkstra on the '

@@ -57,7 +57,7 @@ BFS_REPEATS = 5
 # the same shortest path; the preset's own plans are those of real_map_plans.
 ALGORITHMS = {
     'go_explore': ('go_explore on 4 moves (learner_real_maps.yaml)', 'learner_real_maps.yaml',
-                   dict(SHORTEST_CHANGES, max_training_s=0.0)),
+                   dict(SHORTEST_CHANGES, algorithm='go_explore', max_training_s=0.0)),
     'prioritized_sweeping': ('prioritized sweeping', None, {
         'algorithm': 'prioritized_sweeping', 'derive_from_map': True, 'planning_steps': 0}),
     'aeq': ('AEQ', None, {'algorithm': 'aeq'}),

@@ -54,3 +54,23 @@ def test_report_command_writes_every_file(tmp_path, capsys):
         assert heading in table
     assert all(f'{number}. **' in table for number in range(1, 5))
     assert '![paths_scene1.png](paths_scene1.png)' in (out / 'README.md').read_text()
+
+
+def test_report_refuses_a_folder_of_the_users_and_replaces_its_own(tmp_path, capsys):
+    users = tmp_path / 'mine'
+    users.mkdir()
+    (users / 'README.md').write_text('my notes')
+    outside = tmp_path / 'outside.md'
+    outside.write_text('mine')
+    os.symlink(outside, users / 'table.md')
+    quick = ['--seeds', '1', '--no-scaling', '--no-tuning', '--no-real-maps', '--jobs', '1']
+    assert report.main(quick + ['--out', str(users)]) == 2
+    assert 'did not make' in capsys.readouterr().err
+    assert (users / 'README.md').read_text() == 'my notes' and outside.read_text() == 'mine'
+    out = tmp_path / 'results'
+    assert report.main(quick + ['--out', str(out)]) == 0
+    (out / 'schedules.png').rename(out / 'old_picture.png')  # a picture of an older report
+    seal = (out / '.aeq_ros-output').read_text().replace('schedules.png', 'old_picture.png')
+    (out / '.aeq_ros-output').write_text(seal)
+    assert report.main(quick + ['--out', str(out)]) == 0
+    assert not (out / 'old_picture.png').exists() and (out / 'schedules.png').exists()

@@ -55,7 +55,7 @@ def test_the_planner_starts_from_the_real_maps_preset_with_learner_config_fields
     preset = node_parameters_of(REAL_MAPS_PRESET, 'planner_server')
     assert preset == node_parameters_of(REAL_MAPS_PRESET, 'learner')  # one file, both nodes
     assert (config.algorithm, config.connectivity, config.inflation_radius) == \
-        (preset['algorithm'], 8, preset['inflation_radius']) == ('go_explore', 8, 0.55)
+        (preset['algorithm'], 8, preset['inflation_radius']) == ('goal_tree', 8, 0.55)
     for name, value in preset.items():
         if name != 'max_training_s':
             assert getattr(config, name) == value, name

@@ -48,23 +48,3 @@ def test_the_real_maps_blocks_include_both_plans_of_every_map_unless_skipped():
         ('plans', name) for name in real_map_plans.map_names()]
     skipped = command.build_tasks(command.parse_args(['--no-real-maps']))
     assert not [task for task in skipped if task[0] in ('plans', 'real')]
-
-
-def test_report_refuses_a_folder_of_the_users_and_replaces_its_own(tmp_path, capsys):
-    users = tmp_path / 'mine'
-    users.mkdir()
-    (users / 'README.md').write_text('my notes')
-    outside = tmp_path / 'outside.md'
-    outside.write_text('mine')
-    os.symlink(outside, users / 'table.md')
-    quick = ['--seeds', '1', '--no-scaling', '--no-tuning', '--no-real-maps', '--jobs', '1']
-    assert report.main(quick + ['--out', str(users)]) == 2
-    assert 'did not make' in capsys.readouterr().err
-    assert (users / 'README.md').read_text() == 'my notes' and outside.read_text() == 'mine'
-    out = tmp_path / 'results'
-    assert report.main(quick + ['--out', str(out)]) == 0
-    (out / 'schedules.png').rename(out / 'old_picture.png')  # a picture of an older report
-    seal = (out / '.aeq_ros-output').read_text().replace('schedules.png', 'old_picture.png')
-    (out / '.aeq_ros-output').write_text(seal)
-    assert report.main(quick + ['--out', str(out)]) == 0
-    assert not (out / 'old_picture.png').exists() and (out / 'schedules.png').exists()

@@ -37,7 +37,7 @@ def test_both_plans_reach_the_goal_each_by_its_yardstick(office):
     shortest = office['plans']['shortest'][0]
     aware = office['plans']['cost_aware'][0]
     for run in (shortest, aware):
-        assert run['algorithm'] == 'go_explore' and run['stop_reason'] == \
+        assert run['algorithm'] == 'goal_tree' and run['stop_reason'] == \
             'path certain and converged'
         assert tuple(run['path'][0]) == grid.start and tuple(run['path'][-1]) == grid.goal
     steps = np.abs(np.diff(np.array(shortest['path']), axis=0)).sum(axis=1)
