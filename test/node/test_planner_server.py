@@ -99,13 +99,13 @@ def test_run_time_settings_are_checked_and_refused_with_reasons(start_node, clie
     for name, value, words in (('pose_topic', 'bad topic', 'not a valid topic name'),
                                ('algorithm', 'foo', 'algorithm'),
                                ('step1', 0.3, 'step1 + step2 + step3'),
-                               ('max_cells', 2**30, 'start-up only')):
+                               ('max_cells', 2**30, 'read-only')):
         result = node.set_parameters([Parameter(name, value=value)])[0]
         assert not result.successful and words in result.reason, (name, result.reason)
-    # 8 moves are go_explore's: prioritized_sweeping with them is refused, as the learner does.
+    # 8 moves are the preset's learner's: prioritized_sweeping with them is refused, as the learner does.
     result = node.set_parameters([Parameter('algorithm', value='prioritized_sweeping')])[0]
     assert not result.successful and 'connectivity 8' in result.reason
-    assert node.training.algorithm == 'go_explore'
+    assert node.training.algorithm == 'goal_tree'
     assert node.set_parameters([Parameter('max_training_s', value=2.0)])[0].successful
     assert node.training.max_training_s == 2.0
 
@@ -178,7 +178,7 @@ def test_one_preset_file_serves_the_learner_and_the_planner(graph):
     assert undeclared_parameters(planner) == [] and undeclared_parameters(learner) == []
     for config in (planner.training, learner.config):
         assert (config.algorithm, config.connectivity, config.inflation_radius,
-                config.max_training_s) == ('go_explore', 8, 0.55, 60.0)
+                config.max_training_s) == ('goal_tree', 8, 0.55, 60.0)
 
 
 def test_a_goal_a_new_map_walls_in_is_never_answered_with_its_old_plan(start_node, client):
