@@ -13,16 +13,18 @@
 # limitations under the License.
 
 """
-Build the interface packages the planner needs (nav2_msgs, bond) into a venv of Jazzy's wheels.
+Build the interface packages the planner needs (nav2_msgs, bond, tf2_msgs) into a venv of wheels.
 
     .venv/bin/python scripts/build_interfaces.py [--build-dir DIR]
 
-The packages in interfaces/ hold only what the planner uses: nav2_msgs' ComputePathToPose
-(Jazzy's fields, so the same type hash as nav2's) and bond's Status. Each is configured, built
-and installed with CMake into the prefix of the interpreter that runs this script (the venv,
-where the wheels put ament_cmake and rosidl), the two side by side. Exit status 0: built; 1:
+The packages in interfaces/ hold only what the planner uses: nav2_msgs' actions
+ComputePathToPose and ComputePathThroughPoses, its costmap services and messages (Jazzy's
+definitions, so the same type hashes as nav2's), bond's Constants and Status, and tf2_msgs'
+TFMessage. Each is configured, built and installed with CMake into the prefix of the
+interpreter that runs this script (the venv, where the wheels put ament_cmake and rosidl), all
+side by side. Exit status 0: built; 1:
 it failed, and the log's end is shown; 2: something needed is missing, and what is said. A real
-Jazzy install needs none of this: its nav2_msgs and bond are used (package.xml depends on them).
+Jazzy install needs none of this: its nav2_msgs, bond and tf2_msgs are used (package.xml depends on them).
 """
 
 import argparse
@@ -36,7 +38,7 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 INTERFACES = os.path.join(ROOT, 'interfaces')
-PACKAGES = ('nav2_msgs', 'bond')
+PACKAGES = ('nav2_msgs', 'bond', 'tf2_msgs')
 CMAKE_MINIMUM = (3, 21)
 # What the wheels of requirements.txt install, by the CMake package that shows it is there.
 NEEDED_CMAKE_PACKAGES = ('ament_cmake', 'rosidl_cmake', 'rosidl_generator_py',
@@ -112,7 +114,7 @@ def _quoted(word: str) -> str:
 
 
 def main(argv=None) -> int:
-    """Build nav2_msgs and bond into sys.prefix; return the exit status."""
+    """Build the PACKAGES into sys.prefix; return the exit status."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--build-dir', default=os.path.join(ROOT, 'build', 'interfaces'),
                         help='where CMake builds (default: build/interfaces)')
@@ -120,8 +122,8 @@ def main(argv=None) -> int:
     prefix = sys.prefix
     problems = missing_tools(prefix)
     if problems:
-        print('build_interfaces: cannot build nav2_msgs and bond, so the planner and its tests '
-              'cannot run: ' + '; '.join(problems), file=sys.stderr)
+        print(f'build_interfaces: cannot build {", ".join(PACKAGES)}, so the planner and its '
+              'tests cannot run: ' + '; '.join(problems), file=sys.stderr)
         return 2
     began = time.monotonic()
     env = build_env(prefix)
@@ -137,7 +139,7 @@ def main(argv=None) -> int:
                   '\n'.join(tail), file=sys.stderr)
     if failed:
         return 1
-    print(f'build_interfaces: nav2_msgs and bond built into {prefix} in '
+    print(f'build_interfaces: {", ".join(PACKAGES)} built into {prefix} in '
           f'{time.monotonic() - began:.0f} s')
     return 0
 

@@ -1,4 +1,5 @@
-# bond's Status message, as bond_core defines it (the same type hash as bond's).
+# bond's Constants and Status messages, as bond_core defines them (the same type hashes as
+# bond's; bondpy imports Constants).
 cmake_minimum_required(VERSION 3.21)
 project(bond)
 
@@ -10,6 +11,7 @@ aeq_find_python_generators()
 aeq_drop_missing_include_dirs()
 
 rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/Constants.msg"
   "msg/Status.msg"
   DEPENDENCIES std_msgs builtin_interfaces
 )

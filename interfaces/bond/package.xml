@@ -4,7 +4,8 @@
   <name>bond</name>
   <version>4.0.0</version>
   <description>
-    bond's Status message, as bond_core defines it, for aeq_ros's planner's heartbeat,
+    bond's Constants and Status messages, as bond_core defines them, for aeq_ros's planner's
+    heartbeat (bondpy imports Constants),
     built into a venv of ROS 2 Jazzy's PyPI wheels. A real Jazzy install uses bond's own.
   </description>
   <maintainer email="aeq-ros@example.com">The aeq_ros Authors</maintainer>

@@ -1,4 +1,5 @@
-# nav2_msgs with only ComputePathToPose, Jazzy's definition (the same type hash as nav2's).
+# nav2_msgs with only what the planner serves and its costmap publishes, Jazzy's definitions
+# (the same type hashes as nav2's).
 cmake_minimum_required(VERSION 3.21)
 project(nav2_msgs)
 
@@ -13,6 +14,14 @@ aeq_find_python_generators()
 aeq_drop_missing_include_dirs()
 
 rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/CostmapMetaData.msg"
+  "msg/Costmap.msg"
+  "srv/ClearCostmapAroundRobot.srv"
+  "srv/ClearCostmapExceptRegion.srv"
+  "srv/ClearEntireCostmap.srv"
+  "srv/GetCostmap.srv"
+  "srv/IsPathValid.srv"
+  "action/ComputePathThroughPoses.action"
   "action/ComputePathToPose.action"
   DEPENDENCIES builtin_interfaces geometry_msgs nav_msgs std_msgs action_msgs
 )

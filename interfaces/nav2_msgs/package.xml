@@ -4,7 +4,9 @@
   <name>nav2_msgs</name>
   <version>1.3.0</version>
   <description>
-    The part of nav2_msgs that aeq_ros's planner uses (action ComputePathToPose, Jazzy's fields),
+    The part of nav2_msgs that aeq_ros's planner and its global costmap use (the actions
+    ComputePathToPose and ComputePathThroughPoses, the services IsPathValid, GetCostmap and the
+    three ClearCostmap ones, the messages Costmap and CostmapMetaData; Jazzy's definitions),
     built into a venv of ROS 2 Jazzy's PyPI wheels. A real Jazzy install uses nav2's own.
   </description>
   <maintainer email="aeq-ros@example.com">The aeq_ros Authors</maintainer>

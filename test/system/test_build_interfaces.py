@@ -12,13 +12,15 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""scripts/build_interfaces.py: what it says without its tools; the definitions it builds."""
+"""scripts/build_interfaces.py: its words without tools; its definitions and their hashes."""
 
+import json
 import os
 import subprocess
 import sys
 
 from conftest import REPO  # noqa: I100 (the tests' own module)
+import pytest
 
 SCRIPT = os.path.join(REPO, 'scripts', 'build_interfaces.py')
 
@@ -46,3 +48,63 @@ def test_the_action_has_jazzys_fields_in_jazzys_order():
         [['nav_msgs/Path', 'path'], ['builtin_interfaces/Duration', 'planning_time'],
          ['uint16', 'error_code'], ['string', 'error_msg']],
         []]
+
+
+# The type hashes of Jazzy's own definitions (nav2 1.3 jazzy, geometry2 jazzy, bond_core ros2):
+# those rosidl gives the upstream .msg/.srv/.action files, which interfaces/ holds unchanged.
+# TFMessage's is the one a Jazzy robot_state_publisher's /tf shows in `ros2 topic info -v`.
+JAZZY_HASHES = {
+    'nav2_msgs/action/ComputePathToPose':
+        'RIHS01_b11d50c914791956069419b8f4ad441e3c66fcfbd9461f8e87110b77dc6febe9',
+    'nav2_msgs/action/ComputePathThroughPoses':
+        'RIHS01_bb3cde2342f7eadfe65ed4dff5253edc37e44ae14a3fcee77272d7fef552440c',
+    'nav2_msgs/msg/Costmap':
+        'RIHS01_d51bf7aecafdbb3f8f98215de648abe6d53f8db69156d6e143125d2ad2bf0027',
+    'nav2_msgs/msg/CostmapMetaData':
+        'RIHS01_1a41ec8428d50c3b4cd3f9055e1adb0eaec72fb39ae11686b59218f6e0884cbd',
+    'nav2_msgs/srv/ClearCostmapAroundRobot':
+        'RIHS01_24973b6e8b3e7ec70c37d6b411f1e32cef44051dfe7f34ad0ee7d6d9055cd6ea',
+    'nav2_msgs/srv/ClearCostmapExceptRegion':
+        'RIHS01_66032323269ef923ab356273a7b7fc1c5acd9ccd46cd14bdcd265642a4012b05',
+    'nav2_msgs/srv/ClearEntireCostmap':
+        'RIHS01_553f54f9cadab44553fdf5627433fcb6701f71c1fc2eb55a7b4a004fdeeab952',
+    'nav2_msgs/srv/GetCostmap':
+        'RIHS01_1c3d7c36488ea60fb6ddf76482faf36cee004e29433fea60b8cee011fcd8ad73',
+    'nav2_msgs/srv/IsPathValid':
+        'RIHS01_0949cf401a29b88bd6e2a8cd8c1df0ccd9374ca4e51557266eaab2b0a9db5778',
+    'tf2_msgs/msg/TFMessage':
+        'RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087',
+    'bond/msg/Constants':
+        'RIHS01_347874ac7a49af69eb313fc911d72cd59152a5a157b6577cafad31ad43a8d63e',
+    'bond/msg/Status':
+        'RIHS01_87eaccffa254ffffadc0b61600452e8251740f06c25659a2dbda4927fdb1f70a',
+}
+
+
+def built_hash(type_name: str):
+    """Return the type hash `make interfaces` installed for a type, or None if not built."""
+    package, kind, name = type_name.split('/')
+    path = os.path.join(sys.prefix, 'share', package, kind, f'{name}.json')
+    if not os.path.isfile(path):
+        return None
+    with open(path) as description:
+        hashes = json.load(description)['type_hashes']
+    return next(entry['hash_string'] for entry in hashes if entry['type_name'] == type_name)
+
+
+@pytest.mark.parametrize('type_name', sorted(JAZZY_HASHES))
+def test_each_built_interface_has_jazzys_type_hash(type_name):
+    found = built_hash(type_name)
+    if found is None:
+        pytest.skip(f'{type_name} is not built here (make interfaces)')
+    assert found == JAZZY_HASHES[type_name]
+
+
+def test_every_definition_in_interfaces_is_one_whose_hash_is_checked():
+    defined = {f'{package}/{kind}/{os.path.splitext(name)[0]}'
+               for package in os.listdir(os.path.join(REPO, 'interfaces'))
+               if os.path.isdir(os.path.join(REPO, 'interfaces', package))
+               for kind in ('msg', 'srv', 'action')
+               if os.path.isdir(os.path.join(REPO, 'interfaces', package, kind))
+               for name in os.listdir(os.path.join(REPO, 'interfaces', package, kind))}
+    assert defined == set(JAZZY_HASHES)
