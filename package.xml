@@ -22,7 +22,6 @@
        builds the first two (interfaces/) and the pose comes from a topic instead -->
   <exec_depend>nav2_msgs</exec_depend>
   <exec_depend>bond</exec_depend>
-  <exec_depend>tf2_ros</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>

@@ -66,9 +66,9 @@ class PlannerConfig:
                                "default); goals naming another get INVALID_PLANNER; '': any")
     pose_topic: str = _setting('amcl_pose', 'geometry_msgs/PoseWithCovarianceStamped topic of '
                                "the robot's pose, for goals with use_start false (when TF has "
-                               'no transform or tf2_ros is not installed)')
-    robot_base_frame: str = _setting('base_link', "the robot's frame, looked up in TF from the "
-                                     "map's frame where tf2_ros is installed")
+                               'no transform)')
+    robot_base_frame: str = _setting('base_link', "the robot's frame, looked up in TF (/tf, "
+                                     "/tf_static) from the map's frame")
     bond_heartbeat_period: float = _setting(0.1, "seconds between the bond's heartbeats to "
                                             "nav2's lifecycle_manager; 0: no bond", 0.0, 10.0)
 

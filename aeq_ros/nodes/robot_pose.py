@@ -13,60 +13,57 @@
 # limitations under the License.
 
 """
-The robot's pose for goals with use_start false: TF where tf2_ros is installed, else a topic.
+The robot's pose for goals with use_start false: TF, else a topic.
 
 As nav2's planner_server, the pose is the transform from the map's frame to the robot's base
-frame (``robot_base_frame``, base_link) where tf2_ros is importable (a Jazzy install); otherwise,
-and whenever TF has no such transform, the last geometry_msgs/PoseWithCovarianceStamped on
-``pose_topic`` (amcl_pose, as amcl publishes it: reliable, transient local).
+frame (``robot_base_frame``, base_link), looked up in aeq_ros.core.tf_buffer's buffer that
+``/tf`` and ``/tf_static`` feed (nodes.tf_listener); whenever TF has no such transform, the last
+geometry_msgs/PoseWithCovarianceStamped on ``pose_topic`` (amcl_pose, as amcl publishes it:
+reliable, transient local).
 """
 
 from typing import Optional, Tuple
 
 from aeq_ros.core.session import PoseInput
+from aeq_ros.core.tf_buffer import robot_pose, TfBuffer, TransformError
 from aeq_ros.messages.geometry import pose_input
+from aeq_ros.nodes.tf_listener import TfListener
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseWithCovarianceStamped
-from rclpy.time import Time
 
-try:
-    from tf2_ros import Buffer, TransformListener
-except ImportError:  # not on the PyPI registries: the topic alone
-    Buffer = TransformListener = None
+TRANSFORM_TOLERANCE = 0.3  # seconds: nav2's costmap default
 
 
 class RobotPose:
     """Where the robot is, in the map's frame, or why that is not known."""
 
-    def __init__(self, node, topic: str, base_frame: str):
-        self.base_frame = base_frame
+    def __init__(self, node, topic: str, base_frame: str, buffer: Optional[TfBuffer] = None,
+                 tolerance: float = TRANSFORM_TOLERANCE):
+        self.base_frame, self.tolerance = base_frame, tolerance
         self.last: Optional[PoseInput] = None
         self.topic = node.resolve_topic_name(topic)
         self.subscription = node.create_subscription(PoseWithCovarianceStamped, topic,
                                                      self._on_pose, LATCHED)
-        self.buffer = Buffer() if Buffer is not None else None
-        self.listener = TransformListener(self.buffer, node) if Buffer is not None else None
+        # A buffer of its own unless one is shared (the costmap's); then the owner feeds it.
+        self.buffer = buffer if buffer is not None else TfBuffer()
+        self.listener = TfListener(node, self.buffer) if buffer is None else None
 
     def close(self, node) -> None:
         """Remove the subscriptions (the node's cleanup)."""
         node.destroy_subscription(self.subscription)
         if self.listener is not None:
-            self.listener.unregister()
+            self.listener.close()
 
     def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
         self.last = pose_input(msg)
 
     def pose(self, map_frame: str) -> Tuple[Optional[PoseInput], str]:
         """Return where the robot is (None if unknown) and why that is unknown."""
-        if self.buffer is not None:
-            try:
-                where = self.buffer.lookup_transform(map_frame, self.base_frame, Time())
-                return PoseInput(where.transform.translation.x, where.transform.translation.y,
-                                 map_frame), ''
-            except Exception as error:  # noqa: B902 (tf2's lookup errors; the topic may have it)
-                tf_problem = f'TF has no {map_frame} to {self.base_frame}: {error}; '
-        else:
-            tf_problem = 'tf2_ros is not installed; '
+        try:
+            where = robot_pose(self.buffer, map_frame, self.base_frame, self.tolerance)
+            return PoseInput(where.x, where.y, map_frame), ''
+        except TransformError as error:
+            tf_problem = f'TF has no {map_frame} to {self.base_frame}: {error.nav2_message()}; '
         if self.last is None:
             return None, (f'{tf_problem}no robot pose on {self.topic} yet (use_start false '
                           'needs one)')
