@@ -250,6 +250,41 @@ def build_planning_grid(values_bottom_up: np.ndarray, resolution: float,
                         costs)
 
 
+# nav2's costmap values (nav2_costmap_2d/cost_values.hpp). Its free-space costs, 0..252, are
+# the project's 0..MAX_COST: MAX_COST is nav2's MAX_NON_OBSTACLE.
+INSCRIBED_INFLATED_OBSTACLE = 253
+LETHAL_OBSTACLE = 254
+NO_INFORMATION = 255
+
+
+def planning_grid_from_costs(costs_bottom_up: np.ndarray, resolution: float,
+                             origin: Sequence[float], planning_resolution: float = 0.0,
+                             unknown_is_free: bool = False) -> PlanningGrid:
+    """
+    Build the planning grid of a nav2 costmap (uint8 values, row 0 at the origin).
+
+    The costmap is already inflated: a cell is blocked where its cost is at least
+    INSCRIBED_INFLATED_OBSTACLE, unknown (NO_INFORMATION) included unless ``unknown_is_free``
+    (then it costs 0, as nav2's planners with allow_unknown see it). The other cells keep their
+    cost, 0..MAX_COST. Coarsened as :func:`build_planning_grid` does.
+    """
+    costs = np.asarray(costs_bottom_up)
+    if costs.ndim != 2 or costs.dtype != np.uint8:
+        raise ValueError(f'a costmap is a 2-D uint8 array, not {costs.ndim}-D {costs.dtype}')
+    unknown = costs == NO_INFORMATION
+    blocked = costs >= INSCRIBED_INFLATED_OBSTACLE
+    if unknown_is_free:
+        blocked &= ~unknown
+    free_costs = np.where(blocked | unknown, 0, costs).astype(np.uint8)
+    factor = coarsening_factor(resolution, planning_resolution)
+    coarse = coarsen(blocked, factor, outside_blocked=not unknown_is_free)
+    geometry = GridGeometry(resolution * factor, float(origin[0]), float(origin[1]),
+                            float(origin[2]) if len(origin) > 2 else 0.0,
+                            int(coarse.shape[0]), int(coarse.shape[1]))
+    return PlanningGrid(np.ascontiguousarray(coarse[::-1]), geometry, factor, 0.0,
+                        np.ascontiguousarray(coarsen_costs(free_costs, factor)[::-1]))
+
+
 def inflation_costs(squared: np.ndarray, resolution: float, robot_radius: float,
                     inflation_radius: float, cost_scaling_factor: float) -> np.ndarray:
     """

@@ -34,7 +34,8 @@ from aeq_ros.core.endpoints import (endpoints_grid, frame_problem, NO_VALID_PATH
                                     TIMEOUT)
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.learners import EpisodeResult, Trainer, travel_costs
-from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
+from aeq_ros.core.planning_grid import (build_planning_grid, GridGeometry,
+                                        planning_grid_from_costs, PlanningGrid)
 from aeq_ros.core.search import least_cost_path, shortest_path_length
 import numpy as np
 
@@ -49,6 +50,7 @@ class MapInput:
     values: np.ndarray
     geometry: GridGeometry
     frame_id: str
+    costs: Optional[np.ndarray] = None  # nav2 costmap values (uint8, row 0 at the origin)
 
 
 @dataclass(frozen=True)
@@ -165,11 +167,16 @@ class PlanningSession:
                 self._planning_key[1] != settings:
             origin = (map_input.geometry.origin_x, map_input.geometry.origin_y,
                       map_input.geometry.origin_yaw)
-            self.planning = build_planning_grid(
-                map_input.values, map_input.geometry.resolution, origin, config.robot_radius,
-                config.planning_resolution, config.unknown_is_free,
-                self.node_config.occupied_from, config.inflation_radius,
-                config.cost_scaling_factor)
+            if map_input.costs is not None:  # a costmap: already inflated
+                self.planning = planning_grid_from_costs(
+                    map_input.costs, map_input.geometry.resolution, origin,
+                    config.planning_resolution, config.unknown_is_free)
+            else:
+                self.planning = build_planning_grid(
+                    map_input.values, map_input.geometry.resolution, origin,
+                    config.robot_radius, config.planning_resolution, config.unknown_is_free,
+                    self.node_config.occupied_from, config.inflation_radius,
+                    config.cost_scaling_factor)
             self._planning_key = key
         self.blocked, self.geometry = self.planning.blocked, self.planning.geometry
         self.frame_id = map_input.frame_id

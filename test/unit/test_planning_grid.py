@@ -22,7 +22,8 @@ from aeq_ros.core.endpoints import PlanError
 from aeq_ros.core.grid import Grid
 from aeq_ros.core.planning_grid import (
     build_planning_grid, clearance, coarsen, coarsening_factor, GridGeometry, inflate,
-    occupied_cells, squared_distances)
+    INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION, occupied_cells,
+    planning_grid_from_costs, squared_distances)
 from aeq_ros.core.search import shortest_path
 from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
 import numpy as np
@@ -189,3 +190,26 @@ def test_the_same_cells_in_another_geometry_start_a_new_run():
     other_frame = MapInput(values, map_input.geometry, 'world')
     made.set_inputs(other_frame, PoseInput(0.12, 0.12, ''), PoseInput(0.82, 0.82, ''))
     assert not made.unchanged()
+
+
+def test_a_costmaps_planning_grid_blocks_from_inscribed_and_keeps_the_free_costs():
+    costs = np.array([[0, 10, 252, INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE,
+                       NO_INFORMATION]], dtype=np.uint8)
+    grid = planning_grid_from_costs(costs, 0.05, (1.0, 2.0, 0.0))
+    assert grid.blocked.tolist() == [[False, False, False, True, True, True]]
+    assert grid.costs.tolist() == [[0, 10, 252, 0, 0, 0]]
+    assert (grid.geometry.origin_x, grid.geometry.origin_y) == (1.0, 2.0)
+    allowed = planning_grid_from_costs(costs, 0.05, (0.0, 0.0), unknown_is_free=True)
+    assert allowed.blocked.tolist() == [[False, False, False, True, True, False]]
+
+
+def test_a_costmaps_planning_grid_is_top_row_first_and_coarsened_dearest():
+    costs = np.zeros((4, 4), dtype=np.uint8)  # row 0 at the origin: the bottom one
+    costs[0, 0] = LETHAL_OBSTACLE
+    costs[3, 3] = 100
+    grid = planning_grid_from_costs(costs, 0.05, (0.0, 0.0), planning_resolution=0.1)
+    assert grid.factor == 2 and grid.geometry.resolution == pytest.approx(0.1)
+    assert grid.blocked.tolist() == [[False, False], [True, False]]
+    assert grid.costs.tolist() == [[0, 100], [0, 0]]
+    with pytest.raises(ValueError, match='2-D uint8'):
+        planning_grid_from_costs(costs.astype(np.int8), 0.05, (0.0, 0.0))

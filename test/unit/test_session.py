@@ -113,3 +113,15 @@ def test_a_new_map_at_a_freed_maps_address_is_planned_on_afresh():
             break
     made.set_inputs(second, None, None)
     assert made.blocked.tolist() == [[False, True, False]]
+
+
+def test_a_map_input_with_costs_is_planned_on_as_the_costmap_says():
+    made = session()
+    geometry = GridGeometry(1.0, 0.0, 0.0, 0.0, 1, 4)
+    values = np.zeros((1, 4), dtype=np.int8)  # the map says free; the costmap knows better
+    costs = np.array([[0, 254, 120, 253]], dtype=np.uint8)
+    made.set_inputs(MapInput(values, geometry, 'map', costs), None, None)
+    assert made.blocked.tolist() == [[False, True, False, True]]
+    assert made.planning.costs.tolist() == [[0, 0, 120, 0]]
+    made.set_inputs(MapInput(values, geometry, 'map'), None, None)  # no costs: the map
+    assert not made.blocked.any()
