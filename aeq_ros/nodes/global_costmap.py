@@ -27,11 +27,12 @@ each LaserScan of ``observation_sources`` (sensor data QoS), updates at ``update
 
 import threading
 
+from aeq_ros.core.config import LearnerNodeConfig
 from aeq_ros.core.costmap import CostmapSettings, GlobalCostmap, layers_of, PLUGINS
 from aeq_ros.core.tf_buffer import robot_pose, TfBuffer, TransformError
 from aeq_ros.messages.costmaps import costmap_msg, costmap_occupancy, scan_in_frame
 from aeq_ros.messages.geometry import geometry_of
-from aeq_ros.messages.maps import occupancy_values_bottom_up
+from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
 from aeq_ros.parameters import declare_settings
 from aeq_ros.topics import LATCHED
 from nav2_msgs.msg import Costmap
@@ -97,14 +98,15 @@ class GlobalCostmapNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state) -> TransitionCallbackReturn:
-        self.timers = [self.create_timer(1.0 / self.settings.update_frequency, self.update),
-                       self.create_timer(1.0 / self.settings.publish_frequency, self.publish)]
+        self.update_timers = [
+            self.create_timer(1.0 / self.settings.update_frequency, self.update),
+            self.create_timer(1.0 / self.settings.publish_frequency, self.publish)]
         return super().on_activate(state)
 
     def on_deactivate(self, state) -> TransitionCallbackReturn:
-        for timer in getattr(self, 'timers', []):
+        for timer in getattr(self, 'update_timers', []):
             self.destroy_timer(timer)
-        self.timers = []
+        self.update_timers = []
         return super().on_deactivate(state)
 
     def on_cleanup(self, state) -> TransitionCallbackReturn:
@@ -119,6 +121,9 @@ class GlobalCostmapNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_map(self, msg: OccupancyGrid) -> None:
+        problem = map_problem(msg, LearnerNodeConfig().max_cells)
+        if problem:  # the last good map stays
+            return self.get_logger().error(f'map refused: {problem}')
         with self.lock:
             self.costmap.set_map(occupancy_values_bottom_up(msg), geometry_of(msg.info))
         self.changed()

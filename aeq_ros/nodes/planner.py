@@ -28,16 +28,16 @@ from aeq_ros.core.endpoints import UNKNOWN
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.planner import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
                                   PlannerTrainingConfig)
-from aeq_ros.core.session import MapInput, PlanningSession
-from aeq_ros.messages.geometry import geometry_of, path_to_msg, pose_input
-from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
+from aeq_ros.core.session import PlanningSession
+from aeq_ros.messages.geometry import path_to_msg
 from aeq_ros.nodes.bond_link import BondLink
 from aeq_ros.nodes.entry import main_of
+from aeq_ros.nodes.planner_calls import PlannerCalls
 from aeq_ros.nodes.robot_pose import RobotPose
 from aeq_ros.parameters import current_settings, declare_settings, SettingsError
-from aeq_ros.topics import LATCHED, publish_while_up
+from aeq_ros.topics import publish_while_up
 from nav2_msgs.action import ComputePathToPose
-from nav_msgs.msg import OccupancyGrid, Path
+from nav_msgs.msg import Path
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
@@ -55,7 +55,7 @@ class Planner(LifecycleNode):
         self.settings = declare_settings(self, PlannerConfig)
         self.node_config = LearnerNodeConfig(warm_start=False)
         self.active, self.map_input, self.bond = False, None, None
-        self.server = self.robot = self.map_subscription = None
+        self.server = self.robot = self.calls = None
         self.order = GoalOrder()
 
     def on_configure(self, state) -> TransitionCallbackReturn:
@@ -67,9 +67,9 @@ class Planner(LifecycleNode):
             return TransitionCallbackReturn.FAILURE
         self.session, self.last_path = PlanningSession(self.training, self.node_config), None
         warm_up()  # load the compiled kernel now, not at the first goal
-        self.map_subscription = self.create_subscription(OccupancyGrid, 'map', self.on_map,
-                                                         LATCHED)
-        self.robot = RobotPose(self, self.settings.pose_topic, self.settings.robot_base_frame)
+        self.calls = PlannerCalls(self)  # the costmap (map input), TF, the other calls
+        self.robot = RobotPose(self, self.settings.pose_topic, self.settings.robot_base_frame,
+                               self.calls.buffer)
         self.plan_pub = self.create_publisher(Path, 'plan', 1)
         self.server = ActionServer(
             self, ComputePathToPose, 'compute_path_to_pose', self.execute,
@@ -80,6 +80,7 @@ class Planner(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state) -> TransitionCallbackReturn:
+        self.calls.transition('activate')
         self.active = True
         period = self.settings.bond_heartbeat_period
         if period > 0:  # nav2's server side: its own heartbeat timeout disabled
@@ -90,6 +91,7 @@ class Planner(LifecycleNode):
         return super().on_activate(state)
 
     def on_deactivate(self, state) -> TransitionCallbackReturn:
+        self.calls.transition('deactivate')
         self.active = False
         self.order.arrive(None)  # the goal that plans stops at its next check
         if self.bond is not None:
@@ -100,23 +102,16 @@ class Planner(LifecycleNode):
     def on_cleanup(self, state) -> TransitionCallbackReturn:
         if self.server is not None:
             self.server.destroy()
-            self.destroy_subscription(self.map_subscription)
+            self.calls.close()
             self.robot.close(self)
             self.destroy_publisher(self.plan_pub)
-        self.server = self.robot = self.map_subscription = self.map_input = None
+        self.server = self.robot = self.calls = self.map_input = None
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state) -> TransitionCallbackReturn:
         if self.active:
             self.on_deactivate(state)
         return self.on_cleanup(state)
-
-    def on_map(self, msg: OccupancyGrid) -> None:
-        problem = map_problem(msg, self.node_config.max_cells)
-        if problem:  # the last good map stays
-            return self.get_logger().error(f'map refused: {problem}')
-        self.map_input = MapInput(occupancy_values_bottom_up(msg),
-                                  geometry_of(msg.info), msg.header.frame_id)
 
     def on_goal(self, request) -> GoalResponse:
         if not self.active:
@@ -146,7 +141,9 @@ class Planner(LifecycleNode):
             result.error_code = getattr(Result, answer.code)  # nav2's number for the name
         elif not answer.stopped:
             result.path = self.path_of(answer.cells)
+            self.calls.face_goal(result.path, goal.goal)
         result.planning_time = (self.get_clock().now() - began).to_msg()
+        self.calls.warn_if_slow((self.get_clock().now() - began).nanoseconds * 1e-9)
         if answer.stopped == CANCELED:
             goal_handle.canceled()
         elif answer.code or answer.stopped:  # preempted: nav2 aborts it with no error code
@@ -168,10 +165,13 @@ class Planner(LifecycleNode):
         return self.last_path[1]
 
     def answer(self, goal_handle, goal) -> PlanAnswer:
-        map_input, start, why = self.map_input, pose_input(goal.start), ''
+        map_input = self.map_input
+        frame = map_input.frame_id if map_input else 'map'
+        start, why = self.calls.in_map_frame(goal.start, frame), ''
         if not goal.use_start:  # the robot's pose
-            start, why = self.robot.pose(map_input.frame_id if map_input else 'map')
-        return plan_goal(self.session, map_input, start, pose_input(goal.goal),
+            start, why = self.robot.pose(frame)
+        goal_pose = self.calls.in_map_frame(goal.goal, frame)  # moved with TF if need be
+        return plan_goal(self.session, map_input, start, goal_pose,
                          lambda: self.order.stop_reason(goal_handle,
                                                         goal_handle.is_cancel_requested),
                          (goal.planner_id, self.settings.planner_id), why)

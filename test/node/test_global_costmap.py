@@ -27,6 +27,7 @@ from nav2_msgs.msg import Costmap
 from nav2_msgs.srv import ClearEntireCostmap, GetCostmap
 from nav_msgs.msg import OccupancyGrid
 import numpy as np
+from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
 from tf2_msgs.msg import TFMessage
@@ -70,8 +71,8 @@ def test_a_scan_marks_the_costmap_and_clear_entirely_removes_it(graph):
                      on_update=lambda *given: updates.append(given))
     TfListener(node, buffer)
     assert "plugin 'voxel_layer'" in graph.output()  # warned, not fatal
-    node.trigger_configure()
-    node.trigger_activate()
+    assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS
+    assert node.trigger_activate() == TransitionCallbackReturn.SUCCESS
     client = graph.client()
     grids = client.subscribe(OccupancyGrid, '/global_costmap/costmap', LATCHED)
     raws = client.subscribe(Costmap, '/global_costmap/costmap_raw', LATCHED)
@@ -112,3 +113,5 @@ def test_a_scan_marks_the_costmap_and_clear_entirely_removes_it(graph):
     got = answer.result().map
     assert (got.metadata.size_x, got.metadata.size_y, got.header.frame_id) == (60, 40, 'map')
     assert got.data[20 * 60 + 35] == 0
+    assert node.trigger_deactivate() == TransitionCallbackReturn.SUCCESS
+    assert node.trigger_cleanup() == TransitionCallbackReturn.SUCCESS
