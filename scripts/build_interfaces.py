@@ -22,9 +22,9 @@ ComputePathToPose and ComputePathThroughPoses, its costmap services and messages
 definitions, so the same type hashes as nav2's), bond's Constants and Status, and tf2_msgs'
 TFMessage. Each is configured, built and installed with CMake into the prefix of the
 interpreter that runs this script (the venv, where the wheels put ament_cmake and rosidl), all
-side by side. Exit status 0: built; 1:
-it failed, and the log's end is shown; 2: something needed is missing, and what is said. A real
-Jazzy install needs none of this: its nav2_msgs, bond and tf2_msgs are used (package.xml depends on them).
+side by side. Exit status 0: built; 1: it failed, and the log's end is shown; 2: something
+needed is missing, and what is said. A real Jazzy install needs none of this: its nav2_msgs,
+bond and tf2_msgs are used (package.xml depends on them).
 """
 
 import argparse

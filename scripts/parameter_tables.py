@@ -45,12 +45,12 @@ SECTIONS = (
     ('planner_server', PlannerConfig, 'the planner (docs/nav2.md), read at configure; it also '
      "has the learner's training settings, all read at configure, with these defaults: " +
      ', '.join(f'{name} {value!r}' for name, value in PLANNER_TRAINING.items())),
-    ('planner_server', PlanCallsConfig, "the planner_server calls beside compute_path_to_pose "
-     "(nav2's names), read at configure"),
-    ('global_costmap', CostmapSettings, "the global costmap the planner owns (nav2's names and "
-     "defaults; nav2_params.yaml's global_costmap section), read at start-up; its layers are "
-     "nav2's namespaces under plugins (static_layer, obstacle_layer with observation_sources, "
-     'inflation_layer), docs/nav2.md'),
+    ('planner_server', PlanCallsConfig, 'the planner_server calls beside '
+     'compute_path_to_pose (nav2 names), read at configure'),
+    ('global_costmap', CostmapSettings, 'the global costmap the planner owns (nav2 names and '
+     'defaults: the global_costmap section of nav2_params.yaml), read at start-up; its layers '
+     'are nav2 namespaces under plugins (static_layer, obstacle_layer with its '
+     'observation_sources, inflation_layer), docs/nav2.md'),
 )
 
 

@@ -103,9 +103,10 @@ def corridor(length=3):
 class NodeProcess:
     """A node started as its own process (``python -m aeq_ros.nodes NAME``), output to a file."""
 
-    def __init__(self, name, parameters=None, namespace=None, log_dir='.', module=None):
+    def __init__(self, name, parameters=None, namespace=None, log_dir='.', module=None,
+                 params_file=None):
         arguments = [sys.executable, '-m', *([module] if module else ['aeq_ros.nodes', name]),
-                     '--ros-args']
+                     '--ros-args', *(['--params-file', params_file] if params_file else [])]
         for key, value in (parameters or {}).items():
             arguments += ['-p', f'{key}:={value}']
         if namespace:
@@ -152,8 +153,8 @@ def start_node(request, tmp_path):
         return
     started = []
 
-    def start(name, parameters=None, namespace=None, module=None):
-        node = NodeProcess(name, parameters, namespace, str(tmp_path), module)
+    def start(name, parameters=None, namespace=None, module=None, params_file=None):
+        node = NodeProcess(name, parameters, namespace, str(tmp_path), module, params_file)
         started.append(node)
         return node
 

@@ -85,7 +85,9 @@ class StaticSettings:
     map_topic: str = 'map'
 
 
-PLUGINS = ['static_layer', 'obstacle_layer', 'inflation_layer']  # nav2_params.yaml's
+PLUGINS = ['static_layer', 'obstacle_layer', 'inflation_layer']  # nav2's default layers
+# The plugin of each default layer when ``plugins`` is not given (Costmap2DROS's defaults).
+DEFAULT_TYPES = dict(zip(PLUGINS, KNOWN_PLUGINS))
 SOURCE_FIELDS = ('topic', 'sensor_frame', 'data_type', 'marking', 'clearing',
                  'obstacle_max_range', 'obstacle_min_range', 'raytrace_max_range',
                  'raytrace_min_range')
@@ -111,9 +113,10 @@ def layers_of(plugins: Sequence[str], read: Callable[[str, Any], Any]) -> Layers
     """
     static, sources, inflation, warnings = None, [], None, []
     for name in plugins:
-        kind = KNOWN_PLUGINS.get(read(f'{name}.plugin', ''))
+        plugin = read(f'{name}.plugin', DEFAULT_TYPES.get(name, ''))
+        kind = KNOWN_PLUGINS.get(plugin)
         if kind is None:
-            warnings.append(f'plugin {name!r} ({read(f"{name}.plugin", "")!r}) is not one of '
+            warnings.append(f'plugin {name!r} ({plugin!r}) is not one of '
                             f'{", ".join(KNOWN_PLUGINS)}: left out')
             continue
         if not read(f'{name}.enabled', True):

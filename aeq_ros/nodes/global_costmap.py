@@ -141,6 +141,11 @@ class GlobalCostmapNode(LifecycleNode):
                                                    self.settings.transform_tolerance,
                                                    source.sensor_frame)
                 except TransformError as error:
+                    if error.kind == 'extrapolation' and 'future' in str(error):
+                        # Its transform has not come yet: kept for the next update unless a
+                        # newer scan comes first (nav2's tf2 message filter waits likewise).
+                        self.scans.setdefault(source.name, (source, scan))
+                        continue
                     self.get_logger().warn(f'{source.name} dropped: {error.nav2_message()}',
                                            throttle_duration_sec=5.0)
                     continue
@@ -174,6 +179,7 @@ class GlobalCostmapNode(LifecycleNode):
             return response
         with self.lock:
             self.costmap.clear()
+            self.scans = {}  # a scan taken before the clear is not marked after it
         self.changed()
         return response
 

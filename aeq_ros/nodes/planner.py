@@ -26,6 +26,7 @@ from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
 from aeq_ros.core.config import LearnerNodeConfig
 from aeq_ros.core.endpoints import UNKNOWN
 from aeq_ros.core.learners import warm_up
+from aeq_ros.core.plan_calls import PlanCallsConfig
 from aeq_ros.core.planner import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
                                   PlannerTrainingConfig)
 from aeq_ros.core.session import PlanningSession
@@ -53,6 +54,7 @@ class Planner(LifecycleNode):
         super().__init__('planner_server', **kwargs)
         self.training = declare_settings(self, PlannerTrainingConfig)
         self.settings = declare_settings(self, PlannerConfig)
+        declare_settings(self, PlanCallsConfig)  # read by PlannerCalls at configure
         self.node_config = LearnerNodeConfig(warm_start=False)
         self.active, self.map_input, self.bond = False, None, None
         self.server = self.robot = self.calls = None

@@ -29,7 +29,7 @@ from aeq_ros.core.tf_buffer import Pose2D, robot_pose, TfBuffer, transform_pose,
 from aeq_ros.messages.geometry import path_to_msg, pose_input, quaternion_to_yaw
 from aeq_ros.nodes.global_costmap import GlobalCostmapNode
 from aeq_ros.nodes.tf_listener import stamp_seconds, TfListener
-from aeq_ros.parameters import declare_settings
+from aeq_ros.parameters import current_settings
 from nav2_msgs.action import ComputePathThroughPoses
 from nav2_msgs.srv import IsPathValid
 from rclpy.action import ActionServer, CancelResponse
@@ -43,8 +43,7 @@ class PlannerCalls:
 
     def __init__(self, planner):
         self.planner, self.buffer = planner, TfBuffer()
-        self.settings = declare_settings(planner, PlanCallsConfig) if not \
-            planner.has_parameter('expected_planner_frequency') else self.settings_now()
+        self.settings = current_settings(planner, PlanCallsConfig)
         self.listener = TfListener(planner, self.buffer)
         self.costmap = GlobalCostmapNode(planner.get_namespace().rstrip('/'), self.buffer,
                                          self.on_costmap, context=planner.context)
@@ -56,11 +55,6 @@ class PlannerCalls:
             handle_accepted_callback=planner.on_accepted,
             callback_group=ReentrantCallbackGroup())
         self.valid = planner.create_service(IsPathValid, 'is_path_valid', self.is_path_valid)
-
-    def settings_now(self) -> PlanCallsConfig:
-        """Return the settings as the parameters now say (a configure after a cleanup)."""
-        return PlanCallsConfig(**{name: self.planner.get_parameter(name).value
-                                  for name in PlanCallsConfig.__dataclass_fields__})
 
     def on_costmap(self, values, geometry, frame_id: str, costs) -> None:
         self.planner.map_input = MapInput(values, geometry, frame_id, costs)

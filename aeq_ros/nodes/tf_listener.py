@@ -21,6 +21,7 @@ tf2's. A transform the buffer refuses is logged and dropped; the others of its m
 """
 
 from aeq_ros.core.tf_buffer import TfBuffer, Transform
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from tf2_msgs.msg import TFMessage
 
@@ -40,6 +41,9 @@ class TfListener:
 
     def __init__(self, node, buffer: TfBuffer, callback_group=None):
         self.node, self.buffer = node, buffer
+        # A group of its own (tf2's listener has a thread of its own): a busy node's default
+        # group must not hold back the transforms its scans and goals wait for.
+        callback_group = callback_group or MutuallyExclusiveCallbackGroup()
         self.subscriptions = [
             node.create_subscription(TFMessage, '/tf', lambda msg: self._on(msg, False),
                                      TF_QOS, callback_group=callback_group),
