@@ -15,8 +15,9 @@
 """
 A drop-in for nav2's planner_server: a lifecycle node serving ComputePathToPose by learning.
 
-Named planner_server; configure subscribes ``map`` (as nav2's static layer: reliable, transient
-local) and the robot's pose, and creates the ``compute_path_to_pose`` action server; activate
+Named planner_server; configure creates its global costmap (nodes.planner_calls: the map input,
+TF and the other calls) and subscribes the robot's pose, and creates the
+``compute_path_to_pose`` action server; activate
 lets it take goals and starts the bond with nav2's lifecycle_manager; deactivate stops the goal
 that plans and breaks the bond; cleanup and shutdown remove it all. aeq_ros.core.planner decides
 each goal's answer (docs/nav2.md).
