@@ -18,11 +18,12 @@ The planner in a nav2 stack: bt_navigator's calls over real DDS, the robot's pos
 The planner process reads nav2_bringup's jazzy nav2_params.yaml (test/data, its planner_server
 and global_costmap sections unchanged) and is brought up as nav2's lifecycle_manager does
 (configure, activate, bond). The test then plays bt_navigator and a robot: map -> odom ->
-base_link on /tf, ComputePathToPose with use_start false while the robot follows each plan, a
-LaserScan from base_link that shows a box on the path (the next plan goes around it),
-clear_entirely_global_costmap (the box goes), ComputePathThroughPoses through two poses and
-IsPathValid on the plan made before the box. Each plan is least-cost on the costmap it was
-planned on (core.search.least_cost_path on the costmap_raw of that moment).
+base_link on /tf (odom moving), ComputePathToPose with use_start false while the robot follows
+each plan, a goal stamped in odom, a LaserScan from base_link that shows a box on the path
+(the next plan goes around it), clear_entirely_global_costmap (the box goes),
+ComputePathThroughPoses through two poses and IsPathValid on the plan made before the box.
+Each plan is least-cost on the costmap it was planned on (core.search.least_cost_path on the
+costmap_raw of that moment).
 """
 
 import math
@@ -59,7 +60,6 @@ PARAMS = os.path.join(REPO, 'test', 'data', 'nav2_params_jazzy.yaml')
 RESOLUTION = 0.05
 ROOM = np.zeros((60, 120), dtype=np.int8)  # 6 m x 3 m, row 0 at the origin, walls around
 ROOM[[0, -1], :] = ROOM[:, [0, -1]] = 100
-ODOM = (0.5, 0.0)  # map -> odom
 GOAL = (5.0, 1.5)
 BOX = (3.0, 1.5)  # the box's centre, map frame; 0.3 m a side
 
@@ -73,10 +73,10 @@ def goal_pose(x, y, yaw=0.0):
 
 
 class Robot:
-    """A robot on /tf: odom fixed in the map, base_link moving in odom."""
+    """A robot on /tf: odom drifting in the map (localization), base_link moving in odom."""
 
     def __init__(self, test):
-        self.test, self.x, self.y = test, 1.0, 1.5
+        self.test, self.x, self.y, self.odom = test, 1.0, 1.5, (0.5, 0.0)
         self.tf = test.node.create_publisher(TFMessage, '/tf', 100)
         self.scans = test.node.create_publisher(LaserScan, '/scan', qos_profile_sensor_data)
 
@@ -90,8 +90,9 @@ class Robot:
     def publish(self, box=False):
         stamp = self.test.node.get_clock().now().to_msg()
         self.tf.publish(TFMessage(transforms=[
-            self.transform('map', 'odom', *ODOM, stamp),
-            self.transform('odom', 'base_link', self.x - ODOM[0], self.y - ODOM[1], stamp)]))
+            self.transform('map', 'odom', *self.odom, stamp),
+            self.transform('odom', 'base_link', self.x - self.odom[0], self.y - self.odom[1],
+                           stamp)]))
         if box:
             self.scans.publish(self.box_scan(stamp))
 
@@ -171,6 +172,16 @@ def test_bt_navigators_calls_with_the_pose_on_tf_a_box_seen_and_cleared(start_no
         plans.append(plan)
         ahead = plan.poses[min(8, len(plan.poses) - 1)].pose.position
         robot.x, robot.y = ahead.x, ahead.y
+        robot.odom = (robot.odom[0] + 0.03, robot.odom[1] - 0.02)  # odom moves in the map
+    # A goal stamped in odom is moved into the map's frame with TF.
+    robot.publish()
+    in_odom = goal_pose(GOAL[0] - robot.odom[0], GOAL[1] - robot.odom[1])
+    in_odom.header.frame_id = 'odom'
+    status, result = navigator.plan(in_odom)
+    assert result.error_code == 0, result.error_msg
+    last = result.path.poses[-1].pose.position
+    assert math.hypot(last.x - GOAL[0], last.y - GOAL[1]) < 0.1
+    assert result.path.header.frame_id == 'map'
     assert near_box(plans[-1])  # the straight way, where the box will be
     # The box, seen by the laser, comes into the costmap at its next update.
     test.wait_for(lambda: robot.publish(box=True) or box_blocked(raws[-1]), 30.0,
