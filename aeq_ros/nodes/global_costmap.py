@@ -56,7 +56,11 @@ class GlobalCostmapNode(LifecycleNode):
         self.on_update, self.lock = on_update, threading.Lock()
         self.settings = declare_settings(self, CostmapSettings)
         plugins = self.declare_parameter('plugins', PLUGINS).value
-        self.layers = layers_of(plugins, self._read)
+        self.problem = ''
+        try:
+            self.layers = layers_of(plugins, self._read)
+        except ValueError as error:  # refused at configure, with the reason
+            self.layers, self.problem = layers_of([], self._read), str(error)
         for warning in self.layers.warnings:
             self.get_logger().warn(warning)
         self.costmap, self.scans, self.pending, self.made = None, {}, None, []
@@ -71,11 +75,17 @@ class GlobalCostmapNode(LifecycleNode):
 
     def on_configure(self, state) -> TransitionCallbackReturn:
         static = self.layers.static
-        if static is None:
-            self.get_logger().error('cannot configure: the global costmap needs static_layer')
+        if static is None and not self.problem:
+            self.problem = 'the global costmap needs static_layer'
+        if not self.problem:
+            try:
+                self.costmap = GlobalCostmap(self.settings, self.layers.inflation,
+                                             self.layers.sources, static)
+            except ValueError as error:
+                self.problem = str(error)
+        if self.problem:
+            self.get_logger().error(f'cannot configure: {self.problem}')
             return TransitionCallbackReturn.FAILURE
-        self.costmap = GlobalCostmap(self.settings, self.layers.inflation, self.layers.sources,
-                                     static)
         self.made = [self.create_subscription(OccupancyGrid, self._topic(static.map_topic),
                                               self.on_map, LATCHED)]
         for source in self.layers.sources:

@@ -34,6 +34,7 @@ from nav2_msgs.action import ComputePathThroughPoses
 from nav2_msgs.srv import IsPathValid
 from rclpy.action import ActionServer, CancelResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.lifecycle import TransitionCallbackReturn
 
 ThroughResult = ComputePathThroughPoses.Result
 
@@ -48,7 +49,8 @@ class PlannerCalls:
         self.costmap = GlobalCostmapNode(planner.get_namespace().rstrip('/'), self.buffer,
                                          self.on_costmap, context=planner.context)
         planner.executor.add_node(self.costmap)
-        self.costmap.trigger_configure()
+        if self.costmap.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+            raise RuntimeError(f'the global costmap cannot configure: {self.costmap.problem}')
         self.server = ActionServer(
             planner, ComputePathThroughPoses, 'compute_path_through_poses', self.execute,
             goal_callback=planner.on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,

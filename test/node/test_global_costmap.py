@@ -106,7 +106,8 @@ def test_a_scan_marks_the_costmap_and_clear_entirely_removes_it(graph):
                                       '/global_costmap/clear_entirely_global_costmap')
     future = clear.call_async(ClearEntireCostmap.Request())
     client.wait_for(future.done, what='clear_entirely_global_costmap')
-    assert updates[-1][3][marked] == 0
+    # Scans still on their way when it cleared may mark it once more; none come after them.
+    client.wait_for(lambda: updates[-1][3][marked] == 0, what='the box cleared')
     getter = client.node.create_client(GetCostmap, '/global_costmap/get_costmap')
     answer = getter.call_async(GetCostmap.Request())
     client.wait_for(answer.done, what='get_costmap')
@@ -115,3 +116,14 @@ def test_a_scan_marks_the_costmap_and_clear_entirely_removes_it(graph):
     assert got.data[20 * 60 + 35] == 0
     assert node.trigger_deactivate() == TransitionCallbackReturn.SUCCESS
     assert node.trigger_cleanup() == TransitionCallbackReturn.SUCCESS
+
+
+def test_bad_layer_parameters_refuse_configure_with_the_reason(graph):
+    node = graph.add(GlobalCostmapNode, dict(PARAMETERS, **{
+        'inflation_layer.inflation_radius': 0.1}))  # below robot_radius 0.2
+    assert node.trigger_configure() == TransitionCallbackReturn.FAILURE
+    assert 'inflation_radius (0.1 m) is below' in graph.output()
+    source = graph.add(GlobalCostmapNode, dict(PARAMETERS, **{
+        'obstacle_layer.scan.data_type': 'PointCloud2'}), namespace='/other')
+    assert source.trigger_configure() == TransitionCallbackReturn.FAILURE
+    assert 'only LaserScan is read' in graph.output()
