@@ -27,6 +27,8 @@ import sys
 
 from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig, MonitorConfig,
                                  RecorderConfig, settings)
+from aeq_ros.core.costmap import CostmapSettings
+from aeq_ros.core.plan_calls import PlanCallsConfig
 from aeq_ros.core.planner import PLANNER_TRAINING, PlannerConfig
 
 PAGE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'docs',
@@ -45,6 +47,12 @@ SECTIONS = (
      'training settings, likewise, with the defaults of msg_configs/learner_real_maps.yaml '
      'and a time budget a goal: ' +
      ', '.join(f'{name} {value!r}' for name, value in PLANNER_TRAINING.items())),
+    ('planner_server', PlanCallsConfig, 'the planner_server calls beside '
+     'compute_path_to_pose (nav2 names), read at configure'),
+    ('global_costmap', CostmapSettings, 'the global costmap the planner owns (nav2 names and '
+     'defaults: the global_costmap section of nav2_params.yaml), read at start-up; its layers '
+     'are nav2 namespaces under plugins (static_layer, obstacle_layer with its '
+     'observation_sources, inflation_layer), docs/nav2.md'),
 )
 
 

@@ -75,6 +75,7 @@ class MapInput:
     values: np.ndarray
     geometry: GridGeometry
     frame_id: str
+    costs: Optional[np.ndarray] = None  # nav2 costmap values (uint8, row 0 at the origin)
 
 
 @dataclass(frozen=True)

@@ -35,7 +35,8 @@ from aeq_ros.core.endpoints import (endpoints_grid, frame_problem, NO_VALID_PATH
 from aeq_ros.core.grid import Cell, Grid
 from aeq_ros.core.inputs import MapInput, PoseInput  # noqa: F401 (callers import them here)
 from aeq_ros.core.learners import EpisodeResult, new_trainer, Trainer, travel_costs
-from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, PlanningGrid
+from aeq_ros.core.planning_grid import (build_planning_grid, GridGeometry,
+                                        planning_grid_from_costs, PlanningGrid)
 from aeq_ros.core.planning_grid_update import update_planning_grid
 from aeq_ros.core.search import component_labels, least_cost_path, shortest_path_length
 from aeq_ros.core.tree_trainer import TreeMemory
@@ -159,7 +160,12 @@ class PlanningSession:
             origin = (map_input.geometry.origin_x, map_input.geometry.origin_y,
                       map_input.geometry.origin_yaw)
             arguments = (map_input.geometry.resolution, origin) + settings
-            if previous is not None and previous[1] == settings and \
+            if map_input.costs is not None:  # a costmap: already inflated
+                self.planning = planning_grid_from_costs(
+                    map_input.costs, map_input.geometry.resolution, origin,
+                    config.planning_resolution, config.unknown_is_free)
+            elif previous is not None and previous[1] == settings and \
+                    previous[0].costs is None and \
                     previous[0].geometry == map_input.geometry and \
                     previous[0].values.shape == map_input.values.shape:
                 # The same place mapped again (SLAM, a new obstacle): update where it changed.

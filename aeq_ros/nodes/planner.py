@@ -15,11 +15,12 @@
 """
 A drop-in for nav2's planner_server: a lifecycle node serving ComputePathToPose by learning.
 
-Named planner_server; configure subscribes ``map`` (as nav2's static layer: reliable, transient
-local) and the robot's pose, and creates the ``compute_path_to_pose`` action server (once: it
-stays, rejecting goals unless active, so that no result is lost with it); activate lets it take
-goals and starts the bond with nav2's lifecycle_manager; deactivate, cleanup and shutdown abort
-the goals in flight with the reason and break the bond. Every ChangeState is answered and every
+Named planner_server; configure creates its global costmap (nodes.planner_calls: the map
+input, TF and the other calls) and subscribes the robot's pose, and creates the
+``compute_path_to_pose`` action server (once: it stays, rejecting goals unless active, so that
+no result is lost with it); activate lets it take goals and starts the bond with nav2's
+lifecycle_manager; deactivate, cleanup and shutdown abort the goals in flight with the reason
+and break the bond. Every ChangeState is answered and every
 failing transition says why (nodes/lifecycle.py). aeq_ros.core.planner decides which goal plans
 and each goal's answer (docs/nav2.md).
 """
@@ -27,19 +28,20 @@ and each goal's answer (docs/nav2.md).
 from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
 from aeq_ros.core.config import LearnerNodeConfig
 from aeq_ros.core.endpoints import UNKNOWN
+from aeq_ros.core.plan_calls import PlanCallsConfig
 from aeq_ros.core.planner import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
                                   PlannerTrainingConfig, warm_up_for)
-from aeq_ros.core.session import MapInput, PlanningSession
-from aeq_ros.messages.geometry import geometry_of, PlanMessages, pose_input
-from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
+from aeq_ros.core.session import PlanningSession
+from aeq_ros.messages.geometry import PlanMessages
 from aeq_ros.nodes.bond_link import BondLink
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.nodes.lifecycle import AnsweringLifecycleNode
+from aeq_ros.nodes.planner_calls import PlannerCalls
 from aeq_ros.nodes.robot_pose import pose_topic_problem, RobotPose
 from aeq_ros.parameters import SettingsNode
-from aeq_ros.topics import LATCHED, publish_while_up
+from aeq_ros.topics import publish_while_up
 from nav2_msgs.action import ComputePathToPose
-from nav_msgs.msg import OccupancyGrid, Path
+from nav_msgs.msg import Path
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
@@ -59,10 +61,11 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
 
     def __init__(self, **kwargs):
         super().__init__('planner_server', **kwargs)
-        self.declare_all_settings(training=PlannerTrainingConfig, settings=PlannerConfig)
+        self.declare_all_settings(training=PlannerTrainingConfig, settings=PlannerConfig,
+                                  calls_settings=PlanCallsConfig)  # read by PlannerCalls
         self.node_config = LearnerNodeConfig(warm_start=False)
         self.active, self.map_input, self.map_refused, self.bond = False, None, '', None
-        self.server = self.robot = self.map_subscription = None
+        self.server = self.robot = self.calls = None
         self.order = GoalOrder()
         self.plan_ready = self.create_guard_condition(self.publish_plan)
 
@@ -81,9 +84,9 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
         self.session, self.last_path = PlanningSession(self.training, self.node_config), None
         self.plans, self.plan_to_publish = PlanMessages(), None
         warm_up_for(self.training)  # compile (or load) what goals run now, not at the first
-        self.map_subscription = self.create_subscription(OccupancyGrid, 'map', self.on_map,
-                                                         LATCHED)
-        self.robot = RobotPose(self, self.settings.pose_topic, self.settings.robot_base_frame)
+        self.calls = PlannerCalls(self)  # the costmap (the map input), TF, the other calls
+        self.robot = RobotPose(self, self.settings.pose_topic, self.settings.robot_base_frame,
+                               self.calls.buffer)
         self.plan_pub = self.create_publisher(Path, 'plan', 1)
         if self.server is None:
             self.server = ActionServer(
@@ -102,6 +105,7 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
             self.get_logger().info(f'bond {self.get_name()!r} to the lifecycle manager, '
                                    f'heartbeat every {period:g} s (nav2 expects one within '
                                    f'its bond_timeout, {DEFAULT_HEARTBEAT_TIMEOUT:g} s)')
+        self.calls.transition('activate')
         self.order.reopen()
         self.active = True
         return super().on_activate(state)
@@ -120,28 +124,20 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
 
     def on_deactivate(self, state) -> TransitionCallbackReturn:
         self.stop_goals('aborted: the planner was deactivated')
+        self.calls.transition('deactivate')
         return super().on_deactivate(state)
 
     def on_cleanup(self, state) -> TransitionCallbackReturn:
         if self.robot is not None:
-            self.destroy_subscription(self.map_subscription)
+            self.calls.close()
             self.robot.close(self)
             self.destroy_publisher(self.plan_pub)
-        self.robot = self.map_subscription = self.map_input = None
+        self.robot = self.calls = self.map_input = None
         return SUCCESS
 
     def on_shutdown(self, state) -> TransitionCallbackReturn:
         self.stop_goals('aborted: the planner is shutting down')
         return self.on_cleanup(state)
-
-    def on_map(self, msg: OccupancyGrid) -> None:
-        problem = map_problem(msg, self.settings.max_cells)
-        if problem:  # the last good map stays; a goal without one is told why
-            self.map_refused = f'the map on {self.map_subscription.topic_name} was refused: ' \
-                f'{problem}'
-            return self.get_logger().error(f'map refused: {problem}')
-        self.map_input = MapInput(occupancy_values_bottom_up(msg),
-                                  geometry_of(msg.info), msg.header.frame_id)
 
     def on_goal(self, request) -> GoalResponse:
         if not self.active:
@@ -166,10 +162,12 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
             result.error_code = getattr(Result, answer.code)  # nav2's number for the name
         elif not answer.stopped:
             result.path, new_plan = self.path_of(answer.cells)
+            self.calls.face_goal(result.path, goal_handle.request.goal)
             if answer.learned:
                 self.get_logger().info(f'goal answered from what was learned in '
                                        f'{answer.seconds * 1e3:.1f} ms')
         result.planning_time = (self.get_clock().now() - began).to_msg()
+        self.calls.warn_if_slow((self.get_clock().now() - began).nanoseconds * 1e-9)
         if answer.stopped == CANCELED:
             goal_handle.canceled()
         elif answer.code or answer.stopped:  # preempted: nav2 aborts it with no error code
@@ -204,8 +202,11 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
 
     def answer(self, goal_handle, goal) -> PlanAnswer:
         frame = self.map_input.frame_id if self.map_input else 'map'
-        start, why = (pose_input(goal.start), '') if goal.use_start else self.robot.pose(frame)
-        return plan_goal(self.session, lambda: self.map_input, start, pose_input(goal.goal),
+        start, why = self.calls.in_map_frame(goal.start, frame), ''
+        if not goal.use_start:  # the robot's pose
+            start, why = self.robot.pose(frame)
+        goal_pose = self.calls.in_map_frame(goal.goal, frame)  # moved with TF if need be
+        return plan_goal(self.session, lambda: self.map_input, start, goal_pose,
                          lambda: self.order.stop_reason(goal_handle,
                                                         goal_handle.is_cancel_requested),
                          (goal.planner_id, self.settings.planner_id), why,
