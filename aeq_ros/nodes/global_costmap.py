@@ -121,6 +121,13 @@ class GlobalCostmapNode(LifecycleNode):
         self.update_timers = []
         return super().on_deactivate(state)
 
+    def on_shutdown(self, state) -> TransitionCallbackReturn:
+        for timer in getattr(self, 'update_timers', []):  # from active, inactive or unconfigured
+            self.destroy_timer(timer)
+        self.update_timers = []
+        return self.on_cleanup(state) if self.costmap is not None else \
+            TransitionCallbackReturn.SUCCESS
+
     def on_cleanup(self, state) -> TransitionCallbackReturn:
         for made in self.made:
             if hasattr(made, 'topic_name'):

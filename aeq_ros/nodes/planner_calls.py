@@ -77,7 +77,9 @@ class PlannerCalls:
         self.server.destroy()
         self.planner.destroy_service(self.valid)
         self.listener.close()
-        self.costmap.trigger_cleanup()
+        # From whichever state the planner's transition left it in (active, when the planner
+        # shuts down from active): shutdown is a transition of every primary state.
+        self.costmap.trigger_shutdown()
         self.planner.executor.remove_node(self.costmap)
         self.costmap.destroy_node()
 
