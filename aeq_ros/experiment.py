@@ -24,6 +24,11 @@ planning_resolution, unknown_is_free from the settings), start and goal in metre
 frame; occupied_from, the node's setting, from --params-file or --set as the node reads it. The
 command line's options win over the same settings in --params-file or --set (algorithm, seed,
 episodes), which win over the defaults.
+
+    experiment --scen FILE.scen [...]
+
+runs a sweep of Moving AI benchmark scenarios instead (aeq_ros.research.command: every
+scenario x algorithm x seed, resumable, serial or on Dask).
 """
 
 import argparse
@@ -65,7 +70,9 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     """Read the command line."""
     parser = argparse.ArgumentParser(
         prog='experiment', description='Train AEQ, Q-learning and SARSA on a scene for many '
-        'seeds and print how often each finds the shortest path and how fast it converges.')
+        'seeds and print how often each finds the shortest path and how fast it converges.',
+        epilog='experiment --scen FILE.scen [...] runs a sweep of Moving AI benchmark '
+        'scenarios instead: experiment --scen --help says how.')
     parser.add_argument('--scene', default='scene1',
                         help='a built-in scene (scene1, scene2), a scene file or a generator '
                         'spec (random:, maze:, office:, aisles:); default scene1')
@@ -293,6 +300,10 @@ def format_table(document: Dict[str, Any], algorithms: List[str]) -> str:
 
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the experiment command."""
+    words = sys.argv[1:] if argv is None else argv
+    if any(word == '--scen' or word.startswith('--scen=') for word in words):
+        from aeq_ros.research.command import main as sweep_main
+        return sweep_main(list(words))
     args = parse_args(argv)
     geometry, described, obstacles = None, '', None
     problems = setting_problems(args.algorithms, args.settings)

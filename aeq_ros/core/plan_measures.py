@@ -23,6 +23,14 @@ import numpy as np
 from scipy import spatial
 
 
+def path_length(path: Optional[List[Cell]], resolution: float = 1.0) -> Optional[float]:
+    """Return a path's length: its moves' (1, or sqrt 2 diagonally) times ``resolution``."""
+    if path is None:
+        return None
+    cells = np.asarray(path, dtype=np.int64).reshape(-1, 2)
+    return float(np.hypot(*np.diff(cells, axis=0).T).sum()) * resolution
+
+
 def plan_measures(path: Optional[List[Cell]], geometry: GridGeometry, travel: np.ndarray,
                   occupied_xy: np.ndarray) -> Dict[str, Optional[float]]:
     """

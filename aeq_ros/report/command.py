@@ -16,6 +16,7 @@
 The report command: build the blocks of work, run them, and write docs/results/.
 
     report [--seeds N] [--out DIR] [--jobs J] [--no-scaling] [--no-tuning] [--no-real-maps]
+           [--no-benchmark]
 
 Results are put in a fixed order (scenes, variants, maps, settings) before anything is written,
 so the files do not depend on which worker finished first.
@@ -34,6 +35,7 @@ from typing import Any, Dict, List, Optional, Tuple
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.scenes import load_scene
 from aeq_ros.core.search import shortest_path_length
+from aeq_ros.report import benchmark
 from aeq_ros.report import figures as draw
 from aeq_ros.report import real_map_plans, real_maps
 from aeq_ros.report.map_editing import moved_grid
@@ -72,6 +74,9 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     parser.add_argument('--no-real-maps', action='store_true',
                         help='skip the real-maps sections (nav2 maps and maps of up to 10^6 '
                         'cells; both plans on nav2 and drawn maps)')
+    parser.add_argument('--no-benchmark', action='store_true',
+                        help='skip the benchmark sweep (generated maps in the Moving AI '
+                        'format)')
     args = parser.parse_args(argv)
     if args.seeds < 1 or args.jobs < 1:
         parser.error('--seeds and --jobs must be at least 1')
@@ -285,6 +290,14 @@ def main(argv: Optional[List[str]] = None) -> int:
         if results['real'] else []
     if results['plans']:
         real_lines += real_map_plans.section_lines(results['plans'], plan_figures, nav2)
+    if not args.no_benchmark:
+        swept = time.perf_counter()
+        records = benchmark.run(args.out)
+        figures.append(benchmark.figure(records, args.out))
+        real_lines += benchmark.section_lines(records, figures[-1],
+                                              time.perf_counter() - swept)
+        print(f'[{time.perf_counter() - began:6.1f} s] benchmark sweep: {len(records)} runs',
+              flush=True)
     print(f'[{time.perf_counter() - began:6.1f} s] figures: {", ".join(figures)}', flush=True)
     write_json(os.path.join(args.out, 'results.json'), results, optimum)
     total_s = time.perf_counter() - began

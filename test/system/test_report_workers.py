@@ -38,7 +38,7 @@ def test_two_reports_differ_only_in_time_figures(tmp_path):
     outs = [tmp_path / 'first', tmp_path / 'second']
     for out in outs:
         assert report.main(['--seeds', '2', '--out', str(out), '--no-scaling', '--no-tuning',
-                            '--no-real-maps', '--jobs', '2']) == 0
+                            '--no-real-maps', '--no-benchmark', '--jobs', '2']) == 0
     documents = []
     for out in outs:
         with open(out / 'results.json', encoding='utf-8') as source:

@@ -29,7 +29,7 @@ RUN_KEYS = {'algorithm', 'seed', 'converged', 'convergence_episode', 'convergenc
 def test_report_command_writes_every_file(tmp_path, capsys):
     out = tmp_path / 'results'
     assert report.main(['--seeds', '2', '--out', str(out), '--no-scaling', '--no-tuning',
-                        '--no-real-maps', '--jobs', '1']) == 0
+                        '--no-real-maps', '--no-benchmark', '--jobs', '1']) == 0
     printed = capsys.readouterr().out
     assert 'main scene1 aeq: 2 runs' in printed and 'wrote' in printed
     names = set(os.listdir(out))
