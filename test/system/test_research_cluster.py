@@ -58,7 +58,9 @@ def benchmark(tmp_path):
 
 
 def children():
-    return {child.pid for child in psutil.Process().children(recursive=True)}
+    """This process's children, but multiprocessing's resource tracker (it ends with us)."""
+    return {child.pid for child in psutil.Process().children(recursive=True)
+            if 'resource_tracker' not in ' '.join(child.cmdline())}
 
 
 def test_a_local_cluster_gives_the_serial_records(benchmark):
