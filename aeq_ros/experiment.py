@@ -50,6 +50,7 @@ from aeq_ros.core.params_file import node_parameters_of
 from aeq_ros.core.plan_measures import occupied_centres, plan_measures
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, occupied_cells
 from aeq_ros.core.runs import run_once, summarize
+from aeq_ros.core.search import least_cost_path
 from aeq_ros.core.session import optimal_moves
 import numpy as np
 import yaml
@@ -199,7 +200,8 @@ def _point(text: Optional[str], option: str) -> Optional[Tuple[float, float]]:
 def run_experiment(grid: Grid, algorithms: List[str], seeds: range, episodes: int,
                    overrides: Optional[Dict[str, Any]] = None,
                    geometry: Optional[GridGeometry] = None,
-                   occupied_xy: Optional[np.ndarray] = None) -> Dict[str, Any]:
+                   occupied_xy: Optional[np.ndarray] = None, time_convergence: bool = True,
+                   check_optimum: bool = True) -> Dict[str, Any]:
     """
     Run every algorithm for every seed; return the JSON document of the experiment.
 
@@ -207,7 +209,10 @@ def run_experiment(grid: Grid, algorithms: List[str], seeds: range, episodes: in
     cells lie; a scene's are 1 m from the origin), with its length and cost in metres and its
     clearance from ``occupied_xy`` (the map's occupied cell centres; a scene's blocked cells by
     default). The document's optimum is the first algorithm's (a least-cost path's moves when
-    it plans with costs or diagonals).
+    it plans with costs or diagonals, and that path's cost as ``optimal_cost``, in the runs'
+    ``path_cost`` units). The extra work, none of it in the runs' times, is optional: the
+    timed replay to convergence (``time_convergence``) and the search for the optimum
+    (``check_optimum``; without it the optimum is None).
     """
     warm_up()
     geometry = geometry or GridGeometry(SCENE_RESOLUTION, 0.0, 0.0, 0.0, grid.rows, grid.cols)
@@ -218,7 +223,7 @@ def run_experiment(grid: Grid, algorithms: List[str], seeds: range, episodes: in
         for seed in seeds:
             config = LearnerConfig(algorithm=algorithm, seed=seed, episodes=episodes,
                                    **(overrides or {}))
-            run = run_once(grid, config)
+            run = run_once(grid, config, time_convergence=time_convergence)
             run['path_xy'] = None if run['path'] is None else [
                 [round(value, 6) for value in geometry.centre_of(tuple(cell))]
                 for cell in run['path']]
@@ -226,8 +231,17 @@ def run_experiment(grid: Grid, algorithms: List[str], seeds: range, episodes: in
                                      occupied_xy))
             runs.append(run)
     first = LearnerConfig(algorithm=algorithms[0], **(overrides or {}))
-    return {'scene': grid.name, 'optimal_length': optimal_moves(grid, first, max_cells=None),
-            'runs': runs}
+    travel = travel_costs(grid, first)
+    plain = first.connectivity == 4 and travel.shape[0] <= 1  # 4 moves, no costs: BFS's
+    document = {'scene': grid.name, 'optimal_length': None, 'optimal_cost': None,
+                'optimum': 'shortest path' if plain else 'least-cost path', 'runs': runs}
+    if check_optimum:
+        document['optimal_length'] = optimal_moves(grid, first, max_cells=None)
+        if not plain:
+            found = least_cost_path(grid, first.connectivity, travel)
+            document['optimal_cost'] = None if found is None else \
+                round(found[0] * geometry.resolution, 6)
+    return document
 
 
 def setting_problems(algorithms: List[str], overrides: Dict[str, Any]) -> List[str]:
@@ -279,14 +293,14 @@ def _cell(value: Optional[float], pattern: str, scale: float = 1.0) -> str:
 
 def format_table(document: Dict[str, Any], algorithms: List[str]) -> str:
     """Format the experiment's table: one row per algorithm."""
-    optimal_length = document['optimal_length']
+    optimal_length, optimal_cost = document['optimal_length'], document.get('optimal_cost')
     header = ('| algorithm | optimal path | converged | median episodes to convergence | '
               'median time to convergence | median run time | median setup time | '
               'mean path length | mean turns |')
     lines = [header, '|' + '---|' * 9]
     for algorithm in algorithms:
         row = summarize([run for run in document['runs'] if run['algorithm'] == algorithm],
-                        optimal_length)
+                        optimal_length, optimal_cost)
         lines.append(
             f"| {algorithm} | {row['optimal']}/{row['runs']} | {row['converged']}/{row['runs']} "
             f"| {_cell(row['median_convergence_episode'], '{:g}')} "
@@ -327,8 +341,11 @@ def main(argv: Optional[List[str]] = None) -> int:
                               geometry, obstacles)
     if described:
         print(f'{grid.name}: {described}')
-    print(f'{grid.name}: {grid.cols} x {grid.rows} cells (columns x rows), shortest path '
-          f"{document['optimal_length']} moves; {args.seeds} seeds (from {args.first_seed}), "
+    print(f'{grid.name}: {grid.cols} x {grid.rows} cells (columns x rows), '
+          f"{document['optimum']} {document['optimal_length']} moves"
+          + ('' if document['optimal_cost'] is None else
+             f" (cost {document['optimal_cost']:g})")
+          + f'; {args.seeds} seeds (from {args.first_seed}), '
           + ('episodes and gamma derived from the grid (derive_from_map)'
              if args.settings.get('derive_from_map') else f'{args.episodes} episodes each'))
     print(format_table(document, args.algorithms))

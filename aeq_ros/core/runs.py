@@ -60,7 +60,8 @@ def train_run(grid: Grid, config: LearnerConfig, initial_q: Optional[np.ndarray]
         replay = Trainer(grid, config, initial_q=initial_q)
         began = time.perf_counter()
         replay.train(convergence + 1)
-        convergence_time = time.perf_counter() - began
+        # The replay trains a prefix of the run's episodes: a longer time is the load's noise.
+        convergence_time = min(time.perf_counter() - began, run_time)
     described = {
         'algorithm': config.algorithm,
         'seed': config.seed,
@@ -99,13 +100,28 @@ def _mean(values: Sequence[float]) -> Optional[float]:
     return statistics.fmean(values) if values else None
 
 
-def summarize(runs: List[Dict[str, Any]], optimal_length: int) -> Dict[str, Any]:
-    """Summarise the runs of one algorithm: the experiment table's row."""
+def is_least_cost(cost: Optional[float], least_cost: float) -> bool:
+    """Say whether a plan's cost is the least cost (within rounding)."""
+    return cost is not None and abs(cost - least_cost) <= 1e-6 * max(1.0, least_cost)
+
+
+def summarize(runs: List[Dict[str, Any]], optimal_length: Optional[int],
+              optimal_cost: Optional[float] = None) -> Dict[str, Any]:
+    """
+    Summarise the runs of one algorithm: the experiment table's row.
+
+    A run is optimal by the measure it learns on: with ``optimal_cost`` (a least-cost path's
+    cost, as ``path_cost``: with costs or diagonals) by its cost, else by its moves.
+    """
     converged = [run for run in runs if run['converged']]
     reached = [run for run in runs if run['path_length'] is not None]
+    if optimal_cost is not None:
+        optimal = sum(1 for run in reached if is_least_cost(run.get('path_cost'), optimal_cost))
+    else:
+        optimal = sum(1 for run in reached if run['path_length'] == optimal_length)
     return {
         'runs': len(runs),
-        'optimal': sum(1 for run in reached if run['path_length'] == optimal_length),
+        'optimal': optimal,
         'converged': len(converged),
         'median_convergence_episode': _median([run['convergence_episode'] for run in converged]),
         'median_convergence_time_s': _median([run['convergence_time_s'] for run in converged]),

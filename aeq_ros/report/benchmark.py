@@ -27,7 +27,7 @@ import statistics
 import tempfile
 from typing import Any, Dict, List, Sequence, Tuple
 
-from aeq_ros.research.benchmark_set import write_set
+from aeq_ros.research.benchmark_set import BUCKET_WIDTH, write_set
 from aeq_ros.research.cluster import run_serial
 from aeq_ros.research.results import ResultsFile
 from aeq_ros.research.tasks import make_tasks
@@ -43,6 +43,8 @@ ALGORITHMS = ('go_explore', 'dyna_aeq')
 SEEDS = range(2)
 RESULTS = 'benchmark.jsonl'
 FIGURE = 'benchmark.png'
+# Buckets shown together in the table and the picture: 5 buckets, 20 units of optimal length.
+BUCKET_GROUP = 5
 COLOURS = {'go_explore': '#e6007e', 'dyna_aeq': '#9467bd'}
 DPI = 90
 
@@ -68,18 +70,24 @@ def _kind(map_name: str) -> str:
 
 
 def by_bucket(records: List[Dict[str, Any]]) -> Dict[Tuple[str, int], Dict[str, Any]]:
-    """Per learner and bucket: runs, optimal runs, mean suboptimality, median time."""
+    """
+    Per learner and group of BUCKET_GROUP buckets (keyed by its first): runs, optimal runs,
+    mean suboptimality, median time.
+    """
     groups: Dict[Tuple[str, int], List[Dict[str, Any]]] = {}
     for record in records:
-        groups.setdefault((record['algorithm'], record['bucket']), []).append(record)
+        first = record['bucket'] // BUCKET_GROUP * BUCKET_GROUP
+        groups.setdefault((record['algorithm'], first), []).append(record)
     rows = {}
     for key, runs in sorted(groups.items()):
         reached = [run for run in runs if run['success']]
         rows[key] = {
             'runs': len(runs), 'reached': len(reached),
             'optimal': sum(1 for run in runs if run['optimal']),
-            'suboptimality': statistics.fmean(run['path_length'] / run['optimal_length'] - 1
-                                              for run in reached) if reached else None,
+            # At least 0: the file's lengths are rounded (8 decimals).
+            'suboptimality': max(0.0, statistics.fmean(
+                run['path_length'] / run['optimal_length'] - 1 for run in reached))
+            if reached else None,
             'time_s': statistics.median(run['setup_s'] + run['run_time_s'] for run in runs)}
     return rows
 
@@ -96,9 +104,9 @@ def figure(records: List[Dict[str, Any]], out: str) -> str:
                   color=COLOURS[algorithm], label=algorithm)
         right.semilogy(buckets, [1e3 * row['time_s'] for row in chosen], marker='o',
                        color=COLOURS[algorithm], label=algorithm)
-    left.set_xlabel('bucket (octile optimal length // 4)')
+    left.set_xlabel(f'first bucket of {BUCKET_GROUP} (octile optimal length // 4)')
     left.set_ylabel('mean suboptimality of the plans, %')
-    right.set_xlabel('bucket (octile optimal length // 4)')
+    right.set_xlabel(f'first bucket of {BUCKET_GROUP} (octile optimal length // 4)')
     right.set_ylabel('median setup + run time, ms')
     left.legend(fontsize=8)
     right.legend(fontsize=8)
@@ -124,12 +132,15 @@ def section_lines(records: List[Dict[str, Any]], figure_name: str, seconds: floa
              "is as short. Optimal: within 1e-4 of the file's length (relative). "
              'Suboptimality: path length / optimal length - 1, over the runs that reached the '
              'goal; time: setup + run of the learner alone.', '',
-             '| learner | bucket | runs | reached the goal | optimal | mean suboptimality | '
-             'median time |', '|---|---|---|---|---|---|---|']
+             '| learner | buckets | optimal length | runs | reached the goal | optimal | '
+             'mean suboptimality | median time |', '|---|---|---|---|---|---|---|---|']
     for (algorithm, bucket), row in by_bucket(records).items():
+        last = bucket + BUCKET_GROUP - 1
         suboptimality = '-' if row['suboptimality'] is None else \
             f"{100 * row['suboptimality']:.2f} %"
-        lines.append(f"| {algorithm} | {bucket} | {row['runs']} | {row['reached']} | "
+        lines.append(f"| {algorithm} | {bucket}-{last} | "
+                     f"{BUCKET_WIDTH * bucket}-{BUCKET_WIDTH * (last + 1)} | "
+                     f"{row['runs']} | {row['reached']} | "
                      f"{row['optimal']} | {suboptimality} | {1e3 * row['time_s']:.2f} ms |")
     lines += ['', f'![Suboptimality and time per bucket]({figure_name})', '']
     return lines
