@@ -14,8 +14,10 @@
 
 
 """
-Benchmark the sweep (experiment --scen): its overhead per scenario, its throughput on 1 and 2
-local Dask workers, and go_explore on maps of every kind beside a compiled octile A*.
+Benchmark the sweep (experiment --scen): overhead, throughput, go_explore beside A*.
+
+Its overhead per scenario, its throughput on 1 and 2 local Dask workers, and go_explore on maps
+of every kind beside a compiled octile A*.
 
     python scripts/benchmark_sweep.py [--repeats 3] [--scenarios 20] [--big N]
 
@@ -54,14 +56,14 @@ KIND_SPECS = ('random:256x256:0.25:1', 'maze:255x255:1', 'office:420x300:1',
               'aisles:300x200:1')
 SMALL_SPECS = ('random:24x24:0.2:1', 'random:24x24:0.2:2')
 THROUGHPUT_SPECS = ('random:128x128:0.25:3', 'maze:127x127:3')
-BIG_SPECS = tuple(f'{kind}:512x512:{seed}' for kind in ('maze', 'office', 'aisles')
-                  for seed in (1, 2)) + tuple(f'random:512x512:0.25:{seed}'
-                                               for seed in (1, 2, 3, 4))
+BIG_SPECS = (tuple(f'{kind}:512x512:{seed}' for kind in ('maze', 'office', 'aisles')
+                   for seed in (1, 2))
+             + tuple(f'random:512x512:0.25:{seed}' for seed in (1, 2, 3, 4)))
 
 
 @njit(cache=True)
 def octile_astar(blocked, start_row, start_col, goal_row, goal_col):
-    """A* on 8 moves, no corner cutting, octile heuristic; the least cost (inf: none)."""
+    """Return the least cost by A* on 8 moves, no corner cutting, octile heuristic (inf: none)."""
     rows, cols = blocked.shape
     cells = rows * cols
     cost = np.full(cells, np.inf)
@@ -123,7 +125,7 @@ def octile_astar(blocked, start_row, start_col, goal_row, goal_col):
 
 
 def overhead(folder: str, repeats: int) -> float:
-    """Median per-scenario overhead (s) of a serial sweep, results file and all."""
+    """Return the median per-scenario cost (s) of a serial sweep, results file and all."""
     tasks = make_tasks(write_set(folder, SMALL_SPECS, 100, 1), ['go_explore'], [0], {})
     list(run_serial(tasks[:2]))  # warm: the kernels and the maps
     found = []
@@ -179,7 +181,7 @@ def kinds_table(folder: str, scenarios: int) -> list:
 
 
 def big_sweep(folder: str, count: int, workers: int) -> None:
-    """Run one `experiment --scen` command over ``count`` scenarios on 512 x 512 maps."""
+    """Run ``count`` scenarios on 512 x 512 maps as one `experiment --scen` command."""
     scens = write_set(os.path.join(folder, 'big'), BIG_SPECS, math.ceil(count / len(BIG_SPECS)),
                       11)
     results = os.path.join(folder, 'big.jsonl')

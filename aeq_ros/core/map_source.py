@@ -13,8 +13,7 @@
 # limitations under the License.
 
 """
-Where a map comes from, by its name: a scene, a generator spec, a map_server map file or a map
-of the Moving AI benchmarks.
+Where a map comes from, by its name: a scene, a generator spec, a map file or a benchmark map.
 
 The one place that tells them apart: the gridmap node, bringup and the experiment command load
 what they are given with :func:`load_source`. A name ending in ``.yaml`` or ``.yml`` is a map

@@ -71,8 +71,9 @@ def _kind(map_name: str) -> str:
 
 def by_bucket(records: List[Dict[str, Any]]) -> Dict[Tuple[str, int], Dict[str, Any]]:
     """
-    Per learner and group of BUCKET_GROUP buckets (keyed by its first): runs, optimal runs,
-    mean suboptimality, median time.
+    Summarise the runs per learner and group of BUCKET_GROUP buckets (keyed by its first).
+
+    Each row: runs, those that reached the goal, optimal runs, mean suboptimality, median time.
     """
     groups: Dict[Tuple[str, int], List[Dict[str, Any]]] = {}
     for record in records:
@@ -118,7 +119,7 @@ def figure(records: List[Dict[str, Any]], out: str) -> str:
 
 
 def section_lines(records: List[Dict[str, Any]], figure_name: str, seconds: float) -> List[str]:
-    """The section's text: what was swept, the table per bucket, the picture."""
+    """Return the section's text: what was swept, the table per bucket, the picture."""
     kinds = sorted({_kind(record['map']) for record in records})
     lines = ['## Benchmark sweep: the Moving AI format on generated maps', '',
              f'{len(SPECS)} maps the project generates ({", ".join(kinds)}: '
@@ -127,7 +128,7 @@ def section_lines(records: List[Dict[str, Any]], figure_name: str, seconds: floa
              'optimal length // 4) and swept as `experiment --scen` does: '
              f'{len(records)} runs ({", ".join(ALGORITHMS)} x seeds '
              f'{SEEDS.start}..{SEEDS.stop - 1}) in {seconds:.1f} s, every run in '
-             f'[{RESULTS}]({RESULTS}). go_explore plans on the benchmark\'s 8 moves; dyna_aeq '
+             f"[{RESULTS}]({RESULTS}). go_explore plans on the benchmark's 8 moves; dyna_aeq "
              "keeps the paper's 4, so its plans are octile-optimal only where a 4-move path "
              "is as short. Optimal: within 1e-4 of the file's length (relative). "
              'Suboptimality: path length / optimal length - 1, over the runs that reached the '
@@ -138,8 +139,8 @@ def section_lines(records: List[Dict[str, Any]], figure_name: str, seconds: floa
         last = bucket + BUCKET_GROUP - 1
         suboptimality = '-' if row['suboptimality'] is None else \
             f"{100 * row['suboptimality']:.2f} %"
-        lines.append(f"| {algorithm} | {bucket}-{last} | "
-                     f"{BUCKET_WIDTH * bucket}-{BUCKET_WIDTH * (last + 1)} | "
+        lines.append(f'| {algorithm} | {bucket}-{last} | '
+                     f'{BUCKET_WIDTH * bucket}-{BUCKET_WIDTH * (last + 1)} | '
                      f"{row['runs']} | {row['reached']} | "
                      f"{row['optimal']} | {suboptimality} | {1e3 * row['time_s']:.2f} ms |")
     lines += ['', f'![Suboptimality and time per bucket]({figure_name})', '']

@@ -38,7 +38,7 @@ MAX_DRAWS_PER_SCENARIO = 50
 
 
 def file_stem(spec: str) -> str:
-    """Return a spec's file name without suffix: ``random:64x64:0.2:1`` -> ``random_64x64_0.2_1``."""
+    """Return a spec's file name, no suffix: ``random:64x64:0.2:1`` -> ``random_64x64_0.2_1``."""
     return re.sub(r'[^A-Za-z0-9.]+', '_', spec)
 
 

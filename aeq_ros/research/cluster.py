@@ -25,7 +25,7 @@ as they finish, in any order: the records do not depend on it (seeds, not timing
 
 import logging
 import os
-from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence
+from typing import Any, Callable, Dict, Iterator, Optional, Sequence
 
 from aeq_ros.research.tasks import run_task, Task
 

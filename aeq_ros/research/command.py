@@ -50,7 +50,7 @@ def parse_args(argv: List[str]) -> argparse.Namespace:
     parser.add_argument('--scen', nargs='+', required=True, metavar='FILE_OR_FOLDER',
                         help='.scen files, or folders of them')
     parser.add_argument('--map', metavar='FILE.map',
-                        help="the .map of every .scen (default: the one the .scen names, "
+                        help='the .map of every .scen (default: the one the .scen names, '
                         'beside it)')
     parser.add_argument('--buckets', metavar='A-B', help='only buckets A to B (inclusive)')
     parser.add_argument('--scenarios', type=int, metavar='N',
@@ -61,7 +61,7 @@ def parse_args(argv: List[str]) -> argparse.Namespace:
     parser.add_argument('--seeds', type=int, default=1, help='seeds per scenario (default 1)')
     parser.add_argument('--first-seed', type=int, default=0, help='first seed (default 0)')
     parser.add_argument('--episodes', type=int, help='episodes per run (default: the '
-                        f'settings\' episodes, else {LearnerConfig.episodes})')
+                        f"settings' episodes, else {LearnerConfig.episodes})")
     parser.add_argument('--params-file', metavar='PATH', help='a learner parameters file')
     parser.add_argument('--set', metavar='NAME=VALUE', action='append', default=[],
                         help='a training setting for every run (repeatable)')
@@ -104,7 +104,7 @@ def parse_args(argv: List[str]) -> argparse.Namespace:
 
 
 def _progress(total: int) -> Any:
-    """A progress bar on a terminal (stderr), nothing in a pipe."""
+    """Return a progress bar on a terminal (stderr), a silent one in a pipe."""
     from tqdm import tqdm
     return tqdm(total=total, unit='run', file=sys.stderr, disable=not sys.stderr.isatty())
 
@@ -150,7 +150,8 @@ def main(argv: List[str]) -> int:
     where = (f'the Dask cluster at {args.scheduler}' if args.scheduler else
              'this process' if args.workers <= 1 else
              f'a local Dask cluster of {args.workers} processes')
-    print(f'{len(tasks)} runs ({len({(task.scen_path, task.scenario.index) for task in tasks})} scenarios x '
+    scenarios = len({(task.scen_path, task.scenario.index) for task in tasks})
+    print(f'{len(tasks)} runs ({scenarios} scenarios x '
           f'{len(args.algorithms)} algorithms x {args.seeds} seeds); {done} already in '
           f'{args.results}, {len(tasks) - done} to run in {where}' if args.results else
           f'{len(tasks)} runs in {where}', flush=True)

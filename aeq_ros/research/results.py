@@ -84,9 +84,11 @@ def _median(values: List[float]) -> Optional[float]:
 
 def summarize(records: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
     """
-    Return one row per map, bucket and algorithm: runs, successes, optimal runs (by length,
-    the benchmark's octile measure), the median suboptimality (path length / optimal length -
-    1, of the successful runs with a positive optimum) and the median setup + run time.
+    Return one row per map, bucket and algorithm.
+
+    Each row: runs, successes, optimal runs (by length, the benchmark's octile measure), the
+    median suboptimality (path length / optimal length - 1, of the successful runs with a
+    positive optimum) and the median setup + run time.
     """
     groups: Dict[tuple, List[Dict[str, Any]]] = {}
     for record in records:

@@ -34,8 +34,8 @@ from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learners import warm_up
 from aeq_ros.core.map_source import BENCHMARK_SETTINGS
 from aeq_ros.core.movingai import (BenchmarkFileError, is_optimal, load_map, load_scen,
-                                   OctileMap, scen_map_path, scenario_grid, Scenario,
-                                   SCEN_SUFFIX)
+                                   OctileMap, scen_map_path, SCEN_SUFFIX, Scenario,
+                                   scenario_grid)
 from aeq_ros.core.plan_measures import path_length
 from aeq_ros.core.runs import run_once
 from aeq_ros.core.search import least_cost_path

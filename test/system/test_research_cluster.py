@@ -40,7 +40,7 @@ def without_timings(records):
 
 @pytest.fixture
 def benchmark(tmp_path):
-    """A 40 x 40 random map of the project's as .map, with 8 scenarios in 2 buckets."""
+    """Write a 40 x 40 random map of the project's as .map, with 8 scenarios in 2 buckets."""
     grid = random_map(40, 40, 0.2, 3)
     write_map(str(tmp_path / 'r.map'), grid.blocked)
     rows, cols = grid.blocked.shape
@@ -58,7 +58,7 @@ def benchmark(tmp_path):
 
 
 def children():
-    """This process's children, but multiprocessing's resource tracker (it ends with us)."""
+    """Return this process's children but multiprocessing's resource tracker (it ends with us)."""
     return {child.pid for child in psutil.Process().children(recursive=True)
             if 'resource_tracker' not in ' '.join(child.cmdline())}
 

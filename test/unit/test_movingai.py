@@ -36,7 +36,7 @@ HEADER = 'type octile\nheight 2\nwidth 3\nmap\n'
 
 
 def octile_dijkstra(blocked, start, goal):
-    """An octile Dijkstra of the test's own: diagonals only between two free side cells."""
+    """Return the octile least cost by a Dijkstra of the test's own (no corner cutting)."""
     rows, cols = blocked.shape
     best = {start: 0.0}
     queue = [(0.0, start)]
@@ -86,7 +86,7 @@ def test_scenarios_are_read_as_the_file_gives_them():
 def test_the_version_line_may_be_absent_and_a_map_name_may_hold_spaces():
     with_version = parse_scen('version 1\n0\tmy map.map\t3\t2\t0\t0\t2\t1\t2.41421356\n')
     without = parse_scen('0\tmy map.map\t3\t2\t0\t0\t2\t1\t2.41421356\n')
-    assert with_version == [scenario for scenario in with_version]
+    assert len(with_version) == 1 and with_version[0].line == 2
     assert [(s.map_name, s.start, s.goal) for s in without] == \
         [(s.map_name, s.start, s.goal) for s in with_version] == [('my map.map', (0, 0), (1, 2))]
 
