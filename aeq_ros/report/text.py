@@ -206,7 +206,8 @@ def readme_text(rows, figures: List[str], total_s: float, scale_rows: Optional[D
              f'--seeds 100 --out {os.path.join("docs", "results")}', '```', '',
              'Options: `--seeds N` (default 100), `--out DIR` (default docs/results), '
              '`--jobs J` (worker processes, default one per CPU), `--no-scaling`, '
-             '`--no-tuning` and `--no-real-maps` (skip the three slow parts).', '',
+             '`--no-tuning` and `--no-real-maps` (skip the three slow parts), `--no-benchmark` '
+             '(the benchmark sweep on generated maps in the Moving AI format).', '',
              f'It took {total_s:.1f} s here. [table.md](table.md) has every table, the '
              'rank tests, the verdict on each claim of the paper, the faster learner, the '
              'scaling table, warm restarts and real robot maps, and the plans a robot would '
