@@ -242,3 +242,13 @@ def test_a_map_file_given_as_the_scene_is_planned_on_as_a_map_file(tmp_path, exp
                       '--algorithms', 'go_explore', '--seeds', '1', *FOUR_MOVES)
     assert done.returncode == 0, done.stderr
     assert 'shortest path 15 moves' in done.stdout
+
+
+def test_a_plan_on_diagonals_is_measured_by_cost_and_named_least_cost(experiment):
+    done = experiment('--scene', 'random:20x20:0.2:1', '--algorithms', 'go_explore', '--seeds',
+                      '2', '--set', 'connectivity=8')
+    assert done.returncode == 0, done.stderr
+    assert 'least-cost path' in done.stdout and 'shortest path' not in done.stdout
+    assert '| go_explore | 2/2 |' in done.stdout  # optimal by cost, the measure it learns on
+    done = experiment('--scene', 'scene1', '--algorithms', 'aeq', '--seeds', '1')
+    assert 'shortest path 22 moves' in done.stdout
