@@ -24,14 +24,15 @@ of every kind beside a compiled octile A*.
 - overhead: a serial sweep of small go_explore runs, results file written as the command writes
   it; per scenario, the wall time less the learner's own setup and run (the median of
   --repeats);
-- throughput: the same go_explore tasks on a LocalCluster of 1, then of 2 worker processes
-  (127.0.0.1), from the first task sent to the last result, workers warmed up before; the
-  ratio of the two (median of --repeats);
+- throughput: the same go_explore tasks on a LocalCluster of 1 and one of 2 worker processes
+  (127.0.0.1), taking turns, from the first task sent to the last result, workers warmed up
+  before; the ratio of the two (median of --repeats);
 - per kind (random, maze, office, aisles; one map each, --scenarios scenarios): go_explore's
   optimal count, its median setup + run time, and the median time of a compiled octile A*
   written here (numba, a binary heap), measured in the same run, and their ratio;
-- ``--big N``: N go_explore scenarios on 512 x 512 maps, one `experiment --scen` command in a
-  child process with a results file (run it again: it resumes), and its throughput.
+- ``--big N`` (instead of the above): N go_explore scenarios on 512 x 512 maps, one
+  `experiment --scen` command in a child process with a results file in ``--folder`` (run it
+  again: it resumes), and its throughput.
 """
 
 import argparse
@@ -142,18 +143,26 @@ def overhead(folder: str, repeats: int) -> float:
     return statistics.median(found)
 
 
-def throughput(folder: str, repeats: int, workers: int) -> float:
-    """Median runs per second of the same tasks on a LocalCluster of ``workers`` processes."""
+def throughput(folder: str, repeats: int) -> tuple:
+    """
+    Return the median runs per second of the same tasks on 1 and on 2 worker processes.
+
+    Both clusters are up at once and take turns, so that a change of the machine's load
+    between the two weighs on both.
+    """
     from distributed import Client
     tasks = make_tasks(write_set(folder, THROUGHPUT_SPECS, 60, 3), ['go_explore'], range(2), {})
-    rates = []
-    with local_cluster(workers) as cluster, Client(cluster) as client:
-        client.run(warm_up)
+    rates = {1: [], 2: []}
+    with local_cluster(1) as one, Client(one) as first, local_cluster(2) as two, \
+            Client(two) as second:
+        for client in (first, second):
+            client.run(warm_up)
         for _ in range(repeats):
-            began = time.perf_counter()
-            done = sum(1 for _ in run_dask(tasks, client))
-            rates.append(done / (time.perf_counter() - began))
-    return statistics.median(rates)
+            for workers, client in ((1, first), (2, second)):
+                began = time.perf_counter()
+                done = sum(1 for _ in run_dask(tasks, client))
+                rates[workers].append(done / (time.perf_counter() - began))
+    return statistics.median(rates[1]), statistics.median(rates[2])
 
 
 def kinds_table(folder: str, scenarios: int) -> list:
@@ -182,8 +191,13 @@ def kinds_table(folder: str, scenarios: int) -> list:
 
 def big_sweep(folder: str, count: int, workers: int) -> None:
     """Run ``count`` scenarios on 512 x 512 maps as one `experiment --scen` command."""
-    scens = write_set(os.path.join(folder, 'big'), BIG_SPECS, math.ceil(count / len(BIG_SPECS)),
-                      11)
+    big = os.path.join(folder, 'big')
+    per_map = math.ceil(count / len(BIG_SPECS))
+    scens = sorted(os.path.join(big, name) for name in os.listdir(big)
+                   if name.endswith('.scen')) if os.path.isdir(big) else []
+    if len(scens) != len(BIG_SPECS):  # a resumed sweep keeps the set it began with
+        scens = write_set(big, BIG_SPECS, per_map, 11)
+        print(f'wrote {len(scens)} maps with {per_map} scenarios each', flush=True)
     results = os.path.join(folder, 'big.jsonl')
     command = [sys.executable, '-m', 'aeq_ros.experiment', '--scen', *scens, '--results',
                results, '--workers', str(workers)]
@@ -210,11 +224,13 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix='aeq_ros_sweep_') as temporary:
         folder = args.folder or temporary
         os.makedirs(folder, exist_ok=True)
+        if args.big:
+            big_sweep(folder, args.big, 2)
+            return 0
         print(f'overhead per scenario (serial, median of {args.repeats}): '
               f'{1e3 * overhead(os.path.join(folder, "small"), args.repeats):.3f} ms',
               flush=True)
-        one = throughput(os.path.join(folder, 'rate'), args.repeats, 1)
-        two = throughput(os.path.join(folder, 'rate'), args.repeats, 2)
+        one, two = throughput(os.path.join(folder, 'rate'), args.repeats)
         print(f'throughput (go_explore, 128 x 128 maps, median of {args.repeats}): 1 worker '
               f'{one:.1f} runs/s, 2 workers {two:.1f} runs/s, ratio {two / one:.2f}', flush=True)
         print('\n| map | size (columns x rows) | runs | go_explore optimal | A* optimal | '
@@ -224,8 +240,6 @@ def main() -> int:
             print(f'| {name} | {shape[1]} x {shape[0]} | {runs} | {optimal}/{runs} | '
                   f'{astar_right}/{runs} | {1e3 * learner:.2f} ms | {1e3 * astar:.3f} ms | '
                   f'{learner / astar:.1f} |', flush=True)
-        if args.big:
-            big_sweep(folder, args.big, 2)
     return 0
 
 

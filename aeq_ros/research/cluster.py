@@ -49,9 +49,12 @@ def run_serial(tasks: Sequence[Task]) -> Iterator[Dict[str, Any]]:
 def local_cluster(workers: int) -> Any:
     """Start a Dask LocalCluster of ``workers`` processes on 127.0.0.1, no dashboard."""
     from distributed import LocalCluster
+    # The scheduler serves HTTP (health, metrics) even without a dashboard: on 127.0.0.1 too,
+    # at a free port rather than 8787, which another cluster may hold.
     return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                         host=LOCALHOST, dashboard_address=None, scheduler_port=0,
-                        silence_logs=logging.ERROR)
+                        silence_logs=logging.ERROR,
+                        scheduler_kwargs={'dashboard_address': f'{LOCALHOST}:0'})
 
 
 def run_dask(tasks: Sequence[Task], client: Any) -> Iterator[Dict[str, Any]]:

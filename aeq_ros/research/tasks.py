@@ -125,11 +125,16 @@ def run_settings(algorithm: str, overrides: Dict[str, Any]) -> Dict[str, Any]:
 
     The benchmark's (BENCHMARK_SETTINGS: 8 moves, no inflation, radius 0) for a learner that
     plans on 8 moves; the paper's learners keep their 4 (eq. 6), and their plans are measured
-    against the same octile optimum. The overrides (the command's) win.
+    against the same octile optimum. A learner that stops once its path is certain gets its
+    episode budget from the map's size (``derive_from_map``, as on real maps): 300 episodes
+    end it long before that on a 512 x 512 maze. The overrides (the command's) win.
     """
     chosen = dict(BENCHMARK_SETTINGS)
-    if not spec_of(algorithm).costs:
+    spec = spec_of(algorithm)
+    if not spec.costs:
         chosen['connectivity'] = 4
+    if spec.stops_when_certain and 'episodes' not in overrides:
+        chosen['derive_from_map'] = True
     chosen.update(overrides)
     return chosen
 

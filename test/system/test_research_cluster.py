@@ -67,9 +67,16 @@ def test_a_local_cluster_gives_the_serial_records(benchmark):
     before = children()
     tasks = make_tasks([benchmark], ALGORITHMS, range(2), {'episodes': 100})
     serial = list(run_tasks(tasks, workers=0))
-    clients = []
-    local = list(run_tasks(tasks, workers=2, on_client=clients.append))
-    assert len(clients) == 1
+    listening = []
+
+    def bound_addresses(client):
+        for process in [psutil.Process()] + psutil.Process().children(recursive=True):
+            listening.extend(connection.laddr.ip for connection in
+                             process.net_connections(kind='inet')
+                             if connection.status == psutil.CONN_LISTEN)
+
+    local = list(run_tasks(tasks, workers=2, on_client=bound_addresses))
+    assert listening and set(listening) == {'127.0.0.1'}  # the network rule: loopback only
     assert len(local) == len(tasks)
     assert without_timings(local) == without_timings(serial)
     assert children() <= before  # the cluster's processes are gone
