@@ -78,6 +78,8 @@ def parse_args(argv: List[str]) -> argparse.Namespace:
                         "whether it agrees with the file's optimal length")
     parser.add_argument('--time-convergence', action='store_true',
                         help='also time training up to convergence (a second, timed replay)')
+    if '-h' in argv or '--help' in argv:
+        parser.parse_args(['--help'])  # also after a bare --scen, which would want a file
     args = parser.parse_args(argv)
     try:
         args.settings, _ = training_settings(args.params_file, args.set)
