@@ -188,6 +188,17 @@ def _least_cost(blocked: np.ndarray, travel: np.ndarray, start: int, goal: int, 
     return np.inf
 
 
+def least_costs_from(blocked: np.ndarray, start: Cell, moves: int = 4,
+                     travel: Optional[np.ndarray] = None) -> np.ndarray:
+    """Return the least cost from ``start`` to every cell (inf where none), as least_cost_path."""
+    rows, cols = blocked.shape
+    cost = np.empty(rows * cols, dtype=np.float64)
+    _least_cost(np.ascontiguousarray(blocked, dtype=np.bool_),
+                np.zeros((1, 1)) if travel is None else travel, start[0] * cols + start[1], -1,
+                moves, np.empty(rows * cols, dtype=np.int64), cost)
+    return cost.reshape(rows, cols)
+
+
 def least_cost_path(grid: Grid, moves: int = 4,
                     travel: Optional[np.ndarray] = None) -> Optional[Tuple[float, List[Cell]]]:
     """

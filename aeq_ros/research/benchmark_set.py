@@ -17,9 +17,10 @@
 Benchmark sets of the project's own maps, written in the Moving AI format.
 
 Each generator spec (``random:``, ``maze:``, ``office:``, ``aisles:``) becomes a ``.map`` and a
-``.scen`` of start/goal pairs drawn by a seeded numpy Generator among the free cells, each with
-its octile optimal length (the project's least-cost search on 8 moves) and, as the benchmark
-does, bucket = optimal length // 4. Used by the report's benchmark section and the benchmark
+``.scen`` of start/goal pairs drawn by a seeded numpy Generator among the free cells (up to
+GOALS_PER_START goals a start, among the cells it reaches), each with its octile optimal length
+(the project's least-cost search on 8 moves) and, as the benchmark does, bucket = optimal
+length // 4. Used by the report's benchmark section and the benchmark
 script; a researcher runs the same sweep on the published files.
 """
 
@@ -28,13 +29,14 @@ import re
 from typing import List, Sequence
 
 from aeq_ros.core.generators import generate
-from aeq_ros.core.grid import Grid
 from aeq_ros.core.movingai import write_map, write_scen
-from aeq_ros.core.search import least_cost_path
+from aeq_ros.core.search import least_costs_from
 import numpy as np
 
 BUCKET_WIDTH = 4  # the benchmark's: a bucket holds optimal lengths [4 b, 4 b + 4)
-MAX_DRAWS_PER_SCENARIO = 50
+# Goals drawn per start: one search from the start gives the optimum of every goal.
+GOALS_PER_START = 20
+MAX_STARTS_PER_SCENARIO = 5
 
 
 def file_stem(spec: str) -> str:
@@ -51,14 +53,16 @@ def write_set(folder: str, specs: Sequence[str], scenarios: int, seed: int) -> L
         blocked = generate(spec).blocked
         free = np.argwhere(~blocked)
         pairs = []
-        for _ in range(scenarios * MAX_DRAWS_PER_SCENARIO):
-            if len(pairs) == scenarios:
+        for _ in range(scenarios * MAX_STARTS_PER_SCENARIO):
+            if len(pairs) >= scenarios:
                 break
-            start, goal = (tuple(int(value) for value in free[rng.integers(len(free))])
-                           for _ in range(2))
-            found = least_cost_path(Grid(blocked, start, goal), 8)
-            if found is not None and start != goal:
-                pairs.append((int(found[0] // BUCKET_WIDTH), start, goal, found[0]))
+            start = tuple(int(value) for value in free[rng.integers(len(free))])
+            costs = least_costs_from(blocked, start, 8)
+            reached = np.argwhere(np.isfinite(costs) & (costs > 0))
+            count = min(GOALS_PER_START, scenarios - len(pairs), len(reached))
+            for index in rng.choice(len(reached), size=count, replace=False):
+                goal = (int(reached[index][0]), int(reached[index][1]))
+                pairs.append((int(costs[goal] // BUCKET_WIDTH), start, goal, float(costs[goal])))
         pairs.sort(key=lambda pair: pair[0])  # the benchmark's files go bucket by bucket
         stem = file_stem(spec)
         write_map(os.path.join(folder, stem + '.map'), blocked)

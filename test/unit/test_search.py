@@ -23,3 +23,21 @@ def test_shortest_paths_of_the_paper_scenes():
     assert shortest_path_length(load_scene('scene2')) == 23
     scene2 = load_scene('scene2')
     assert (scene2.rows, scene2.cols, scene2.start, scene2.goal) == (12, 13, (0, 0), (11, 12))
+
+
+def test_least_costs_from_a_cell_are_each_goals_least_cost():
+    from aeq_ros.core.generators import random_map
+    from aeq_ros.core.grid import Grid
+    from aeq_ros.core.search import least_cost_path, least_costs_from
+    import numpy as np
+    import pytest
+    grid = random_map(15, 12, 0.25, 4)
+    costs = least_costs_from(grid.blocked, grid.start, 8)
+    assert costs[grid.start] == 0.0
+    for row in range(grid.rows):
+        for col in range(grid.cols):
+            found = least_cost_path(Grid(grid.blocked, grid.start, (row, col)), 8)
+            if found is None:
+                assert not np.isfinite(costs[row, col])
+            else:
+                assert costs[row, col] == pytest.approx(found[0])
