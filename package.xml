@@ -32,6 +32,9 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- the sweeps of experiment (scen files): Dask distributed and a progress bar -->
+  <exec_depend>python3-distributed</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
 
   <test_depend>lifecycle_msgs</test_depend>
   <test_depend>action_msgs</test_depend>
