@@ -145,8 +145,11 @@ def main(argv: List[str]) -> int:
                            args.map, args.buckets, args.scenarios, args.check_optimum,
                            args.time_convergence)
         results = ResultsFile(args.results)
-    except (BenchmarkFileError, OSError) as error:
+    except BenchmarkFileError as error:
         print(f'experiment: {error}', file=sys.stderr)
+        return 2
+    except OSError as error:
+        print(f'experiment: cannot write {args.results}: {error.strerror}', file=sys.stderr)
         return 2
     done = sum(1 for task in tasks if task.key in results)
     where = (f'the Dask cluster at {args.scheduler}' if args.scheduler else

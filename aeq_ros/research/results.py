@@ -38,6 +38,9 @@ class ResultsFile:
         self._out: Optional[IO[str]] = None
         if path and os.path.exists(path):
             self._read()
+        if path:  # opened now, so that a file that cannot be written is said before any run
+            self._out = os.fdopen(open_regular(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND),
+                                  'a', encoding='utf-8')
 
     def _read(self) -> None:
         with open(self.path, 'rb') as stream:
@@ -63,11 +66,8 @@ class ResultsFile:
         if record['key'] in self.records:
             return
         self.records[record['key']] = record
-        if not self.path:
-            return
         if self._out is None:
-            self._out = os.fdopen(open_regular(self.path, os.O_WRONLY | os.O_CREAT |
-                                               os.O_APPEND), 'a', encoding='utf-8')
+            return
         self._out.write(json.dumps(record, sort_keys=True) + '\n')
         self._out.flush()
 

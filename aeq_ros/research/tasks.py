@@ -172,7 +172,10 @@ _MAPS: Dict[str, Tuple[float, OctileMap]] = {}
 
 def cached_map(path: str) -> OctileMap:
     """Load a .map once per process (again when the file changes)."""
-    stamp = os.stat(path).st_mtime_ns
+    try:
+        stamp = os.stat(path).st_mtime_ns
+    except OSError as error:
+        raise BenchmarkFileError(f'cannot read: {error.strerror}', path) from None
     known = _MAPS.get(path)
     if known is None or known[0] != stamp:
         _MAPS[path] = (stamp, load_map(path))

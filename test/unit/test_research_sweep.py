@@ -126,5 +126,8 @@ def test_the_command_refuses_bad_files_and_options(tmp_path, run_main):
     assert refused.returncode == 2 and 'give --map' in refused.stderr
     refused = run_main(experiment_main, '--scen', SCEN, '--buckets', 'x')
     assert refused.returncode == 2 and '--buckets' in refused.stderr
+    refused = run_main(experiment_main, '--scen', SCEN, '--workers', '0', '--results',
+                       str(tmp_path / 'no' / 'such' / 'folder.jsonl'))
+    assert refused.returncode == 2 and 'cannot write' in refused.stderr
     refused = run_main(experiment_main, '--scen', SCEN, '--algorithms', 'nope')
     assert refused.returncode == 2 and 'unknown algorithm nope' in refused.stderr
