@@ -22,6 +22,7 @@ in this process; the section gives suboptimality and time per bucket, learner by
 picture of both. Its runs are ``benchmark.jsonl``, the sweep's own format.
 """
 
+import math
 import os
 import statistics
 import tempfile
@@ -101,7 +102,9 @@ def figure(records: List[Dict[str, Any]], out: str) -> str:
     for algorithm in ALGORITHMS:
         buckets = sorted(bucket for name, bucket in rows if name == algorithm)
         chosen = [rows[(algorithm, bucket)] for bucket in buckets]
-        left.plot(buckets, [100 * (row['suboptimality'] or 0.0) for row in chosen], marker='o',
+        # A group where no run reached the goal has no suboptimality: a gap, not a 0.
+        left.plot(buckets, [math.nan if row['suboptimality'] is None else
+                            100 * row['suboptimality'] for row in chosen], marker='o',
                   color=COLOURS[algorithm], label=algorithm)
         right.semilogy(buckets, [1e3 * row['time_s'] for row in chosen], marker='o',
                        color=COLOURS[algorithm], label=algorithm)
