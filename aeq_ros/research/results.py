@@ -100,7 +100,9 @@ def summarize(records: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
         rows.append({
             'map': map_name, 'bucket': bucket, 'algorithm': algorithm, 'runs': len(runs),
             'success': len(reached), 'optimal': sum(1 for run in runs if run['optimal']),
-            'median_suboptimality': _median([run['path_length'] / run['optimal_length'] - 1.0
+            # At least 0: the files' lengths are rounded (8 decimals in the benchmark's).
+            'median_suboptimality': _median([max(0.0, run['path_length'] / run['optimal_length']
+                                                 - 1.0)
                                              for run in reached if run['optimal_length'] > 0]),
             'median_time_s': _median([run['setup_s'] + run['run_time_s'] for run in runs]),
         })
