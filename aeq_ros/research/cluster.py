@@ -25,12 +25,17 @@ as they finish, in any order: the records do not depend on it (seeds, not timing
 
 import logging
 import os
-from typing import Any, Callable, Dict, Iterator, Optional, Sequence
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence
 
 from aeq_ros.research.tasks import run_task, Task
 
 # Retries of a task that raised (a worker that died is retried by Dask whatever this is).
 RETRIES = 2
+# Runs go to Dask in batches: a Dask task costs the scheduler some 10 to 30 ms here, more than
+# a small run. At least BATCHES_PER_WORKER batches a worker (the load stays shared), at most
+# MAX_BATCH runs a batch (what a killed worker's batch reruns, and how often results come).
+BATCHES_PER_WORKER = 8
+MAX_BATCH = 32
 LOCALHOST = '127.0.0.1'
 
 
@@ -57,15 +62,28 @@ def local_cluster(workers: int) -> Any:
                         scheduler_kwargs={'dashboard_address': f'{LOCALHOST}:0'})
 
 
+def run_batch(tasks: Sequence[Task]) -> List[Dict[str, Any]]:
+    """Run a batch of tasks on a worker, one after another; their records."""
+    return [run_task(task) for task in tasks]
+
+
+def batch_size(count: int, workers: int) -> int:
+    """Return the runs a batch holds for ``count`` runs on ``workers`` workers."""
+    return max(1, min(MAX_BATCH, count // max(1, workers * BATCHES_PER_WORKER)))
+
+
 def run_dask(tasks: Sequence[Task], client: Any) -> Iterator[Dict[str, Any]]:
-    """Run the tasks on a Dask client's cluster, yielding each record as it finishes."""
+    """Run the tasks on a Dask client's cluster, yielding each record as its batch finishes."""
     from distributed import as_completed
-    futures = client.map(run_task, list(tasks), key=['aeq-run-' + task.key for task in tasks],
+    size = batch_size(len(tasks), len(client.scheduler_info().get('workers', {})))
+    batches = [list(tasks[first:first + size]) for first in range(0, len(tasks), size)]
+    futures = client.map(run_batch, batches,
+                         key=[f'aeq-runs-{batch[0].key}+{len(batch)}' for batch in batches],
                          pure=False, retries=RETRIES)
     for future in as_completed(futures):
-        record = future.result()
+        records = future.result()
         future.release()
-        yield record
+        yield from records
 
 
 def run_tasks(tasks: Sequence[Task], workers: int, scheduler: Optional[str] = None,

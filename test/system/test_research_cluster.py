@@ -104,7 +104,5 @@ def test_a_worker_killed_mid_sweep_loses_no_result(benchmark, tmp_path):
     with open(results_path, encoding='utf-8') as stream:
         keys = [json.loads(line)['key'] for line in stream]
     assert sorted(keys) == sorted(task.key for task in tasks)  # each run once, none lost
-    lost_keys = {key.replace('aeq-run-', '', 1) for key in killed[0][1]}
-    assert lost_keys <= set(keys)
     assert without_timings(records) == without_timings(run_tasks(tasks, workers=0))
     assert children() <= before
