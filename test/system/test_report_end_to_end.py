@@ -27,7 +27,7 @@ RUN_KEYS = {'algorithm', 'seed', 'converged', 'convergence_episode', 'convergenc
 def test_report_command_writes_every_file(tmp_path, capsys):
     out = tmp_path / 'results'
     assert report.main(['--seeds', '2', '--out', str(out), '--no-scaling', '--no-tuning',
-                        '--no-real-maps', '--jobs', '1']) == 0
+                        '--no-real-maps', '--no-benchmark', '--jobs', '1']) == 0
     printed = capsys.readouterr().out
     assert 'main scene1 aeq: 2 runs' in printed and 'wrote' in printed
     names = set(os.listdir(out))
@@ -63,7 +63,8 @@ def test_report_refuses_a_folder_of_the_users_and_replaces_its_own(tmp_path, cap
     outside = tmp_path / 'outside.md'
     outside.write_text('mine')
     os.symlink(outside, users / 'table.md')
-    quick = ['--seeds', '1', '--no-scaling', '--no-tuning', '--no-real-maps', '--jobs', '1']
+    quick = ['--seeds', '1', '--no-scaling', '--no-tuning', '--no-real-maps', '--no-benchmark',
+             '--jobs', '1']
     assert report.main(quick + ['--out', str(users)]) == 2
     assert 'did not make' in capsys.readouterr().err
     assert (users / 'README.md').read_text() == 'my notes' and outside.read_text() == 'mine'

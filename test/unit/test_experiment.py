@@ -278,3 +278,13 @@ def test_set_reads_numbers_as_ros_p_does():
     # YAML 1.1 reads 1e6 as a string; rcl's -p (and --set) as a number.
     settings, _ = training_settings(None, ['max_training_s=1e6', 'gamma=.99', 'episodes=7'])
     assert settings == {'max_training_s': 1e6, 'gamma': 0.99, 'episodes': 7}
+
+
+def test_a_plan_on_diagonals_is_measured_by_cost_and_named_least_cost(experiment):
+    done = experiment('--scene', 'random:20x20:0.2:1', '--algorithms', 'go_explore', '--seeds',
+                      '2', '--set', 'connectivity=8')
+    assert done.returncode == 0, done.stderr
+    assert 'least-cost path' in done.stdout and 'shortest path' not in done.stdout
+    assert '| go_explore | 2/2 |' in done.stdout  # optimal by cost, the measure it learns on
+    done = experiment('--scene', 'scene1', '--algorithms', 'aeq', '--seeds', '1')
+    assert 'shortest path 22 moves' in done.stdout
