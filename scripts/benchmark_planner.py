@@ -24,7 +24,8 @@ answer: the learner trains), then the same goal again (the repeat: answered from
 learned); the times are from sending the goal to its result, and for the repeat also to the
 status topic's SUCCEEDED (the planner's own time, without this Python client's reading of the
 result). Then a 1501 x 1501 maze (2.25 x 10^6 cells), which takes the learner far longer
-than the cancel, and one goal per run canceled 0.05 s after it was accepted: the time from the cancel request to the canceled result. Last, a driving robot on a
+than the cancel, and one goal per run canceled 0.05 s after it was accepted: the time from the
+cancel request to the canceled result. Last, a driving robot on a
 drawn office of 420 x 300 cells at 0.05 m (126,000 cells, nav2's inflation costs): a first
 goal, then the start moved along the plan 0.5 m at a time, goal fixed, as bt_navigator asks
 while the robot drives: the result's planning_time and the time to SUCCEEDED, beside a compiled
@@ -152,8 +153,8 @@ def goal_pairs(blocked, runs):
     """Far-apart (start, goal) pairs, each begun near another point of the map."""
     rows, cols = blocked.shape
     pairs = []
-    for index in range(runs):
-        near = (rows * (index + 1) // (runs + 1), cols * (runs - index) // (runs + 1))
+    for run in range(runs):
+        near = (rows * (run + 1) // (runs + 1), cols * (runs - run) // (runs + 1))
         pairs.append(far_apart_cells(blocked, near))
     return pairs
 

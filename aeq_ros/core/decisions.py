@@ -136,10 +136,10 @@ def run_line(session: PlanningSession, run: RunStart, why: str,
 
 
 def optimum_words(session: PlanningSession) -> str:
-    """Name the optimum the run is compared with: least-cost with costs or diagonals, else shortest."""
+    """Name the optimum a run is compared with: least-cost with costs or diagonals."""
     planning, config = session.planning, session.config
-    costed = config.connectivity == 8 or (config.inflation_radius > 0 and planning is not None
-                                         and planning.costs is not None)
+    costed = config.connectivity == 8 or (
+        config.inflation_radius > 0 and planning is not None and planning.costs is not None)
     return 'least-cost path' if costed else 'shortest path'
 
 

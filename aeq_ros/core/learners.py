@@ -39,11 +39,11 @@ from aeq_ros.core.paths import count_turns
 from aeq_ros.core.planning_grid import squared_distances
 from aeq_ros.core.search import shortest_path_length
 from aeq_ros.core.sweeping import UNKNOWN
-from aeq_ros.core.tree_trainer import TreeTrainer
 from aeq_ros.core.trainer_arrays import (
     checked_saved_state, grow_history, heap_arrays, HISTORY_ROOM, initial_values,
     kernel_settings, model_arrays, new_counters, new_history, path_arrays, saved_whole_number,
     search_arrays, travel_costs)
+from aeq_ros.core.tree_trainer import TreeTrainer
 from aeq_ros.core.updates import N_ACTIONS
 import numba
 import numpy as np

@@ -208,9 +208,10 @@ class PlanningSession:
     @property
     def optimal_length(self) -> Optional[int]:
         """
-        The moves of the optimum the logs and the monitor compare the plan with (see
-        :func:`optimal_moves`), computed the first time it is asked for on a run's grid and
-        settings: never on the way to an answer that does not ask (the planner never does).
+        Return the moves of the optimum the logs and the monitor compare the plan with.
+
+        That is :func:`optimal_moves`, computed the first time it is asked for on a run's grid
+        and settings: never on the way to an answer that does not ask (the planner never does).
         """
         grid = self._grid
         if grid is None:
@@ -277,7 +278,7 @@ class PlanningSession:
         return run
 
     def _lasting_config(self) -> LearnerConfig:
-        """The settings of a lasting learner's requests: derived and checked once per grid."""
+        """Return a lasting learner's settings: derived and checked once per grid."""
         key = (self.config, self.blocked.shape)
         if self._lasting is None or self._lasting[0] != key:
             self._lasting = (key, self._config_for(False).validated(), self.derived_note)

@@ -34,9 +34,9 @@ from typing import Dict, List, Optional, Tuple
 from aeq_ros.core.algorithms import spec_of
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.environment import REWARD_GOAL
+from aeq_ros.core.episode_result import EpisodeResult
 from aeq_ros.core.goal_tree import CERTAIN, GoalTree, move_values, RepairSummary, UNREACHABLE
 from aeq_ros.core.grid import Cell, Grid
-from aeq_ros.core.episode_result import EpisodeResult
 from aeq_ros.core.paths import count_turns
 from aeq_ros.core.trainer_arrays import grow_history, HISTORY_ROOM, new_history
 import numpy as np
@@ -156,17 +156,17 @@ class TreeTrainer:
 
     @property
     def env_steps(self) -> int:
-        """Moves tried for this request (none when it was answered from what was known)."""
+        """Return the moves tried for this request (none: answered from what was known)."""
         return self.tree.moves_tried - self._steps_before
 
     @property
     def planning_updates(self) -> int:
-        """Cells made certain for this request."""
+        """Return the moves tried for this request (the Trainer's planning updates)."""
         return self.env_steps
 
     @property
     def convergence_episode(self) -> Optional[int]:
-        """The episode in which the start became certain, or None."""
+        """Return the episode in which the start became certain, or None."""
         return self.episode - 1 if self._status == CERTAIN else None
 
     certified_episode = convergence_episode

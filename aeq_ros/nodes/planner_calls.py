@@ -22,8 +22,8 @@ the planner's session (aeq_ros.core.plan_calls), ``is_path_valid`` checks a path
 current costmap; starts and goals in another frame are moved into the map's with TF.
 """
 
-from aeq_ros.core.plan_calls import path_validity, plan_through, PlanCallsConfig, rate_warning
 from aeq_ros.core.endpoints import UNKNOWN
+from aeq_ros.core.plan_calls import path_validity, plan_through, PlanCallsConfig, rate_warning
 from aeq_ros.core.planner import CANCELED, plan_goal, PlanAnswer
 from aeq_ros.core.session import MapInput, PoseInput
 from aeq_ros.core.tf_buffer import Pose2D, robot_pose, TfBuffer, transform_pose, TransformError
@@ -65,7 +65,7 @@ class PlannerCalls:
         self.planner.map_input = MapInput(values, geometry, frame_id, costs)
 
     def on_refused(self, why: str) -> None:
-        """The last good map stays; a goal without one is told why."""
+        """Keep why the last map was refused: a goal without a map is told it."""
         self.planner.map_refused = why
 
     def transition(self, name: str) -> None:

@@ -102,7 +102,8 @@ def test_run_time_settings_are_checked_and_refused_with_reasons(start_node, clie
                                ('max_cells', 2**30, 'read-only')):
         result = node.set_parameters([Parameter(name, value=value)])[0]
         assert not result.successful and words in result.reason, (name, result.reason)
-    # 8 moves are the preset's learner's: prioritized_sweeping with them is refused, as the learner does.
+    # 8 moves are the preset learner's: prioritized_sweeping with them is refused, as the
+    # learner does.
     result = node.set_parameters([Parameter('algorithm', value='prioritized_sweeping')])[0]
     assert not result.successful and 'connectivity 8' in result.reason
     assert node.training.algorithm == 'goal_tree'

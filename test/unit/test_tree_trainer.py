@@ -25,13 +25,13 @@ import numpy as np
 import pytest
 
 RESOLUTION = 0.05
-PRESET = dict(algorithm='goal_tree', derive_from_map=True, connectivity=8,
-              inflation_radius=0.55, cost_scaling_factor=3.0, cost_travel_multiplier=2.0,
-              robot_radius=0.1)
+PRESET = {'algorithm': 'goal_tree', 'derive_from_map': True, 'connectivity': 8,
+          'inflation_radius': 0.55, 'cost_scaling_factor': 3.0, 'cost_travel_multiplier': 2.0,
+          'robot_radius': 0.1}
 
 
 def _map(seed=1):
-    """An office of 0.05 m cells as a map (values bottom-up), and its geometry."""
+    """Return an office of 0.05 m cells as a map (values bottom-up) with its geometry."""
     blocked = office(160, 120, seed).blocked
     values = np.where(blocked, 100, 0).astype(np.int8)[::-1].copy()
     rows, cols = values.shape
