@@ -53,7 +53,7 @@ def test_bag_qos_keeps_what_the_publisher_offers():
     latched, episodes = bag_qos(LATCHED), bag_qos(EPISODES)
     assert (latched.reliability, latched.durability, latched.depth) == (
         QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL, 1)
-    assert (episodes.history, episodes.depth) == (QosHistory.KEEP_LAST, 10_000)
+    assert (episodes.history, episodes.depth) == (QosHistory.KEEP_LAST, EPISODES.depth)
     assert type_name(OccupancyGrid) == 'nav_msgs/msg/OccupancyGrid'
 
 
