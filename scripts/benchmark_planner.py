@@ -41,7 +41,8 @@ import time
 
 from action_msgs.msg import GoalStatus, GoalStatusArray
 from aeq_ros.core.generators import maze, random_map
-from aeq_ros.core.map_problems import COST_SCALING_FACTOR, drawn_map_values, INFLATION_RADIUS
+from aeq_ros.core.costmap import CostmapSettings, InflationSettings
+from aeq_ros.core.map_problems import drawn_map_values
 from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
 from aeq_ros.core.search import far_apart_cells
 from aeq_ros.messages.maps import values_to_occupancy
@@ -60,6 +61,7 @@ from rclpy.qos import qos_profile_action_status_default
 from benchmark_replanning import astar, index, travel_of  # noqa: I100 (this folder's own)
 
 DRIVE_MAP = 'office:420x300:1'
+COSTMAP, INFLATION = CostmapSettings(), InflationSettings()
 MAZE_SIDE = 1501
 CANCEL_AFTER_S = 0.05
 DRIVE_STEP_M = 0.5
@@ -162,9 +164,11 @@ def goal_pairs(blocked, runs):
 def drive(bench: Bench, runs: int, before: np.ndarray):
     """Return the driving robot's medians: planning_time, to SUCCEEDED, A*, and the first."""
     values, resolution = drawn_map_values(DRIVE_MAP)
+    # The planning grid of the planner's global costmap with nav2's defaults (CostmapSettings).
     planning = build_planning_grid(values, resolution, (0.0, 0.0, 0.0),
-                                   inflation_radius=INFLATION_RADIUS,
-                                   cost_scaling_factor=COST_SCALING_FACTOR)
+                                   robot_radius=COSTMAP.robot_radius,
+                                   inflation_radius=INFLATION.inflation_radius,
+                                   cost_scaling_factor=INFLATION.cost_scaling_factor)
     geometry = bench.publish(planning.blocked, values, resolution)
     travel, cols = travel_of(planning.costs), planning.blocked.shape[1]
     step = int(round(DRIVE_STEP_M / resolution))
