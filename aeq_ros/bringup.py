@@ -94,7 +94,7 @@ def check_map_source(args: argparse.Namespace) -> None:
     """Fail early, with the reason, when --scene or --map-yaml cannot be loaded."""
     if not (args.map_yaml or args.scene):
         return
-    from aeq_ros.core.map_source import load_source, MAP_FILE, SOURCE_ERRORS
+    from aeq_ros.core.maps.map_source import load_source, MAP_FILE, SOURCE_ERRORS
     try:
         source = load_source(args.map_yaml or args.scene, kind=MAP_FILE if args.map_yaml else None)
     except SOURCE_ERRORS as error:

@@ -40,18 +40,18 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from aeq_ros.core.config import (ALGORITHMS, check_value, LearnerConfig, LearnerNodeConfig,
                                  parse_value, problems_of, settings)
-from aeq_ros.core.endpoints import endpoints_grid, PlanError
 from aeq_ros.core.files import owned_file_problem, write_owned_file
-from aeq_ros.core.grid import Grid, SceneError
-from aeq_ros.core.learners import travel_costs, warm_up
-from aeq_ros.core.map_source import load_source, MAP_FILE, source_kind
-from aeq_ros.core.mapfile import MapFileError
+from aeq_ros.core.learning.runs import run_once, summarize
+from aeq_ros.core.learning.trainer import travel_costs, warm_up
+from aeq_ros.core.maps.endpoints import endpoints_grid, PlanError
+from aeq_ros.core.maps.grid import Grid, SceneError
+from aeq_ros.core.maps.map_source import load_source, MAP_FILE, source_kind
+from aeq_ros.core.maps.mapfile import MapFileError
+from aeq_ros.core.maps.plan_measures import occupied_centres, plan_measures
+from aeq_ros.core.maps.planning_grid import build_planning_grid, GridGeometry, occupied_cells
+from aeq_ros.core.maps.search import least_cost_path
 from aeq_ros.core.params_file import node_parameters_of
-from aeq_ros.core.plan_measures import occupied_centres, plan_measures
-from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry, occupied_cells
-from aeq_ros.core.runs import run_once, summarize
-from aeq_ros.core.search import least_cost_path
-from aeq_ros.core.session import optimal_moves
+from aeq_ros.core.serving.session import optimal_moves
 import numpy as np
 
 # A scene's cells are 1 m, from the origin, as gridmap publishes a scene by default.

@@ -33,9 +33,9 @@ import sys
 import time
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer, warm_up
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.trainer import Trainer, warm_up
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.scenes import load_scene
 import numpy as np
 
 ALGORITHMS = ('aeq', 'qlearning', 'sarsa', 'dyna_aeq')

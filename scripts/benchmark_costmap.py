@@ -35,10 +35,10 @@ import math
 import statistics
 import time
 
-from aeq_ros.core.costmap import CostmapSettings, GlobalCostmap, InflationSettings
-from aeq_ros.core.obstacle_layer import ObservationSource, scan_points
-from aeq_ros.core.planning_grid import GridGeometry
-from aeq_ros.core.tf_buffer import yaw_quaternion
+from aeq_ros.core.maps.planning_grid import GridGeometry
+from aeq_ros.core.serving.costmap import CostmapSettings, GlobalCostmap, InflationSettings
+from aeq_ros.core.serving.obstacle_layer import ObservationSource, scan_points
+from aeq_ros.core.serving.tf_buffer import yaw_quaternion
 import numpy as np
 
 SIDE, RESOLUTION, BEAMS = 1000, 0.05, 360

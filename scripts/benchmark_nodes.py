@@ -37,8 +37,8 @@ from aeq_ros.rosenv import ensure_local_ros_env
 ensure_local_ros_env()
 
 from aeq_ros.core.config import LearnerConfig  # noqa: E402,I100 (ROS after the environment)
-from aeq_ros.core.learners import Trainer, warm_up  # noqa: E402
-from aeq_ros.core.scenes import load_scene  # noqa: E402
+from aeq_ros.core.learning.trainer import Trainer, warm_up  # noqa: E402
+from aeq_ros.core.maps.scenes import load_scene  # noqa: E402
 from aeq_ros.messages.geometry import cell_pose  # noqa: E402
 from aeq_ros.messages.maps import grid_to_occupancy  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402

@@ -40,11 +40,11 @@ import sys
 import time
 
 from action_msgs.msg import GoalStatus, GoalStatusArray
-from aeq_ros.core.generators import maze, random_map
-from aeq_ros.core.costmap import CostmapSettings, InflationSettings
-from aeq_ros.core.map_problems import drawn_map_values
-from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
-from aeq_ros.core.search import far_apart_cells
+from aeq_ros.core.maps.generators import maze, random_map
+from aeq_ros.core.maps.map_problems import drawn_map_values
+from aeq_ros.core.maps.planning_grid import build_planning_grid, GridGeometry
+from aeq_ros.core.maps.search import far_apart_cells
+from aeq_ros.core.serving.costmap import CostmapSettings, InflationSettings
 from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.topics import LATCHED
 from geometry_msgs.msg import PoseStamped

@@ -41,15 +41,15 @@ import sys
 import time
 
 from aeq_ros.core.config import derive_for_grid
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer, travel_costs, warm_up
-from aeq_ros.core.map_problems import (bfs_seconds, drawn_map_problem, map_file_problem,
-                                       MapProblem, NAV2_MAPS, obstacle_centres, preset_config,
-                                       SHORTEST_CHANGES)
-from aeq_ros.core.plan_measures import plan_measures
-from aeq_ros.core.planning_grid import GridGeometry
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import least_cost_path, shortest_path_length
+from aeq_ros.core.learning.trainer import Trainer, travel_costs, warm_up
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.map_problems import (bfs_seconds, drawn_map_problem, map_file_problem,
+                                            MapProblem, NAV2_MAPS, obstacle_centres, preset_config,
+                                            SHORTEST_CHANGES)
+from aeq_ros.core.maps.plan_measures import plan_measures
+from aeq_ros.core.maps.planning_grid import GridGeometry
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import least_cost_path, shortest_path_length
 import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

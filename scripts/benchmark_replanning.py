@@ -44,17 +44,17 @@ import os
 import statistics
 import time
 
-from aeq_ros.core.environment import step_cost
-from aeq_ros.core.go_explore import heuristic
-from aeq_ros.core.goal_tree import CERTAIN, GoalTree
-from aeq_ros.core.grid import Grid, MAX_COST
-from aeq_ros.core.map_problems import (COST_SCALING_FACTOR, drawn_map_values, far_apart_grid,
-                                       INFLATION_RADIUS, NAV2_MAPS, ROBOT_RADIUS)
-from aeq_ros.core.mapfile import load_map_yaml
-from aeq_ros.core.min_heap import pop_first, sift_up
-from aeq_ros.core.planning_grid import build_planning_grid
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import least_cost_path
+from aeq_ros.core.learning.go_explore import heuristic
+from aeq_ros.core.learning.goal_tree import CERTAIN, GoalTree
+from aeq_ros.core.maps.environment import step_cost
+from aeq_ros.core.maps.grid import Grid, MAX_COST
+from aeq_ros.core.maps.map_problems import (COST_SCALING_FACTOR, drawn_map_values, far_apart_grid,
+                                            INFLATION_RADIUS, NAV2_MAPS, ROBOT_RADIUS)
+from aeq_ros.core.maps.mapfile import load_map_yaml
+from aeq_ros.core.maps.min_heap import pop_first, sift_up
+from aeq_ros.core.maps.planning_grid import build_planning_grid
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import least_cost_path
 from numba import njit
 import numpy as np
 

@@ -44,8 +44,8 @@ import sys
 import tempfile
 import time
 
-from aeq_ros.core.learners import warm_up
-from aeq_ros.core.movingai import is_optimal, load_map, load_scen
+from aeq_ros.core.learning.trainer import warm_up
+from aeq_ros.core.maps.movingai import is_optimal, load_map, load_scen
 from aeq_ros.research.benchmark_set import write_set
 from aeq_ros.research.cluster import local_cluster, run_dask, run_serial
 from aeq_ros.research.results import ResultsFile

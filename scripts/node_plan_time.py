@@ -34,12 +34,12 @@ import subprocess
 import sys
 import time
 
-from aeq_ros.core.map_problems import (drawn_map_problem, drawn_map_values, DRAWN_RESOLUTION,
-                                       ROBOT_RADIUS)
-from aeq_ros.core.mapfile import load_map_yaml
-from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import far_apart_cells
+from aeq_ros.core.maps.map_problems import (drawn_map_problem, drawn_map_values, DRAWN_RESOLUTION,
+                                            ROBOT_RADIUS)
+from aeq_ros.core.maps.mapfile import load_map_yaml
+from aeq_ros.core.maps.planning_grid import build_planning_grid, GridGeometry
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import far_apart_cells
 from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.topics import LATCHED
 from diagnostic_msgs.msg import DiagnosticArray

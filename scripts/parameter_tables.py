@@ -27,9 +27,9 @@ import sys
 
 from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig, MonitorConfig,
                                  RecorderConfig, settings)
-from aeq_ros.core.costmap import CostmapSettings
-from aeq_ros.core.plan_calls import PlanCallsConfig
-from aeq_ros.core.planner import PLANNER_TRAINING, PlannerConfig
+from aeq_ros.core.serving.costmap import CostmapSettings
+from aeq_ros.core.serving.goals import PLANNER_TRAINING, PlannerConfig
+from aeq_ros.core.serving.plan_calls import PlanCallsConfig
 
 PAGE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'docs',
                     'parameters.md')

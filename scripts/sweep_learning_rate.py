@@ -40,10 +40,10 @@ import time
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import shortest_path_length
 import numpy as np
 
 ALPHA_STARTS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 1.0)
@@ -275,7 +275,8 @@ def _git(*args: str) -> str:
 def core_fingerprint() -> str:
     """Return a short hash of the learning core's source: which code produced the numbers."""
     digest = hashlib.sha256()
-    for name in sorted(glob.glob(os.path.join(REPO_ROOT, 'aeq_ros', 'core', '*.py'))):
+    for name in sorted(glob.glob(os.path.join(REPO_ROOT, 'aeq_ros', 'core', '**', '*.py'),
+                                 recursive=True)):
         with open(name, 'rb') as source:
             digest.update(os.path.basename(name).encode() + b'\0' + source.read())
     return digest.hexdigest()[:12]

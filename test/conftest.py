@@ -38,9 +38,9 @@ import time
 from types import SimpleNamespace
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.rosenv import ensure_local_ros_env
 import numpy as np
 import pytest
@@ -50,7 +50,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Map files made for the tests, in the repository; the real nav2 maps beside it are optional.
 TEST_DATA = os.path.join(REPO, 'test', 'data')
 SHARED_MAPS = os.path.join(REPO, os.pardir, 'shared', 'maps')
-# The actions as the kernel numbers them (aeq_ros.core.grid.ACTIONS).
+# The actions as the kernel numbers them (aeq_ros.core.maps.grid.ACTIONS).
 LEFT, RIGHT, UP, DOWN = range(4)
 needs_shared_maps = pytest.mark.skipif(
     not os.path.isdir(SHARED_MAPS),
@@ -94,16 +94,16 @@ def pytest_collection_finish(session):
     """
     Compile the learners once, before any test starts one, saying so when that takes a while.
 
-    numba caches them (``aeq_ros.core.compiled_cache``), so every learner process then loads
-    them in seconds; without this the first learners after a change of the core compile them
+    numba caches them (``aeq_ros.core.learning.compiled_cache``), so every learner process then
+    loads them in seconds; without this the first learners after a change of the core compile them
     each, which takes tens of seconds on a loaded machine, longer than a test waits for a node.
     With the cache cold (the first run after a change of the core) the unit layer compiles them
     here too, after one line that says so, rather than silently inside its first test.
     """
-    from aeq_ros.core import compiled_cache
+    from aeq_ros.core.learning import compiled_cache
     layers = {marker.name for item in session.items for marker in item.iter_markers()}
     if layers & {'node', 'system'} or ('unit' in layers and not compiled_cache.is_warm()):
-        from aeq_ros.core.learners import warm_up
+        from aeq_ros.core.learning.trainer import warm_up
         reporter = session.config.pluginmanager.get_plugin('terminalreporter')
         warm_up(lambda text: reporter.write_line(f'aeq_ros: {text}') if reporter else None)
 

@@ -20,8 +20,8 @@ the tests talk to it only through its topics, services and parameters, as anothe
 """
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.episodes import episode_fields
 from aeq_ros.messages.geometry import path_cells
 from aeq_ros.messages.maps import grid_to_occupancy

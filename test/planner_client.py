@@ -21,8 +21,8 @@ bond are built (the tests skip before, naming `make interfaces`).
 
 import time
 
-from aeq_ros.core.bond import BondTimes
-from aeq_ros.core.generators import maze
+from aeq_ros.core.maps.generators import maze
+from aeq_ros.core.serving.bond import BondTimes
 from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.nodes.bond_link import BondLink
 from geometry_msgs.msg import PoseStamped

@@ -14,6 +14,6 @@
 
 """The pure learning core: grids, environment, schedules, learners, paths (no ROS)."""
 
-from aeq_ros.core.compiled_cache import use_cache_folder
+from aeq_ros.core.learning.compiled_cache import use_cache_folder
 
 use_cache_folder()

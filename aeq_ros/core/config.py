@@ -23,9 +23,9 @@ from dataclasses import dataclass, field, fields, MISSING, replace
 import math
 from typing import Any, Dict, List, Optional, Tuple
 
-from aeq_ros.core.algorithms import (  # noqa: F401 (Algorithm re-exported)
+from aeq_ros.core.learning.algorithms import (  # noqa: F401 (Algorithm re-exported)
     Algorithm, ALGORITHMS, names_where, REGISTRY)
-from aeq_ros.core.schedules import SCHEDULES
+from aeq_ros.core.learning.schedules import SCHEDULES
 
 
 # Each algorithm's own exploration schedule (READING 7: the baselines use the linear one).

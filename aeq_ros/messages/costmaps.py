@@ -14,9 +14,9 @@
 
 """nav2's global costmap <-> ROS messages: nav2_msgs/Costmap, its OccupancyGrid, a LaserScan."""
 
-from aeq_ros.core.costmap import GlobalCostmap, occupancy_of_costs
-from aeq_ros.core.obstacle_layer import scan_points
-from aeq_ros.core.tf_buffer import TfBuffer
+from aeq_ros.core.serving.costmap import GlobalCostmap, occupancy_of_costs
+from aeq_ros.core.serving.obstacle_layer import scan_points
+from aeq_ros.core.serving.tf_buffer import TfBuffer
 from aeq_ros.messages.geometry import info_of
 from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.nodes.tf_listener import stamp_seconds

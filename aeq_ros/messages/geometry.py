@@ -17,8 +17,8 @@
 import math
 from typing import List, Optional, Sequence, Union
 
-from aeq_ros.core.grid import Cell
-from aeq_ros.core.inputs import GridGeometry, PoseInput
+from aeq_ros.core.maps.grid import Cell
+from aeq_ros.core.maps.inputs import GridGeometry, PoseInput
 from geometry_msgs.msg import Pose, PoseStamped, Quaternion
 from nav_msgs.msg import MapMetaData, Path
 import numpy as np

@@ -14,7 +14,7 @@
 
 """map_server's LoadMap result codes for a map file that failed to load."""
 
-from aeq_ros.core import mapfile
+from aeq_ros.core.maps import mapfile
 from nav_msgs.srv import LoadMap
 
 # map_server's LoadMap results for each part of a map file that can fail (map_io.cpp: an empty

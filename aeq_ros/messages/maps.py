@@ -17,8 +17,8 @@
 from typing import Optional, Sequence
 
 from aeq_ros.core import validation
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.mapfile import FREE, OCCUPIED  # the OccupancyGrid values, defined once
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.mapfile import FREE, OCCUPIED  # the OccupancyGrid values, defined once
 from aeq_ros.messages.geometry import yaw_to_quaternion
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 import numpy as np

@@ -16,8 +16,8 @@
 
 import math
 
-from aeq_ros.core.grid import MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
-from aeq_ros.core.values import greedy_actions
+from aeq_ros.core.learning.values import greedy_actions
+from aeq_ros.core.maps.grid import MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
 from aeq_ros.messages.geometry import geometry_of, quaternion_to_yaw
 from geometry_msgs.msg import Point
 from nav_msgs.msg import MapMetaData

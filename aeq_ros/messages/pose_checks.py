@@ -12,13 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""A start or goal message checked as the learner checks it (the rule: core.endpoints)."""
+"""A start or goal message checked as the learner checks it (the rule: core.maps.endpoints)."""
 
 import math
 from typing import Optional
 
-from aeq_ros.core.endpoints import endpoint_problem, frame_problem
-from aeq_ros.core.mapfile import FREE
+from aeq_ros.core.maps.endpoints import endpoint_problem, frame_problem
+from aeq_ros.core.maps.mapfile import FREE
 from aeq_ros.messages.geometry import xy_to_cell
 from aeq_ros.messages.maps import occupancy_values
 from geometry_msgs.msg import PoseStamped

@@ -14,8 +14,8 @@
 
 """aeq/value and aeq/costmap: OccupancyGrid views of what a learner learned and plans on."""
 
-from aeq_ros.core.grid import MAX_COST
-from aeq_ros.core.values import greedy_values, scaled_values
+from aeq_ros.core.learning.values import greedy_values, scaled_values
+from aeq_ros.core.maps.grid import MAX_COST
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 import numpy as np
 

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-One side of a bond on a node's ``bond`` topic (bond/msg/Status), driven by aeq_ros.core.bond.
+One side of a bond on a node's ``bond`` topic (bond/msg/Status), driven by core.serving.bond.
 
 Publisher and subscription as bondcpp makes them (keep last 5 and 100, reliable, volatile),
 a steady-clock timer at bond's dead-publish period that lets the state machine send and time
@@ -23,7 +23,7 @@ out. The planner uses it after activation; the tests' lifecycle manager uses it 
 import threading
 import uuid
 
-from aeq_ros.core.bond import Bond, BondTimes, DEAD_PUBLISH_PERIOD
+from aeq_ros.core.serving.bond import Bond, BondTimes, DEAD_PUBLISH_PERIOD
 from aeq_ros.topics import publish_while_up
 from bond.msg import Status
 from rclpy.clock import Clock, ClockType

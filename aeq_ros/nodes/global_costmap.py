@@ -17,8 +17,8 @@ nav2's global costmap: a lifecycle node ``global_costmap/global_costmap`` the pl
 
 As nav2's Costmap2DROS in planner_server: created and configured with the planner, in its
 executor. Its parameters are nav2's (the ``global_costmap`` section of nav2_params.yaml);
-the layers are aeq_ros.core.costmap's. It subscribes the map (reliable, transient local) and
-each LaserScan of ``observation_sources`` (sensor data QoS), updates at ``update_frequency``
+the layers are aeq_ros.core.serving.costmap's. It subscribes the map (reliable, transient local)
+and each LaserScan of ``observation_sources`` (sensor data QoS), updates at ``update_frequency``
 (each update handed to ``on_update``: the planner's new map input), publishes ``costmap``
 (OccupancyGrid) and ``costmap_raw`` (nav2_msgs/Costmap) at ``publish_frequency``, and serves
 ``clear_entirely_global_costmap``, ``clear_around_global_costmap``,
@@ -28,8 +28,8 @@ each LaserScan of ``observation_sources`` (sensor data QoS), updates at ``update
 import threading
 
 from aeq_ros.core.config import LearnerNodeConfig
-from aeq_ros.core.costmap import CostmapSettings, GlobalCostmap, layers_of, PLUGINS
-from aeq_ros.core.tf_buffer import robot_pose, TfBuffer, TransformError
+from aeq_ros.core.serving.costmap import CostmapSettings, GlobalCostmap, layers_of, PLUGINS
+from aeq_ros.core.serving.tf_buffer import robot_pose, TfBuffer, TransformError
 from aeq_ros.messages.costmaps import costmap_msg, costmap_occupancy, scan_in_frame
 from aeq_ros.messages.geometry import geometry_of
 from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
@@ -40,6 +40,7 @@ from nav2_msgs.srv import (ClearCostmapAroundRobot, ClearCostmapExceptRegion,
                            ClearEntireCostmap, GetCostmap)
 from nav_msgs.msg import OccupancyGrid
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
@@ -64,6 +65,8 @@ class GlobalCostmapNode(LifecycleNode):
         for warning in self.layers.warnings:
             self.get_logger().warn(warning)
         self.costmap, self.scans, self.pending, self.made = None, {}, None, []
+        # A new map must reach a goal that plans now, whatever else the costmap is doing.
+        self.map_group = MutuallyExclusiveCallbackGroup()
         # The planner that owns it sets its own bound and hears of a refused map.
         self.max_cells, self.on_refused = LearnerNodeConfig().max_cells, None
 
@@ -89,7 +92,8 @@ class GlobalCostmapNode(LifecycleNode):
             self.get_logger().error(f'cannot configure: {self.problem}')
             return TransitionCallbackReturn.FAILURE
         self.made = [self.create_subscription(OccupancyGrid, self._topic(static.map_topic),
-                                              self.on_map, LATCHED)]
+                                              self.on_map, LATCHED,
+                                              callback_group=self.map_group)]
         for source in self.layers.sources:
             self.made.append(self.create_subscription(
                 LaserScan, self._topic(source.topic),

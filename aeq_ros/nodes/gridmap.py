@@ -25,9 +25,9 @@ parameters stay in force; on any failure the old map stays.
 from dataclasses import replace
 
 from aeq_ros.core.config import GridmapConfig, LearnerNodeConfig
-from aeq_ros.core.grid import SceneError
-from aeq_ros.core.map_source import load_source, MAP_FILE
-from aeq_ros.core.mapfile import MapFileError, MISSING
+from aeq_ros.core.maps.grid import SceneError
+from aeq_ros.core.maps.map_source import load_source, MAP_FILE
+from aeq_ros.core.maps.mapfile import MapFileError, MISSING
 from aeq_ros.messages.geometry import cell_pose
 from aeq_ros.messages.load_map import load_map_result
 from aeq_ros.messages.maps import grid_to_occupancy, occupancy_summary, values_to_occupancy

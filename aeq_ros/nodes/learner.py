@@ -23,9 +23,9 @@ answering parameter and topic traffic while it trains.
 from functools import partial
 
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, restarting_changes
-from aeq_ros.core.decisions import Action, decide_end, decide_run, Decision
-from aeq_ros.core.learners import warm_up
-from aeq_ros.core.session import MapInput, PlanningSession
+from aeq_ros.core.learning.trainer import warm_up
+from aeq_ros.core.serving.decisions import Action, decide_end, decide_run, Decision
+from aeq_ros.core.serving.session import MapInput, PlanningSession
 from aeq_ros.messages.geometry import geometry_of, pose_input
 from aeq_ros.messages.maps import map_problem, occupancy_values_bottom_up
 from aeq_ros.messages.pose_checks import pose_problem

@@ -25,9 +25,9 @@ pace their subscribers acknowledge (:mod:`episode_flow`), the views for RViz
 
 from typing import List, Optional
 
-from aeq_ros.core.decisions import Ending
-from aeq_ros.core.grid import Cell
-from aeq_ros.core.session import Chunk, PlanningSession
+from aeq_ros.core.maps.grid import Cell
+from aeq_ros.core.serving.decisions import Ending
+from aeq_ros.core.serving.session import Chunk, PlanningSession
 from aeq_ros.messages.geometry import path_to_msg
 from aeq_ros.nodes.episode_flow import EpisodeFlow
 from aeq_ros.nodes.learned_views import LearnedViews

@@ -20,7 +20,7 @@ The state is one of: waiting for (map, start, goal), training, converged, finish
 path), or an ERROR with the reason; its values name the algorithm, the run and the episode.
 """
 
-from aeq_ros.core.decisions import progress_line
+from aeq_ros.core.serving.decisions import progress_line
 from aeq_ros.messages.diagnostics import state_array
 from aeq_ros.topics import publish_while_up
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus

@@ -20,8 +20,8 @@ its summary on diagnostics with each log line; optionally writes every episode t
 """
 
 from aeq_ros.core.config import MonitorConfig
-from aeq_ros.core.episode_csv import csv_word, EpisodeCsv
-from aeq_ros.core.success import RunTally, SuccessTracker
+from aeq_ros.core.serving.success import RunTally, SuccessTracker
+from aeq_ros.core.storage.episode_csv import csv_word, EpisodeCsv
 from aeq_ros.messages.diagnostics import state_array
 from aeq_ros.messages.episodes import episode_fields, EPISODE_KEYS
 from aeq_ros.nodes.entry import main_of

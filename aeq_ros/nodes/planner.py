@@ -21,17 +21,17 @@ input, TF and the other calls) and subscribes the robot's pose, and creates the
 no result is lost with it); activate lets it take goals and starts the bond with nav2's
 lifecycle_manager; deactivate, cleanup and shutdown abort the goals in flight with the reason
 and break the bond. Every ChangeState is answered and every
-failing transition says why (nodes/lifecycle.py). aeq_ros.core.planner decides which goal plans
-and each goal's answer (docs/nav2.md).
+failing transition says why (nodes/lifecycle.py). aeq_ros.core.serving.goals decides which goal
+plans and each goal's answer (docs/nav2.md).
 """
 
-from aeq_ros.core.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
 from aeq_ros.core.config import LearnerNodeConfig
-from aeq_ros.core.endpoints import UNKNOWN
-from aeq_ros.core.plan_calls import PlanCallsConfig
-from aeq_ros.core.planner import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
-                                  PlannerTrainingConfig, warm_up_for)
-from aeq_ros.core.session import PlanningSession
+from aeq_ros.core.maps.endpoints import UNKNOWN
+from aeq_ros.core.serving.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
+from aeq_ros.core.serving.goals import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
+                                        PlannerTrainingConfig, warm_up_for)
+from aeq_ros.core.serving.plan_calls import PlanCallsConfig
+from aeq_ros.core.serving.session import PlanningSession
 from aeq_ros.messages.geometry import PlanMessages
 from aeq_ros.nodes.bond_link import BondLink
 from aeq_ros.nodes.entry import main_of

@@ -18,15 +18,17 @@ The planner's costmap and the planner_server calls beside compute_path_to_pose.
 As nav2's planner_server: the global costmap node (nodes.global_costmap) is created at the
 planner's configure, spun in its executor and taken through the same transitions; each update
 is the planner's map input (with costs). ``compute_path_through_poses`` plans leg by leg with
-the planner's session (aeq_ros.core.plan_calls), ``is_path_valid`` checks a path on the
+the planner's session (aeq_ros.core.serving.plan_calls), ``is_path_valid`` checks a path on the
 current costmap; starts and goals in another frame are moved into the map's with TF.
 """
 
-from aeq_ros.core.endpoints import UNKNOWN
-from aeq_ros.core.plan_calls import path_validity, plan_through, PlanCallsConfig, rate_warning
-from aeq_ros.core.planner import CANCELED, plan_goal, PlanAnswer
-from aeq_ros.core.session import MapInput, PoseInput
-from aeq_ros.core.tf_buffer import Pose2D, robot_pose, TfBuffer, transform_pose, TransformError
+from aeq_ros.core.maps.endpoints import UNKNOWN
+from aeq_ros.core.serving.goals import CANCELED, plan_goal, PlanAnswer
+from aeq_ros.core.serving.plan_calls import (path_validity, plan_through, PlanCallsConfig,
+                                             rate_warning)
+from aeq_ros.core.serving.session import MapInput, PoseInput
+from aeq_ros.core.serving.tf_buffer import (Pose2D, robot_pose, TfBuffer, transform_pose,
+                                            TransformError)
 from aeq_ros.messages.geometry import path_to_msg, pose_input, quaternion_to_yaw
 from aeq_ros.nodes.global_costmap import GlobalCostmapNode
 from aeq_ros.nodes.tf_listener import stamp_seconds, TfListener

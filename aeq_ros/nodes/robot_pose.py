@@ -16,7 +16,7 @@
 The robot's pose for goals with use_start false: TF, else a topic.
 
 As nav2's planner_server, the pose is the transform from the map's frame to the robot's base
-frame (``robot_base_frame``, base_link), looked up in aeq_ros.core.tf_buffer's buffer that
+frame (``robot_base_frame``, base_link), looked up in aeq_ros.core.serving.tf_buffer's buffer that
 ``/tf`` and ``/tf_static`` feed (nodes.tf_listener); whenever TF has no such transform, the last
 geometry_msgs/PoseWithCovarianceStamped on ``pose_topic`` (amcl_pose, as amcl publishes it:
 reliable, transient local).
@@ -24,8 +24,8 @@ reliable, transient local).
 
 from typing import Optional, Tuple
 
-from aeq_ros.core.session import PoseInput
-from aeq_ros.core.tf_buffer import robot_pose, TfBuffer, TransformError
+from aeq_ros.core.serving.session import PoseInput
+from aeq_ros.core.serving.tf_buffer import robot_pose, TfBuffer, TransformError
 from aeq_ros.messages.geometry import pose_input
 from aeq_ros.nodes.tf_listener import TfListener
 from aeq_ros.topics import LATCHED

@@ -20,7 +20,7 @@ tf2's QoS: ``/tf`` reliable, volatile, depth 100; ``/tf_static`` reliable, trans
 tf2's. A transform the buffer refuses is logged and dropped; the others of its message stay.
 """
 
-from aeq_ros.core.tf_buffer import TfBuffer, Transform
+from aeq_ros.core.serving.tf_buffer import TfBuffer, Transform
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from tf2_msgs.msg import TFMessage

@@ -34,9 +34,9 @@ import time
 from typing import Any, Dict, List, Optional, Tuple
 
 from aeq_ros.core.files import claim_folder, seal_folder
-from aeq_ros.core.learners import warm_up
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.learning.trainer import warm_up
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import shortest_path_length
 from aeq_ros.report import benchmark
 from aeq_ros.report import figures as draw
 from aeq_ros.report import real_map_plans, real_maps

@@ -21,7 +21,7 @@ measured times appear as figures beside them, with how noisy they are.
 
 from typing import Any, Dict, List
 
-from aeq_ros.core.stats import mann_whitney
+from aeq_ros.report.stats import mann_whitney
 from aeq_ros.report.tables import number_text, p_text, present_specs, reconvergence_rows, share
 from aeq_ros.report.variants import SCALING_KINDS, SCALING_VARIANTS, SCENES, spec_size, VARIANTS
 from aeq_ros.report.verdicts import (aim_met, claim_verdict, compare, largest_good,

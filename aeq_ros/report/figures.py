@@ -18,10 +18,10 @@ import os
 from typing import List, Optional
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Cell, Grid
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.schedules import aeq_epsilon, linear_epsilon
-from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.learning.schedules import aeq_epsilon, linear_epsilon
+from aeq_ros.core.maps.grid import Cell, Grid
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import shortest_path_length
 from aeq_ros.report.variants import (CURVE_VARIANTS, MAIN_WINDOW, PATH_VARIANTS, SCALING_KINDS,
                                      SCALING_MAP_SEED, SCALING_SIZES, scaling_specs,
                                      SCALING_VARIANTS, SCENES, spec_size, VARIANTS)

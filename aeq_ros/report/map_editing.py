@@ -16,10 +16,10 @@
 
 from typing import List, Optional, Sequence, Tuple
 
-from aeq_ros.core.grid import Cell, Grid
+from aeq_ros.core.maps.grid import Cell, Grid
 
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import shortest_path, shortest_path_length
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import shortest_path, shortest_path_length
 import numpy as np
 
 Move = Tuple[Cell, Cell]

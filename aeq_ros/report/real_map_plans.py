@@ -19,9 +19,10 @@ On nav2's maps (when ../shared/maps is there) and on a drawn office and warehous
 learner (goal_tree) plans twice on the same planning grid (robot radius 0.15 m): on 4 moves without
 costs (the shortest path, as the paper's moves give it) and with
 ``msg_configs/learner_real_maps.yaml`` as it is (8 moves, nav2's inflation costs). Both are
-measured on the preset's costs (:mod:`aeq_ros.core.plan_measures`: length, cost, clearance from the
-map's obstacles), the first against the breadth-first search's shortest path, the second against
-the compiled Dijkstra on the same moves and costs (:func:`aeq_ros.core.search.least_cost_path`).
+measured on the preset's costs (:mod:`aeq_ros.core.maps.plan_measures`: length, cost, clearance
+from the map's obstacles), the first against the breadth-first search's shortest path, the second
+against the compiled Dijkstra on the same moves and costs
+(:func:`aeq_ros.core.maps.search.least_cost_path`).
 """
 
 import math
@@ -30,13 +31,13 @@ import statistics
 from typing import Any, Dict, List, Sequence
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learners import travel_costs, warm_up
-from aeq_ros.core.map_problems import (NAV2_MAPS, obstacle_centres, preset_config,
-                                       ROBOT_RADIUS, SHORTEST_CHANGES)
-from aeq_ros.core.plan_measures import plan_measures
-from aeq_ros.core.runs import run_once
-from aeq_ros.core.scenes import scenes_dir
-from aeq_ros.core.search import least_cost_path, shortest_path_length
+from aeq_ros.core.learning.runs import run_once
+from aeq_ros.core.learning.trainer import travel_costs, warm_up
+from aeq_ros.core.maps.map_problems import (NAV2_MAPS, obstacle_centres, preset_config,
+                                            ROBOT_RADIUS, SHORTEST_CHANGES)
+from aeq_ros.core.maps.plan_measures import plan_measures
+from aeq_ros.core.maps.scenes import scenes_dir
+from aeq_ros.core.maps.search import least_cost_path, shortest_path_length
 from aeq_ros.report.real_maps import load_problem, nav2_present, SHARED_MAPS
 
 # A drawn office (rooms, doors, desks; 21 x 15 m at 0.05 m) and warehouse (racks and aisles;
@@ -208,7 +209,7 @@ def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool)
              + f'drawn ones read as map files ({", ".join(DRAWN_MAPS)}: an office of rooms, '
              'doors and desks at 0.05 m, a warehouse of racks and aisles at 0.03 m), start and '
              "goal as in the section above. Both plans are measured on the preset's costs "
-             '(`aeq_ros/core/plan_measures.py`, as `experiment` reports them): *length* in '
+             '(`aeq_ros/core/maps/plan_measures.py`, as `experiment` reports them): *length* in '
              "metres; *cost*: each move's length times 1 + 2 x cost(entered cell) / 252; "
              "*clearance*: from each pose to the nearest centre of the map's obstacle cells "
              '(occupied or unknown), least, least between the ends (start and goal, chosen far '

@@ -16,7 +16,7 @@
 The real-maps section's runs: which maps and algorithms, their blocks of work, their rows.
 
 The maps are nav2's (from ../shared/maps when it is there; robot radius 0.15 m) and generated
-ones of 10^4 to 10^6 cells, with start and goal far apart (:mod:`aeq_ros.core.map_problems`,
+ones of 10^4 to 10^6 cells, with start and goal far apart (:mod:`aeq_ros.core.maps.map_problems`,
 the same choices as scripts/benchmark_real_maps.py). Every run is seeded and none has a time
 budget, so everything but the times repeats exactly: go_explore (the preset) and prioritized
 sweeping run to their own stop (the preset's ``max_training_s`` is set to 0), the other learners
@@ -28,14 +28,14 @@ import statistics
 from typing import Any, Dict, List, Sequence, Tuple
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.generators import AISLES_PREFIX, OFFICE_PREFIX
-from aeq_ros.core.learners import warm_up
-from aeq_ros.core.map_problems import (bfs_seconds, drawn_map_problem, map_file_problem,
-                                       MapProblem, NAV2_MAPS, preset_config, SHORTEST_CHANGES)
-from aeq_ros.core.planning_grid import GridGeometry
-from aeq_ros.core.runs import run_once
-from aeq_ros.core.scenes import load_scene, scenes_dir
-from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.learning.runs import run_once
+from aeq_ros.core.learning.trainer import warm_up
+from aeq_ros.core.maps.generators import AISLES_PREFIX, OFFICE_PREFIX
+from aeq_ros.core.maps.map_problems import (bfs_seconds, drawn_map_problem, map_file_problem,
+                                            MapProblem, NAV2_MAPS, preset_config, SHORTEST_CHANGES)
+from aeq_ros.core.maps.planning_grid import GridGeometry
+from aeq_ros.core.maps.scenes import load_scene, scenes_dir
+from aeq_ros.core.maps.search import shortest_path_length
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SHARED_MAPS = os.path.join(REPO, os.pardir, 'shared', 'maps')

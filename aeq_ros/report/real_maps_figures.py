@@ -18,7 +18,7 @@ import os
 import re
 from typing import Any, Dict
 
-from aeq_ros.core.grid import MAX_COST
+from aeq_ros.core.maps.grid import MAX_COST
 from aeq_ros.report.real_map_plans import plan_row, PLANS
 from aeq_ros.report.real_maps import ALGORITHMS, load_problem, SHARED_MAPS
 from matplotlib.figure import Figure

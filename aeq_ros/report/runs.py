@@ -15,9 +15,9 @@
 """
 The report's runs: one run function for every kind of run, and the blocks of work built on it.
 
-:func:`run` is the core's one run loop, :func:`aeq_ros.core.runs.train_run` (the experiment
-command's run and its JSON), with the trainer returned for the per-episode history and the
-learned Q-table (test/unit/test_report_runs.py checks it against ``run_once`` key for key). The
+:func:`run` is the core's one run loop, :func:`aeq_ros.core.learning.runs.train_run` (the
+experiment command's run and its JSON), with the trainer returned for the per-episode history and
+the learned Q-table (test/unit/test_report_runs.py checks it against ``run_once`` key for key). The
 blocks (``task_*``) are top-level functions so that worker processes can run them.
 """
 
@@ -26,11 +26,11 @@ import time
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer, warm_up
-from aeq_ros.core.runs import train_run
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.learning.runs import train_run
+from aeq_ros.core.learning.trainer import Trainer, warm_up
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import shortest_path_length
 from aeq_ros.report.map_editing import moved_grid
 from aeq_ros.report.real_map_plans import task_plans
 from aeq_ros.report.real_maps import task_real_map
@@ -46,7 +46,7 @@ def run(grid: Grid, config: LearnerConfig, initial_q: Optional[np.ndarray] = Non
         max_env_steps: Optional[int] = None,
         time_convergence: bool = True) -> Tuple[Dict[str, Any], Trainer]:
     """
-    Train one run with :func:`aeq_ros.core.runs.train_run`; return its description and trainer.
+    Train one run with :func:`core.learning.runs.train_run`; return its description and trainer.
 
     The report judges the paper's measure, the greedy path after the last episode, so a run
     that ends off the goal has no path even if an earlier episode found one.

@@ -22,10 +22,10 @@ never in the order the runs finished.
 from typing import Any, Dict, List, Optional, Tuple
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import shortest_path_length
-from aeq_ros.core.stats import format_p, mann_whitney, mean_ci, median, wilson_ci
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import shortest_path_length
 from aeq_ros.report.map_editing import moved_grid
+from aeq_ros.report.stats import format_p, mann_whitney, mean_ci, median, wilson_ci
 from aeq_ros.report.variants import (AIM_VARIANTS, MAIN_VARIANTS, PAPER_TABLE1, PAPER_VARIANTS,
                                      scaling_specs, SCALING_VARIANTS, SCENES, spec_cells,
                                      START_LABELS, STARTS, VARIANTS)

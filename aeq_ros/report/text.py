@@ -53,8 +53,8 @@ def header_lines(seeds: int, jobs: int, total_s: float, machine: str, code: str)
               'episodes with the same greedy path (READING 8); means and medians over the runs '
               'that converged, unless a column says otherwise. Times are of the compiled kernel '
               'on this machine; the time to convergence replays the same seed up to the '
-              'convergence episode, as `aeq_ros.core.runs.run_once` does. Verdicts read only '
-              'numbers that repeat exactly (counts, episodes, environment steps); times are '
+              'convergence episode, as `aeq_ros.core.learning.runs.run_once` does. Verdicts read '
+              'only numbers that repeat exactly (counts, episodes, environment steps); times are '
               'shown beside them with how noisy they are.', '']
     return lines
 

@@ -16,9 +16,9 @@
 
 from typing import List, Optional
 
-from aeq_ros.core.environment import OUTCOME_COLLISION, OUTCOME_GOAL, step_cell
-from aeq_ros.core.grid import Cell, Grid
-from aeq_ros.core.paths import greedy_path
+from aeq_ros.core.learning.paths import greedy_path
+from aeq_ros.core.maps.environment import OUTCOME_COLLISION, OUTCOME_GOAL, step_cell
+from aeq_ros.core.maps.grid import Cell, Grid
 import numpy as np
 
 MAX_SWEEPS = 200_000

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import Any, Dict, List, Optional
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid
+from aeq_ros.core.maps.grid import Grid
 
 SCENES = ('scene1', 'scene2')
 # Table 1 of the paper: average computing time in seconds (Windows 7, Python 3.6, i5-4200U).

@@ -24,7 +24,7 @@ of their noise (:func:`timing_noise`).
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from aeq_ros.core.stats import mann_whitney, median, quartiles, RankTest
+from aeq_ros.report.stats import mann_whitney, median, quartiles, RankTest
 from aeq_ros.report.variants import SCALING_VARIANTS
 
 SIGNIFICANCE = 0.05

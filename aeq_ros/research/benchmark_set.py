@@ -28,9 +28,9 @@ import os
 import re
 from typing import List, Sequence
 
-from aeq_ros.core.generators import generate
-from aeq_ros.core.movingai import write_map, write_scen
-from aeq_ros.core.search import least_costs_from
+from aeq_ros.core.maps.generators import generate
+from aeq_ros.core.maps.movingai import write_map, write_scen
+from aeq_ros.core.maps.search import least_costs_from
 import numpy as np
 
 BUCKET_WIDTH = 4  # the benchmark's: a bucket holds optimal lengths [4 b, 4 b + 4)

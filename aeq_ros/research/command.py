@@ -33,7 +33,7 @@ from typing import Any, Dict, List, Optional
 
 from aeq_ros.core.config import ALGORITHMS, LearnerConfig
 from aeq_ros.core.files import path_problem
-from aeq_ros.core.movingai import BenchmarkFileError
+from aeq_ros.core.maps.movingai import BenchmarkFileError
 from aeq_ros.research.cluster import default_workers, run_tasks
 from aeq_ros.research.results import format_summary, ResultsFile, summarize
 from aeq_ros.research.tasks import make_tasks, parse_buckets, run_settings, Task

@@ -17,7 +17,8 @@
 One sweep's tasks: which scenarios of which .scen files, and one run of one of them.
 
 A task is one scenario x algorithm x seed under one set of settings; :func:`run_task` runs it
-with the project's one run loop (``core.runs.run_once``) and returns its JSON-lines record.
+with the project's one run loop (``core.learning.runs.run_once``) and returns its JSON-lines
+record.
 The optimum is the scenario file's; a least-cost search runs only with ``check_optimum``, the
 convergence replay only with ``time_convergence``. Workers read the maps by path, once each.
 """
@@ -29,16 +30,16 @@ import os
 import time
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from aeq_ros.core.algorithms import spec_of
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learners import warm_up
-from aeq_ros.core.map_source import BENCHMARK_SETTINGS
-from aeq_ros.core.movingai import (BenchmarkFileError, is_optimal, load_map, load_scen,
-                                   OctileMap, scen_map_path, SCEN_SUFFIX, Scenario,
-                                   scenario_grid)
-from aeq_ros.core.plan_measures import path_length
-from aeq_ros.core.runs import run_once
-from aeq_ros.core.search import least_cost_path
+from aeq_ros.core.learning.algorithms import spec_of
+from aeq_ros.core.learning.runs import run_once
+from aeq_ros.core.learning.trainer import warm_up
+from aeq_ros.core.maps.map_source import BENCHMARK_SETTINGS
+from aeq_ros.core.maps.movingai import (BenchmarkFileError, is_optimal, load_map, load_scen,
+                                        OctileMap, scen_map_path, SCEN_SUFFIX, Scenario,
+                                        scenario_grid)
+from aeq_ros.core.maps.plan_measures import path_length
+from aeq_ros.core.maps.search import least_cost_path
 
 # The fields of a record that are timings: they differ between runs of the same task.
 TIMING_FIELDS = ('setup_s', 'run_time_s', 'convergence_time_s', 'check_s')

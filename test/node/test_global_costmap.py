@@ -16,8 +16,8 @@
 
 import math
 
-from aeq_ros.core.planning_grid import LETHAL_OBSTACLE
-from aeq_ros.core.tf_buffer import TfBuffer
+from aeq_ros.core.maps.planning_grid import LETHAL_OBSTACLE
+from aeq_ros.core.serving.tf_buffer import TfBuffer
 from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.nodes.global_costmap import GlobalCostmapNode
 from aeq_ros.nodes.tf_listener import TF_QOS, TF_STATIC_QOS, TfListener

@@ -16,8 +16,8 @@
 
 import time
 
-from aeq_ros.core.map_saver import save_map
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.maps.map_saver import save_map
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.nodes.gridmap import GridMap
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid

@@ -15,7 +15,7 @@
 
 """aeq/value and aeq/policy from a real learner over DDS, built in-process."""
 
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.geometry import cell_to_xy, path_cells
 from diagnostic_msgs.msg import DiagnosticArray
 from feeder import LATCHED, RELIABLE

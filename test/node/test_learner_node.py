@@ -17,12 +17,12 @@
 
 import os
 
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.map_saver import save_map
-from aeq_ros.core.mapfile import load_map_yaml
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.map_saver import save_map
+from aeq_ros.core.maps.mapfile import load_map_yaml
+from aeq_ros.core.maps.planning_grid import build_planning_grid, clearance
+from aeq_ros.core.maps.search import shortest_path_length
 from aeq_ros.core.params_file import node_parameters_of
-from aeq_ros.core.planning_grid import build_planning_grid, clearance
-from aeq_ros.core.search import shortest_path_length
 from aeq_ros.messages.geometry import path_cells
 from aeq_ros.messages.maps import values_to_occupancy
 from conftest import needs_shared_maps, REPO, SHARED_MAPS

@@ -15,8 +15,8 @@
 """The learner's outputs (nodes/learner_outputs.py) on a node of this process: plan pacing."""
 
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
-from aeq_ros.core.decisions import decide_run
-from aeq_ros.core.session import Chunk, MapInput, PlanningSession
+from aeq_ros.core.serving.decisions import decide_run
+from aeq_ros.core.serving.session import Chunk, MapInput, PlanningSession
 from aeq_ros.messages.geometry import geometry_of, pose_input
 from aeq_ros.messages.maps import occupancy_values_bottom_up
 from aeq_ros.nodes.learner_outputs import LearnerOutputs

@@ -21,8 +21,8 @@ time, unusable goal poses.
 
 import os
 
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.nodes.learner import Learner
 from aeq_ros.parameters import SettingsError
 from diagnostic_msgs.msg import DiagnosticStatus

@@ -18,13 +18,13 @@ import math
 import os
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.map_saver import save_map
-from aeq_ros.core.mapfile import load_map_yaml
-from aeq_ros.core.paths import is_valid_path
-from aeq_ros.core.planning_grid import occupied_cells
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.paths import is_valid_path
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.map_saver import save_map
+from aeq_ros.core.maps.mapfile import load_map_yaml
+from aeq_ros.core.maps.planning_grid import occupied_cells
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.episodes import episode_fields
 from aeq_ros.messages.geometry import cell_pose, path_cells, quaternion_to_yaw
 from aeq_ros.messages.maps import occupancy_values

@@ -16,8 +16,8 @@
 """The learner's get_plan service (nav_msgs/GetPlan) over real DDS, the nodes in-process."""
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.geometry import geometry_of, path_cells
 from aeq_ros.messages.maps import grid_to_occupancy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus

@@ -25,7 +25,7 @@ import os
 import time
 
 from action_msgs.msg import GoalStatus
-from aeq_ros.core.bond import BondTimes
+from aeq_ros.core.serving.bond import BondTimes
 from aeq_ros.parameters import undeclared_parameters
 from aeq_ros.topics import LATCHED
 from conftest import REPO

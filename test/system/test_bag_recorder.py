@@ -20,8 +20,8 @@ import sys
 
 from aeq_ros.bag_writer import bag_qos, type_name
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.episodes import episode_fields
 from aeq_ros.messages.geometry import path_cells
 from aeq_ros.topics import EPISODES, LATCHED, SUITE_TOPICS

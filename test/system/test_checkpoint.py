@@ -26,18 +26,18 @@ import subprocess
 import sys
 import zipfile
 
-from aeq_ros.core.checkpoint import (CheckpointError, kernel_problems, load_checkpoint, resume,
-                                     save_checkpoint)
-from aeq_ros.core.checkpoint_lock import CheckpointPathError
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.kernel import (C_BEST_MOVES, C_CONVERGENCE_EPISODE, C_HEAP_SIZE, C_PATH_MOVES,
-                                 C_SEEN_PAIRS)
-from aeq_ros.core.learners import Trainer
+from aeq_ros.core.learning.kernel import (C_BEST_MOVES, C_CONVERGENCE_EPISODE, C_HEAP_SIZE,
+                                          C_PATH_MOVES, C_SEEN_PAIRS)
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.storage.checkpoint import (CheckpointError, kernel_problems, load_checkpoint,
+                                             resume, save_checkpoint)
+from aeq_ros.core.storage.checkpoint_lock import CheckpointPathError
+from conftest import SCENE1  # noqa: I100 (the tests' own modules)
 from diagnostic_msgs.msg import DiagnosticStatus
+from feeder import Feeder, states
 import numpy as np
 import pytest
-from conftest import SCENE1  # noqa: I100 (the tests' own modules)
-from feeder import Feeder, states
 
 DYNA = {'algorithm': 'dyna_aeq', 'episodes': 60, 'T1': 20, 'T2': 20, 'T3': 20, 'seed': 5}
 
@@ -259,7 +259,7 @@ def test_a_large_budget_keeps_the_checkpoint_small(start_node, client, tmp_path)
 def session_on(path):
     """Return a planning session on scene1 that keeps its checkpoints at ``path``."""
     from aeq_ros.core.config import LearnerNodeConfig
-    from aeq_ros.core.session import PlanningSession
+    from aeq_ros.core.serving.session import PlanningSession
     made = PlanningSession(LearnerConfig(episodes=60, seed=2),
                            LearnerNodeConfig(checkpoint_path=str(path), checkpoint_every=20))
     made.blocked, made.start, made.goal = SCENE1.blocked, SCENE1.start, SCENE1.goal
@@ -478,7 +478,7 @@ def fuzzed(arrays, cells):
 def fuzz_every_array(folder: str) -> None:
     """Resume every learner from every changed checkpoint and train on: nothing but a refusal."""
     from aeq_ros.core.config import ALGORITHMS
-    from aeq_ros.core.grid import Grid
+    from aeq_ros.core.maps.grid import Grid
     grid = Grid(FUZZ_GRID, (0, 0), (3, 4))
     path, failures, accepted, tried = os.path.join(folder, 'fuzzed.npz'), [], 0, 0
     for algorithm in ALGORITHMS:

@@ -25,7 +25,7 @@ import os
 import subprocess
 import sys
 
-from aeq_ros.core.algorithms import REGISTRY
+from aeq_ros.core.learning.algorithms import REGISTRY
 import numpy as np
 import pytest
 
@@ -48,8 +48,8 @@ def test_every_registered_algorithm_runs_bit_identical_compiled_and_plain(algori
     script = (
         'import sys, numpy as np\n'
         'from aeq_ros.core.config import LearnerConfig\n'
-        'from aeq_ros.core.scenes import load_scene\n'
-        'from aeq_ros.core.learners import Trainer\n'
+        'from aeq_ros.core.maps.scenes import load_scene\n'
+        'from aeq_ros.core.learning.trainer import Trainer\n'
         't = Trainer(load_scene("scene1"), LearnerConfig(algorithm=sys.argv[2], seed=11,\n'
         '            episodes=120, T1=40, T2=40, T3=40, planning_steps=3))\n'
         't.train()\n'
@@ -63,8 +63,8 @@ def test_compiled_and_plain_python_runs_are_bit_identical(tmp_path):
     script = (
         'import sys, numpy as np\n'
         'from aeq_ros.core.config import LearnerConfig\n'
-        'from aeq_ros.core.learners import Trainer\n'
-        'from aeq_ros.core.scenes import load_scene\n'
+        'from aeq_ros.core.learning.trainer import Trainer\n'
+        'from aeq_ros.core.maps.scenes import load_scene\n'
         'arrays = {}\n'
         'for scene in ("scene2", "maze:15x15:2"):\n'
         '    t = Trainer(load_scene(scene), LearnerConfig(\n'
@@ -81,8 +81,8 @@ def test_go_explore_compiled_and_plain_are_bit_identical(tmp_path):
     script = (
         'import sys, numpy as np\n'
         'from aeq_ros.core.config import LearnerConfig\n'
-        'from aeq_ros.core.learners import Trainer\n'
-        'from aeq_ros.core.scenes import load_scene\n'
+        'from aeq_ros.core.learning.trainer import Trainer\n'
+        'from aeq_ros.core.maps.scenes import load_scene\n'
         'arrays = {}\n'
         'for scene, moves in (("scene2", 4), ("maze:15x15:2", 4), ("random:30x20:0.3:1", 8)):\n'
         '    t = Trainer(load_scene(scene), LearnerConfig(algorithm="go_explore", episodes=900,\n'

@@ -26,7 +26,7 @@ import subprocess
 import sys
 import time
 
-from aeq_ros.core.learners import EpisodeResult
+from aeq_ros.core.learning.trainer import EpisodeResult
 from aeq_ros.messages.episodes import episode_status
 from builtin_interfaces.msg import Time
 from conftest import WAIT_S, wait_until
@@ -181,7 +181,7 @@ def test_a_command_line_ros_cannot_parse_ends_with_2_and_the_reason(arguments, w
 
 def test_a_learner_cut_short_by_the_watchdog_says_so_and_its_checkpoint_stays_whole(
         client, tmp_path):
-    from aeq_ros.core.checkpoint import load_checkpoint
+    from aeq_ros.core.storage.checkpoint import load_checkpoint
     checkpoint = tmp_path / 'learner.npz'
     arguments = [sys.executable, '-P', '-m', 'aeq_ros.nodes.learner', '--ros-args', '-p',
                  f'checkpoint_path:={checkpoint}', '-p', 'checkpoint_every:=1', '-p',

@@ -32,7 +32,7 @@ from types import SimpleNamespace
 from aeq_ros.bringup import config_dir, namespaced_params_file
 from aeq_ros.core.config import (GridmapConfig, LearnerConfig, LearnerNodeConfig, MonitorConfig,
                                  settings)
-from aeq_ros.core.success import MAX_RUNS, SuccessTracker
+from aeq_ros.core.serving.success import MAX_RUNS, SuccessTracker
 from aeq_ros.messages.episodes import episode_fields, EPISODE_KEYS, episode_status
 from aeq_ros.rosenv import ensure_local_ros_env
 from conftest import REPO as ROOT, WAIT_S, wait_until

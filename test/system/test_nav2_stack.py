@@ -22,19 +22,19 @@ base_link on /tf (odom moving), ComputePathToPose with use_start false while the
 each plan, a goal stamped in odom, a LaserScan from base_link that shows a box on the path
 (the next plan goes around it), clear_entirely_global_costmap (the box goes),
 ComputePathThroughPoses through two poses and IsPathValid on the plan made before the box.
-Each plan is least-cost on the costmap it was planned on (core.search.least_cost_path on the
+Each plan is least-cost on the costmap it was planned on (core.maps.search.least_cost_path on the
 costmap_raw of that moment).
 """
 
 import math
 import os
 
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.plan_measures import plan_measures
-from aeq_ros.core.planner import PlannerTrainingConfig
-from aeq_ros.core.planning_grid import GridGeometry, planning_grid_from_costs
-from aeq_ros.core.search import least_cost_path
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.plan_measures import plan_measures
+from aeq_ros.core.maps.planning_grid import GridGeometry, planning_grid_from_costs
+from aeq_ros.core.maps.search import least_cost_path
+from aeq_ros.core.serving.goals import PlannerTrainingConfig
 from aeq_ros.messages.geometry import path_cells
 from aeq_ros.messages.maps import values_to_occupancy
 from aeq_ros.topics import LATCHED

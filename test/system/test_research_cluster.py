@@ -19,9 +19,9 @@ import json
 import os
 import signal
 
-from aeq_ros.core.generators import random_map
-from aeq_ros.core.movingai import write_map, write_scen
-from aeq_ros.core.search import least_cost_path
+from aeq_ros.core.maps.generators import random_map
+from aeq_ros.core.maps.movingai import write_map, write_scen
+from aeq_ros.core.maps.search import least_cost_path
 from aeq_ros.research.cluster import run_tasks
 from aeq_ros.research.command import sweep
 from aeq_ros.research.results import ResultsFile

@@ -25,11 +25,11 @@ import signal
 import subprocess
 import sys
 
-from aeq_ros.core.checkpoint import save_checkpoint
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.paths import is_valid_path
+from aeq_ros.core.learning.paths import is_valid_path
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.storage.checkpoint import save_checkpoint
 from aeq_ros.messages.episodes import episode_fields
 from conftest import WAIT_S
 from diagnostic_msgs.msg import DiagnosticStatus

@@ -21,7 +21,7 @@ import re
 import subprocess
 import sys
 
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.rosenv import LOCK_DIR
 from conftest import DOMAIN_ID, REPO
 import pytest

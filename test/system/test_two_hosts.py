@@ -32,8 +32,8 @@ import sys
 import time
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.episodes import episode_fields
 from aeq_ros.messages.geometry import path_cells
 from conftest import REPO, wait_until

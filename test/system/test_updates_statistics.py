@@ -18,7 +18,7 @@ The behaviour policy's statistics (``updates.choose_action``), over 100k draws.
 A few hundred draws are in test/unit/test_updates.py; these count many, which takes seconds.
 """
 
-from aeq_ros.core.updates import choose_action
+from aeq_ros.core.learning.updates import choose_action
 from conftest import RIGHT
 import numpy as np
 import pytest

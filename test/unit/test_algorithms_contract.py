@@ -23,14 +23,14 @@ are refused with reasons. That compiled code equals plain Python is checked in
 test/system/test_compiled_vs_plain.py, over the same registry.
 """
 
-from aeq_ros.core.algorithms import REGISTRY
-from aeq_ros.core.checkpoint import CheckpointError, resume, save_checkpoint
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.generators import random_map
-from aeq_ros.core.grid import Grid, MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
-from aeq_ros.core.kernel import C_HEAP_SIZE
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.algorithms import REGISTRY
+from aeq_ros.core.learning.kernel import C_HEAP_SIZE
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.generators import random_map
+from aeq_ros.core.maps.grid import Grid, MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.storage.checkpoint import CheckpointError, resume, save_checkpoint
 import numpy as np
 import pytest
 

@@ -14,8 +14,8 @@
 
 """bond's protocol state machine, as bond_core's BondSM has it, on times given by hand."""
 
-from aeq_ros.core.bond import (ALIVE, AWAIT_SISTER_DEATH, Bond, BondTimes, DEAD,
-                               DEAD_PUBLISH_PERIOD, WAITING)
+from aeq_ros.core.serving.bond import (ALIVE, AWAIT_SISTER_DEATH, Bond, BondTimes, DEAD,
+                                       DEAD_PUBLISH_PERIOD, WAITING)
 
 
 def pair(times=BondTimes(heartbeat_period=0.1, heartbeat_timeout=4.0)):

@@ -16,7 +16,7 @@
 
 import os
 
-from aeq_ros.core.checkpoint_lock import CheckpointLock, CheckpointPathError
+from aeq_ros.core.storage.checkpoint_lock import CheckpointLock, CheckpointPathError
 import pytest
 
 

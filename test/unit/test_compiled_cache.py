@@ -14,8 +14,8 @@
 
 import os
 
-from aeq_ros.core import compiled_cache, kernel
-from aeq_ros.core.learners import warm_up
+from aeq_ros.core.learning import compiled_cache, kernel
+from aeq_ros.core.learning.trainer import warm_up
 import numba
 
 

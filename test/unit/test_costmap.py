@@ -12,17 +12,17 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""aeq_ros/core/costmap.py: the layers combined as nav2's, inflation, clearing, updates."""
+"""aeq_ros/core/serving/costmap.py: the layers combined as nav2's, inflation, clearing, updates."""
 
 import math
 
-from aeq_ros.core.costmap import (CostmapSettings, GlobalCostmap, InflationSettings,
-                                  inscribed_radius, layers_of, occupancy_of_costs,
-                                  static_costs)
-from aeq_ros.core.obstacle_layer import ObservationSource
-from aeq_ros.core.planning_grid import (GridGeometry, inflation_costs,
-                                        INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE,
-                                        NO_INFORMATION)
+from aeq_ros.core.maps.planning_grid import (GridGeometry, inflation_costs,
+                                             INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE,
+                                             NO_INFORMATION)
+from aeq_ros.core.serving.costmap import (CostmapSettings, GlobalCostmap, InflationSettings,
+                                          inscribed_radius, layers_of, occupancy_of_costs,
+                                          static_costs)
+from aeq_ros.core.serving.obstacle_layer import ObservationSource
 import numpy as np
 import pytest
 

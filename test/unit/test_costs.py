@@ -17,15 +17,15 @@
 import math
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.environment import DIAGONAL, OUTCOME_COLLISION, OUTCOME_MOVED, step_cost
-from aeq_ros.core.grid import Grid, MAX_COST
-from aeq_ros.core.learners import Trainer, travel_costs
-from aeq_ros.core.map_problems import drawn_map_problem
-from aeq_ros.core.plan_measures import occupied_centres, plan_measures
-from aeq_ros.core.planning_grid import build_planning_grid, GridGeometry
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import least_cost_path
-from aeq_ros.core.session import optimal_moves
+from aeq_ros.core.learning.trainer import Trainer, travel_costs
+from aeq_ros.core.maps.environment import DIAGONAL, OUTCOME_COLLISION, OUTCOME_MOVED, step_cost
+from aeq_ros.core.maps.grid import Grid, MAX_COST
+from aeq_ros.core.maps.map_problems import drawn_map_problem
+from aeq_ros.core.maps.plan_measures import occupied_centres, plan_measures
+from aeq_ros.core.maps.planning_grid import build_planning_grid, GridGeometry
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import least_cost_path
+from aeq_ros.core.serving.session import optimal_moves
 from aeq_ros.messages.views import costmap_grid, TRANSLATION
 import numpy as np
 import pytest

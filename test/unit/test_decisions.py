@@ -12,12 +12,12 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The learner's two decisions (core/decisions.py), made on a session without ROS."""
+"""The learner's two decisions (core/serving/decisions.py), made on a session without ROS."""
 
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
-from aeq_ros.core.decisions import Action, decide_end, decide_run
-from aeq_ros.core.planning_grid import GridGeometry
-from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
+from aeq_ros.core.maps.planning_grid import GridGeometry
+from aeq_ros.core.serving.decisions import Action, decide_end, decide_run
+from aeq_ros.core.serving.session import MapInput, PlanningSession, PoseInput
 import numpy as np
 
 # 1 m cells, row 0 at the origin: a 3 x 4 room with a wall cell at (x 1.5, y 1.5).

@@ -14,8 +14,8 @@
 
 """Start and goal checks: each problem's nav2 name, the order, the path and the frame."""
 
-from aeq_ros.core.endpoints import (endpoint_problem, endpoints_grid, frame_problem,
-                                    NO_VALID_PATH, PlanError, TF_ERROR)
+from aeq_ros.core.maps.endpoints import (endpoint_problem, endpoints_grid, frame_problem,
+                                         NO_VALID_PATH, PlanError, TF_ERROR)
 import numpy as np
 import pytest
 

@@ -14,7 +14,7 @@
 
 """Eq. 6's rewards and the Gym-shaped environment (READING 4 and 5)."""
 
-from aeq_ros.core.environment import GridEnv, step_cell
+from aeq_ros.core.maps.environment import GridEnv, step_cell
 from conftest import corridor, DOWN, LEFT, RIGHT, UP
 import numpy as np
 import pytest

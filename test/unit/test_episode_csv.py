@@ -12,11 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The monitor's CSV file of episodes (core/episode_csv.py)."""
+"""The monitor's CSV file of episodes (core/storage/episode_csv.py)."""
 
 import subprocess
 
-from aeq_ros.core.episode_csv import csv_word, EpisodeCsv
+from aeq_ros.core.storage.episode_csv import csv_word, EpisodeCsv
 import pytest
 
 COLUMNS = ('run_id', 'episode', 'success')

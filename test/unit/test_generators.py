@@ -17,9 +17,9 @@
 from collections import deque
 import math
 
-from aeq_ros.core.generators import generate, maze, random_map
-from aeq_ros.core.grid import SceneError
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.maps.generators import generate, maze, random_map
+from aeq_ros.core.maps.grid import SceneError
+from aeq_ros.core.maps.scenes import load_scene
 import numpy as np
 import pytest
 

@@ -17,15 +17,15 @@
 import os
 
 from aeq_ros.core.config import derive_for_grid
-from aeq_ros.core.endpoints import TIMEOUT
-from aeq_ros.core.go_explore import EXPLORED, NOT_QUEUED, UNKNOWN
-from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
-from aeq_ros.core.learners import HISTORY_ROOM, Trainer, warm_up
-from aeq_ros.core.map_problems import drawn_map_problem, preset_config
-from aeq_ros.core.paths import greedy_path, is_valid_path
-from aeq_ros.core.scenes import load_scene, scenes_dir
-from aeq_ros.core.search import shortest_path_length
-from aeq_ros.core.session import PlanningSession
+from aeq_ros.core.learning.go_explore import EXPLORED, NOT_QUEUED, UNKNOWN
+from aeq_ros.core.learning.paths import greedy_path, is_valid_path
+from aeq_ros.core.learning.trainer import HISTORY_ROOM, Trainer, warm_up
+from aeq_ros.core.maps.endpoints import TIMEOUT
+from aeq_ros.core.maps.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
+from aeq_ros.core.maps.map_problems import drawn_map_problem, preset_config
+from aeq_ros.core.maps.scenes import load_scene, scenes_dir
+from aeq_ros.core.maps.search import shortest_path_length
+from aeq_ros.core.serving.session import PlanningSession
 import numpy as np
 import pytest
 

@@ -14,12 +14,12 @@
 
 """The goal-rooted tree: least costs from moved starts, repairs, blindness, determinism."""
 
-from aeq_ros.core.environment import step_cost
-from aeq_ros.core.generators import generate
-from aeq_ros.core.goal_tree import CERTAIN, GoalTree, MORE, move_values, UNREACHABLE
-from aeq_ros.core.grid import Grid, MAX_COST, MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
-from aeq_ros.core.planning_grid import inflation_costs, squared_distances
-from aeq_ros.core.search import least_cost_path
+from aeq_ros.core.learning.goal_tree import CERTAIN, GoalTree, MORE, move_values, UNREACHABLE
+from aeq_ros.core.maps.environment import step_cost
+from aeq_ros.core.maps.generators import generate
+from aeq_ros.core.maps.grid import Grid, MAX_COST, MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
+from aeq_ros.core.maps.planning_grid import inflation_costs, squared_distances
+from aeq_ros.core.maps.search import least_cost_path
 from hypothesis import given, HealthCheck, settings, strategies
 import numpy as np
 import pytest

@@ -20,8 +20,8 @@ rules alone and action selection (READING 1) are in test_updates.
 """
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.grid import Grid
 from conftest import corridor, DOWN, RIGHT
 import numpy as np
 import pytest

@@ -14,11 +14,11 @@
 
 """Planning problems on real maps: where the obstacles a clearance is measured from lie."""
 
-from aeq_ros.core.map_problems import (drawn_map_problem, map_file_problem, MapProblem,
-                                       obstacle_centres)
-from aeq_ros.core.map_saver import save_map
-from aeq_ros.core.planning_grid import GridGeometry
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.maps.map_problems import (drawn_map_problem, map_file_problem, MapProblem,
+                                            obstacle_centres)
+from aeq_ros.core.maps.map_saver import save_map
+from aeq_ros.core.maps.planning_grid import GridGeometry
+from aeq_ros.core.maps.scenes import load_scene
 import numpy as np
 
 

@@ -16,11 +16,11 @@
 
 import os
 
-from aeq_ros.core.grid import SceneError
-from aeq_ros.core.map_source import (GENERATED, load_source, MAP_FILE, SCENE, SOURCE_ERRORS,
-                                     source_kind)
-from aeq_ros.core.mapfile import MapFileError
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.maps.grid import SceneError
+from aeq_ros.core.maps.map_source import (GENERATED, load_source, MAP_FILE, SCENE, SOURCE_ERRORS,
+                                          source_kind)
+from aeq_ros.core.maps.mapfile import MapFileError
+from aeq_ros.core.maps.scenes import load_scene
 from conftest import TEST_DATA
 import numpy as np
 import pytest

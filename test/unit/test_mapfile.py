@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Tests of the nav2 map file reader and writer (aeq_ros.core.mapfile), without ROS.
+Tests of the nav2 map file reader and writer (aeq_ros.core.maps.mapfile), without ROS.
 
 Expected cell values are worked out here from the raw image bytes and nav2 map_server's rules,
 not with the module's own code.
@@ -24,9 +24,9 @@ import os
 import pickle
 import tempfile
 
-from aeq_ros.core.map_saver import save_map
-from aeq_ros.core.mapfile import (IMAGE, load_map_yaml, MapData, MapFileError, METADATA,
-                                  MISSING)
+from aeq_ros.core.maps.map_saver import save_map
+from aeq_ros.core.maps.mapfile import (IMAGE, load_map_yaml, MapData, MapFileError, METADATA,
+                                       MISSING)
 from conftest import examples, needs_shared_maps, SHARED_MAPS, TEST_DATA
 from hypothesis import event, given, HealthCheck, settings
 from hypothesis import strategies as st

@@ -14,7 +14,7 @@
 
 """map_server's LoadMap result for each part of a map file that fails."""
 
-from aeq_ros.core.mapfile import IMAGE, MapFileError, METADATA, MISSING
+from aeq_ros.core.maps.mapfile import IMAGE, MapFileError, METADATA, MISSING
 from aeq_ros.messages.load_map import load_map_result
 from nav_msgs.srv import LoadMap
 import pytest

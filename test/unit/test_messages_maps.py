@@ -14,7 +14,7 @@
 
 """OccupancyGrid messages: cell values in, the same values back, and a map's summary."""
 
-from aeq_ros.core.grid import Grid
+from aeq_ros.core.maps.grid import Grid
 from aeq_ros.messages.maps import (grid_to_occupancy, occupancy_summary, occupancy_values,
                                    occupancy_values_bottom_up)
 import numpy as np

@@ -17,8 +17,8 @@
 import math
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.geometry import cell_to_xy, xy_to_cell
 from aeq_ros.messages.policy_arrows import policy_markers
 from aeq_ros.messages.views import value_grid

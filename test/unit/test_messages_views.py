@@ -14,7 +14,7 @@
 
 """aeq/value as RViz is sent it, and the little tables the message tests share."""
 
-from aeq_ros.core.values import learned_cells
+from aeq_ros.core.learning.values import learned_cells
 from aeq_ros.messages.geometry import yaw_to_quaternion
 from aeq_ros.messages.views import value_grid
 from builtin_interfaces.msg import Time

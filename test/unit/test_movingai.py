@@ -19,12 +19,12 @@ import heapq
 import math
 import os
 
-from aeq_ros.core.grid import Grid, SceneError
-from aeq_ros.core.map_source import BENCHMARK_MAP, load_source, source_kind
-from aeq_ros.core.movingai import (BenchmarkFileError, is_optimal, load_map, load_scen,
-                                   parse_map, parse_scen, scen_map_path, scenario_grid,
-                                   write_map, write_scen)
-from aeq_ros.core.search import least_cost_path
+from aeq_ros.core.maps.grid import Grid, SceneError
+from aeq_ros.core.maps.map_source import BENCHMARK_MAP, load_source, source_kind
+from aeq_ros.core.maps.movingai import (BenchmarkFileError, is_optimal, load_map, load_scen,
+                                        parse_map, parse_scen, scen_map_path, scenario_grid,
+                                        write_map, write_scen)
+from aeq_ros.core.maps.search import least_cost_path
 from conftest import TEST_DATA
 import numpy as np
 import pytest

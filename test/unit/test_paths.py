@@ -14,8 +14,8 @@
 
 """Greedy paths and their turns (READING 9)."""
 
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.paths import count_turns, greedy_path
+from aeq_ros.core.learning.paths import count_turns, greedy_path
+from aeq_ros.core.maps.grid import Grid
 from conftest import corridor, RIGHT
 import numpy as np
 

@@ -12,12 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""aeq_ros/core/plan_calls.py: through poses, IsPathValid, the rate warning."""
+"""aeq_ros/core/serving/plan_calls.py: through poses, IsPathValid, the rate warning."""
 
-from aeq_ros.core.plan_calls import NO_VIAPOINTS_GIVEN, path_validity, plan_through, rate_warning
-from aeq_ros.core.planner import PlanAnswer
-from aeq_ros.core.planning_grid import GridGeometry, INSCRIBED_INFLATED_OBSTACLE
-from aeq_ros.core.session import PoseInput
+from aeq_ros.core.maps.planning_grid import GridGeometry, INSCRIBED_INFLATED_OBSTACLE
+from aeq_ros.core.serving.goals import PlanAnswer
+from aeq_ros.core.serving.plan_calls import (NO_VIAPOINTS_GIVEN, path_validity, plan_through,
+                                             rate_warning)
+from aeq_ros.core.serving.session import PoseInput
 import numpy as np
 import pytest
 

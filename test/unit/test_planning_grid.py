@@ -18,14 +18,15 @@
 import math
 
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
-from aeq_ros.core.endpoints import PlanError
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.planning_grid import (
-    build_planning_grid, clearance, coarsen, coarsening_factor, GridGeometry, inflate,
-    INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION, occupied_cells,
-    planning_grid_from_costs, squared_distances)
-from aeq_ros.core.search import shortest_path
-from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
+from aeq_ros.core.maps.endpoints import PlanError
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.planning_grid import (build_planning_grid, clearance, coarsen,
+                                             coarsening_factor, GridGeometry, inflate,
+                                             INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE,
+                                             NO_INFORMATION, occupied_cells,
+                                             planning_grid_from_costs, squared_distances)
+from aeq_ros.core.maps.search import shortest_path
+from aeq_ros.core.serving.session import MapInput, PlanningSession, PoseInput
 import numpy as np
 import pytest
 

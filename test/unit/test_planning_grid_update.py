@@ -14,8 +14,8 @@
 
 """The planning grid updated where its map changed equals the one built whole."""
 
-from aeq_ros.core.planning_grid import build_planning_grid
-from aeq_ros.core.planning_grid_update import changed_window, update_planning_grid
+from aeq_ros.core.maps.planning_grid import build_planning_grid
+from aeq_ros.core.maps.planning_grid_update import changed_window, update_planning_grid
 import numpy as np
 import pytest
 

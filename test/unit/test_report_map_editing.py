@@ -16,8 +16,8 @@
 
 from collections import deque
 
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.maps.grid import Grid
+from aeq_ros.core.maps.search import shortest_path_length
 from aeq_ros.report.map_editing import apply_moves, moved_grid
 from aeq_ros.report.variants import RECONVERGENCE_RANDOM
 import numpy as np

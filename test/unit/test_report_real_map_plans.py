@@ -16,8 +16,8 @@
 
 import json
 
-from aeq_ros.core.learners import travel_costs
-from aeq_ros.core.search import least_cost_path
+from aeq_ros.core.learning.trainer import travel_costs
+from aeq_ros.core.maps.search import least_cost_path
 from aeq_ros.report import command, real_map_plans, real_maps
 from aeq_ros.report.real_maps_figures import figure_name, figure_plans
 import numpy as np

@@ -14,8 +14,8 @@
 
 """The report's real-maps section on small maps: runs that repeat, rows, sentences, pictures."""
 
-from aeq_ros.core.map_saver import save_map
-from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.maps.map_saver import save_map
+from aeq_ros.core.maps.search import shortest_path_length
 from aeq_ros.report import real_maps
 from aeq_ros.report.real_maps_figures import figure_name, figure_real_map
 import numpy as np

@@ -15,8 +15,8 @@
 """The report's one run function and its blocks of work, against the core's run_once."""
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.runs import run_once
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.runs import run_once
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.report import runs
 from aeq_ros.report.variants import scaling_episodes, VARIANTS
 import numpy as np

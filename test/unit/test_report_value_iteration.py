@@ -14,9 +14,9 @@
 
 """Q* of eq. 6 by value iteration: its greedy path, against BFS."""
 
-from aeq_ros.core.grid import Grid
+from aeq_ros.core.maps.grid import Grid
 
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.report.value_iteration import optimal_q, reward_optimal_path
 import numpy as np
 import pytest

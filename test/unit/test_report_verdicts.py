@@ -14,7 +14,7 @@
 
 """The report's rules on made-up rows: verdicts, the aim, the tuning pick, the map pick."""
 
-from aeq_ros.core.stats import mann_whitney
+from aeq_ros.report.stats import mann_whitney
 from aeq_ros.report.verdicts import (aim_met, claim_verdict, compare, largest_good,
                                      planning_effect, rank_for_map, Row, timing_noise,
                                      tuning_pick, tuning_scores, warm_effect)

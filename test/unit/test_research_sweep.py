@@ -18,7 +18,7 @@
 import json
 import os
 
-from aeq_ros.core.movingai import is_optimal
+from aeq_ros.core.maps.movingai import is_optimal
 from aeq_ros.experiment import main as experiment_main
 from aeq_ros.research.command import sweep
 from aeq_ros.research.results import ResultsFile, summarize

@@ -16,8 +16,8 @@
 """Whole runs in the experiment's format: the optional replay, its time, the summary."""
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.runs import run_once, summarize
-from aeq_ros.core.scenes import load_scene
+from aeq_ros.core.learning.runs import run_once, summarize
+from aeq_ros.core.maps.scenes import load_scene
 
 
 def test_the_replay_runs_only_when_asked_and_never_outlasts_the_run():

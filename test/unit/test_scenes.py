@@ -14,8 +14,8 @@
 
 """Scene files: malformed ones named with their line, endpoints checked, text round trips."""
 
-from aeq_ros.core.grid import Grid, SceneError
-from aeq_ros.core.scenes import check_endpoints, load_scene, parse_scene, scene_text
+from aeq_ros.core.maps.grid import Grid, SceneError
+from aeq_ros.core.maps.scenes import check_endpoints, load_scene, parse_scene, scene_text
 from conftest import examples
 from hypothesis import given, settings, strategies
 import numpy as np

@@ -15,9 +15,9 @@
 """The exploration schedules and the learning rate (READING 2 and 7)."""
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.grid import Grid
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.schedules import aeq_epsilon, learning_rate, linear_epsilon
+from aeq_ros.core.learning.schedules import aeq_epsilon, learning_rate, linear_epsilon
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.grid import Grid
 import numpy as np
 import pytest
 

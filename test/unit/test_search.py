@@ -14,8 +14,8 @@
 
 """The breadth-first yardstick: shortest paths of the paper scenes (READING 9)."""
 
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import shortest_path_length
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import shortest_path_length
 
 
 def test_shortest_paths_of_the_paper_scenes():
@@ -26,9 +26,9 @@ def test_shortest_paths_of_the_paper_scenes():
 
 
 def test_least_costs_from_a_cell_are_each_goals_least_cost():
-    from aeq_ros.core.generators import random_map
-    from aeq_ros.core.grid import Grid
-    from aeq_ros.core.search import least_cost_path, least_costs_from
+    from aeq_ros.core.maps.generators import random_map
+    from aeq_ros.core.maps.grid import Grid
+    from aeq_ros.core.maps.search import least_cost_path, least_costs_from
     import numpy as np
     import pytest
     grid = random_map(15, 12, 0.25, 4)

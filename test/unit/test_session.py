@@ -14,12 +14,12 @@
 
 """The learner's decisions without ROS: warm starts, checkpoints, unchanged inputs."""
 
-from aeq_ros.core.checkpoint import save_checkpoint
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
-from aeq_ros.core.learners import Trainer
-from aeq_ros.core.planning_grid import GridGeometry
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.session import MapInput, PlanningSession
+from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.maps.planning_grid import GridGeometry
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.serving.session import MapInput, PlanningSession
+from aeq_ros.core.storage.checkpoint import save_checkpoint
 import numpy as np
 
 SCENE1 = load_scene('scene1')

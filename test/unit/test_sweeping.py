@@ -15,16 +15,17 @@
 
 """prioritized_sweeping: optimistic values, the model's backups, certainty, blindness."""
 
-from aeq_ros.core.checkpoint import CheckpointError, kernel_problems, resume, save_checkpoint
 from aeq_ros.core.config import derive_for_grid, LearnerConfig
-from aeq_ros.core.environment import REWARD_OTHERWISE
-from aeq_ros.core.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
-from aeq_ros.core.kernel import C_HEAP_SIZE
-from aeq_ros.core.learners import Trainer, warm_up
-from aeq_ros.core.paths import is_valid_path
-from aeq_ros.core.scenes import load_scene
-from aeq_ros.core.search import shortest_path_length
-from aeq_ros.core.sweeping import _pop, _push, optimistic_q, UNKNOWN, UNTRIED_MARGIN
+from aeq_ros.core.learning.kernel import C_HEAP_SIZE
+from aeq_ros.core.learning.paths import is_valid_path
+from aeq_ros.core.learning.sweeping import _pop, _push, optimistic_q, UNKNOWN, UNTRIED_MARGIN
+from aeq_ros.core.learning.trainer import Trainer, warm_up
+from aeq_ros.core.maps.environment import REWARD_OTHERWISE
+from aeq_ros.core.maps.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
+from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.search import shortest_path_length
+from aeq_ros.core.storage.checkpoint import (CheckpointError, kernel_problems, resume,
+                                             save_checkpoint)
 import numpy as np
 import pytest
 

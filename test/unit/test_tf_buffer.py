@@ -12,12 +12,12 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""aeq_ros/core/tf_buffer.py: chains, interpolation, no extrapolation, static and dynamic."""
+"""core/serving/tf_buffer.py: chains, interpolation, no extrapolation, static and dynamic."""
 
 import math
 
-from aeq_ros.core.tf_buffer import (Pose2D, robot_pose, TfBuffer, Transform, transform_pose,
-                                    TransformError, yaw_quaternion)
+from aeq_ros.core.serving.tf_buffer import (Pose2D, robot_pose, TfBuffer, Transform,
+                                            transform_pose, TransformError, yaw_quaternion)
 import pytest
 
 

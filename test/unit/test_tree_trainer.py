@@ -15,12 +15,12 @@
 """The goal-rooted learner in a session: what it learned outlives a request, and stays exact."""
 
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
-from aeq_ros.core.generators import office
-from aeq_ros.core.planning_grid import GridGeometry
-from aeq_ros.core.search import far_apart_cells, least_cost_path
-from aeq_ros.core.session import MapInput, PlanningSession, PoseInput
-from aeq_ros.core.trainer_arrays import travel_costs
-from aeq_ros.core.tree_trainer import TreeMemory
+from aeq_ros.core.learning.trainer_arrays import travel_costs
+from aeq_ros.core.learning.tree_trainer import TreeMemory
+from aeq_ros.core.maps.generators import office
+from aeq_ros.core.maps.planning_grid import GridGeometry
+from aeq_ros.core.maps.search import far_apart_cells, least_cost_path
+from aeq_ros.core.serving.session import MapInput, PlanningSession, PoseInput
 import numpy as np
 import pytest
 

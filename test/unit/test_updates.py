@@ -14,11 +14,11 @@
 
 """Each update rule alone, on one transition, pinned to hand-computed values; action selection."""
 
-from aeq_ros.core.environment import OUTCOME_GOAL, OUTCOME_MOVED, REWARD_CLOSER, REWARD_GOAL
-from aeq_ros.core.kernel import Heap, Model
-from aeq_ros.core.sweeping import UNKNOWN
-from aeq_ros.core.updates import (
-    choose_action, dyna_update, on_policy_update, q_learning_update, sweeping_update)
+from aeq_ros.core.learning.kernel import Heap, Model
+from aeq_ros.core.learning.sweeping import UNKNOWN
+from aeq_ros.core.learning.updates import (choose_action, dyna_update, on_policy_update,
+                                           q_learning_update, sweeping_update)
+from aeq_ros.core.maps.environment import OUTCOME_GOAL, OUTCOME_MOVED, REWARD_CLOSER, REWARD_GOAL
 from conftest import RIGHT
 import numpy as np
 import pytest

@@ -14,7 +14,8 @@
 
 """The core's cell-by-cell reading of a Q-table, on made-up tables."""
 
-from aeq_ros.core.values import greedy_actions, greedy_values, learned_cells, scaled_values
+from aeq_ros.core.learning.values import (greedy_actions, greedy_values, learned_cells,
+                                          scaled_values)
 import numpy as np
 
 # A 2 x 3 map; rows of Q are cells in the grid's order (row 0 on top), columns left, right,

@@ -1,0 +1,22 @@
+# Copyright 2026 The aeq_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The serving room: what the nodes decide, without ROS.
+
+The learner's session and decisions, the planner's goal decisions (``goals``) and
+its other calls, the bond protocol, the TF buffer, the costmap and the monitor's
+tally. It may import ``maps``, ``learning``, ``storage`` and the hall; no room
+imports it.
+"""
