@@ -41,6 +41,7 @@ from typing import Any, Dict, List, Optional, Tuple
 from aeq_ros.core.config import (ALGORITHMS, check_value, LearnerConfig, LearnerNodeConfig,
                                  parse_value, problems_of, settings)
 from aeq_ros.core.files import owned_file_problem, write_owned_file
+from aeq_ros.core.learning.algorithms import PAPER_ALGORITHMS
 from aeq_ros.core.learning.runs import run_once, summarize
 from aeq_ros.core.learning.trainer import travel_costs, warm_up
 from aeq_ros.core.maps.endpoints import endpoints_grid, PlanError
@@ -86,7 +87,8 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     parser.add_argument('--goal', metavar='X,Y', help='goal in metres, map frame')
     parser.add_argument('--algorithms',
                         help="comma-separated, from {} (default: the parameters file's "
-                        'algorithm, else aeq,qlearning,sarsa)'.format(','.join(ALGORITHMS)))
+                        "algorithm, else the paper's: {})".format(
+                            ','.join(ALGORITHMS), ','.join(PAPER_ALGORITHMS)))
     parser.add_argument('--seeds', type=int, default=100, help='number of seeds (default 100)')
     parser.add_argument('--first-seed', type=int,
                         help="first seed (default: the settings' seed, else 0)")
@@ -117,7 +119,7 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     # The command line wins over the settings, which win over the defaults.
     settings_algorithm = args.settings.pop('algorithm', None)
     if args.algorithms is None:
-        args.algorithms = settings_algorithm or 'aeq,qlearning,sarsa'
+        args.algorithms = settings_algorithm or ','.join(PAPER_ALGORITHMS)
     seed = args.settings.pop('seed', 0)
     args.first_seed = seed if args.first_seed is None else args.first_seed
     episodes = args.settings.pop('episodes', LearnerConfig.episodes)

@@ -99,6 +99,7 @@ class AlgorithmSpec:
     # Its refusals beyond every algorithm's, one sentence each (config: a LearnerConfig).
     problems: Callable[[Any], List[str]] = no_problems
     planning_steps: str = ''  # what the planning_steps setting means for it ('' nothing)
+    paper: bool = False  # one of the paper's learners: what `experiment` compares by default
 
     def __post_init__(self):
         """Refuse an entry whose flags need arrays it does not keep."""
@@ -124,9 +125,9 @@ class AlgorithmSpec:
 
 
 REGISTRY: Dict[str, AlgorithmSpec] = {spec.name: spec for spec in (
-    AlgorithmSpec(Algorithm.AEQ, 'aeq'),
-    AlgorithmSpec(Algorithm.QLEARNING, 'linear'),
-    AlgorithmSpec(Algorithm.SARSA, 'linear', rule=Rule.ON_POLICY),
+    AlgorithmSpec(Algorithm.AEQ, 'aeq', paper=True),
+    AlgorithmSpec(Algorithm.QLEARNING, 'linear', paper=True),
+    AlgorithmSpec(Algorithm.SARSA, 'linear', rule=Rule.ON_POLICY, paper=True),
     AlgorithmSpec(Algorithm.DYNA_AEQ, 'aeq', model=True, pairs=True,
                   planning_steps='simulated updates from remembered transitions after each '
                                  'real step'),
@@ -146,6 +147,9 @@ REGISTRY: Dict[str, AlgorithmSpec] = {spec.name: spec for spec in (
                   resumable=False, stops_when_certain=True, costs=True),
 )}
 ALGORITHMS: Tuple[str, ...] = tuple(REGISTRY)
+
+
+PAPER_ALGORITHMS: Tuple[str, ...] = tuple(name for name, spec in REGISTRY.items() if spec.paper)
 
 
 def spec_of(name: str) -> AlgorithmSpec:

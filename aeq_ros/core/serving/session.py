@@ -75,10 +75,10 @@ def optimal_moves(grid: Grid, config: LearnerConfig, shortest: Optional[int] = N
     Return the moves of the plan a certain learner ends on (None: unreachable, or not computed).
 
     A shortest 4-connected path's (``shortest``, when already known), or with costs or
-    diagonals (go_explore) a least-cost path's, by Dijkstra on the same moves and costs: the
-    optimum the logs and the monitor compare with. The Dijkstra is skipped above ``max_cells``
-    (None: never): on such a map it costs about as much as the learner, which ends on a
-    least-cost path anyway (docs/real_maps.md).
+    diagonals (the costed learners) a least-cost path's, by Dijkstra on the same moves and
+    costs: the optimum the logs and the monitor compare with. The Dijkstra is skipped above
+    ``max_cells`` (None: never): on such a map it costs about as much as the learner, which ends
+    on a least-cost path anyway (docs/real_maps.md).
     """
     travel = travel_costs(grid, config)
     if config.connectivity == 4 and travel.shape[0] <= 1:
