@@ -34,6 +34,7 @@ from rclpy.node import Node
 from std_msgs.msg import Float32
 
 CSV_COLUMNS = EPISODE_KEYS + ('windowed_success_rate', 'overall_success_rate')
+RATE_ACK_WAIT_S = 15.0  # how long an ending monitor waits for its last rate's readers
 
 
 class Monitor(SettingsNode, Node):
@@ -92,7 +93,8 @@ class Monitor(SettingsNode, Node):
                 f'run {tally.run_id}: {tally.lost} of its {tally.budget - tally.first_episode} '
                 'episodes never arrived')
         if self.context.ok():  # its last rate must reach its readers (bringup's bag) first
-            self.rate_pub.wait_for_all_acked(Duration(seconds=2.0))
+            # A bound for a reader that never acknowledges; a loaded machine needs seconds.
+            self.rate_pub.wait_for_all_acked(Duration(seconds=RATE_ACK_WAIT_S))
         rclpy.try_shutdown(context=self.context)
 
     def report(self, tally: RunTally) -> None:
