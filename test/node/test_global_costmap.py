@@ -104,14 +104,18 @@ def test_a_scan_marks_the_costmap_and_clear_entirely_removes_it(graph):
                     raws[-1].data[20 * 60 + 35] == LETHAL_OBSTACLE, what='the costmaps')
     clear = client.node.create_client(ClearEntireCostmap,
                                       '/global_costmap/clear_entirely_global_costmap')
-    future = clear.call_async(ClearEntireCostmap.Request())
-    client.wait_for(future.done, what='clear_entirely_global_costmap')
-    # Scans still on their way when it cleared may mark it once more; none come after them.
-    client.wait_for(lambda: updates[-1][3][marked] == 0, what='the box cleared')
     getter = client.node.create_client(GetCostmap, '/global_costmap/get_costmap')
-    answer = getter.call_async(GetCostmap.Request())
-    client.wait_for(answer.done, what='get_costmap')
-    got = answer.result().map
+    # Scans still on their way when it cleared may mark it once more (as in nav2); none come
+    # after them, so a clear after the last one leaves it clear.
+    for _ in range(5):
+        future = clear.call_async(ClearEntireCostmap.Request())
+        client.wait_for(future.done, what='clear_entirely_global_costmap')
+        client.wait_for(lambda: updates[-1][3][marked] == 0, what='the box cleared')
+        answer = getter.call_async(GetCostmap.Request())
+        client.wait_for(answer.done, what='get_costmap')
+        got = answer.result().map
+        if got.data[20 * 60 + 35] == 0:
+            break
     assert (got.metadata.size_x, got.metadata.size_y, got.header.frame_id) == (60, 40, 'map')
     assert got.data[20 * 60 + 35] == 0
     assert node.trigger_deactivate() == TransitionCallbackReturn.SUCCESS
