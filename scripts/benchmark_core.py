@@ -33,7 +33,7 @@ import sys
 import time
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.trainer import Trainer, warm_up
+from aeq_ros.core.learning.trainer import new_trainer, warm_up
 from aeq_ros.core.maps.grid import Grid
 from aeq_ros.core.maps.scenes import load_scene
 import numpy as np
@@ -58,7 +58,7 @@ def measure(case: str, algorithm: str, seeds: int) -> dict:
         settings = {}
     steps, seconds, run_times = 0, 0.0, []
     for seed in range(seeds):
-        trainer = Trainer(grid, LearnerConfig(algorithm=algorithm, seed=seed, **settings))
+        trainer = new_trainer(grid, LearnerConfig(algorithm=algorithm, seed=seed, **settings))
         began = time.perf_counter()
         trainer.train()
         elapsed = time.perf_counter() - began

@@ -37,7 +37,7 @@ from aeq_ros.rosenv import ensure_local_ros_env
 ensure_local_ros_env()
 
 from aeq_ros.core.config import LearnerConfig  # noqa: E402,I100 (ROS after the environment)
-from aeq_ros.core.learning.trainer import Trainer, warm_up  # noqa: E402
+from aeq_ros.core.learning.trainer import new_trainer, warm_up  # noqa: E402
 from aeq_ros.core.maps.scenes import load_scene  # noqa: E402
 from aeq_ros.messages.geometry import cell_pose  # noqa: E402
 from aeq_ros.messages.maps import grid_to_occupancy  # noqa: E402
@@ -122,7 +122,7 @@ def core_times(repeats: int) -> list:
     grid, times = load_scene('scene1'), []
     for _ in range(repeats):
         began = time.perf_counter()
-        trainer = Trainer(grid, LearnerConfig())
+        trainer = new_trainer(grid, LearnerConfig())
         trainer.train()
         trainer.results()
         times.append(time.perf_counter() - began)

@@ -41,7 +41,7 @@ import sys
 import time
 
 from aeq_ros.core.config import derive_for_grid
-from aeq_ros.core.learning.trainer import Trainer, travel_costs, warm_up
+from aeq_ros.core.learning.trainer import new_trainer, travel_costs, warm_up
 from aeq_ros.core.maps.grid import Grid
 from aeq_ros.core.maps.map_problems import (bfs_seconds, drawn_map_problem, map_file_problem,
                                             MapProblem, NAV2_MAPS, obstacle_centres, preset_config,
@@ -118,7 +118,7 @@ def measure(learner: str, grid: Grid, geometry: GridGeometry, occupied_xy: np.nd
     seconds, setups, optimal, measures = [], [], 0, {}
     for seed in range(seeds):
         began = time.perf_counter()
-        trainer = Trainer(grid, config_for(learner, grid, seed))
+        trainer = new_trainer(grid, config_for(learner, grid, seed))
         trainer.train()
         seconds.append(time.perf_counter() - began)
         setups.append(trainer.setup_s)
@@ -180,13 +180,13 @@ def direction_cost(rows) -> None:
 
 def cap_overshoot(grid: Grid, caps=(0.005, 0.02, 0.1)) -> None:
     """Print how long go_explore trains under time caps shorter than its run."""
-    whole = Trainer(grid, config_for(PRESET_LEARNER, grid, 0))
+    whole = new_trainer(grid, config_for(PRESET_LEARNER, grid, 0))
     whole.train()
     parts = []
     for cap in caps:
         took = []
         for seed in range(5):
-            trainer = Trainer(grid, config_for(PRESET_LEARNER, grid, seed, max_training_s=cap))
+            trainer = new_trainer(grid, config_for(PRESET_LEARNER, grid, seed, max_training_s=cap))
             while not trainer.finished:
                 trainer.train(max_seconds=0.02)  # as the node trains: chunks of chunk_seconds
             took.append(trainer.setup_s + trainer.elapsed_s)
@@ -200,7 +200,7 @@ def cap_overshoot(grid: Grid, caps=(0.005, 0.02, 0.1)) -> None:
 
 def memory_report(grid: Grid) -> None:
     """Print what the arrays of a go_explore run on the largest map take, and the peak."""
-    trainer = Trainer(grid, config_for(PRESET_LEARNER, grid, 0))
+    trainer = new_trainer(grid, config_for(PRESET_LEARNER, grid, 0))
     trainer.train()
     trainer.value_table()
     arrays = [value for value in vars(trainer).values() if isinstance(value, np.ndarray)]

@@ -40,7 +40,7 @@ import time
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.grid import Grid
 from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.core.maps.search import shortest_path_length
@@ -82,7 +82,7 @@ def _init_worker(seeds: Sequence[int]) -> None:
     for scene in SCENES:
         if scene not in _GRIDS:
             _GRIDS[scene] = load_scene(scene)
-    Trainer(_GRIDS[SCENES[0]], LearnerConfig(episodes=2)).train()
+    new_trainer(_GRIDS[SCENES[0]], LearnerConfig(episodes=2)).train()
 
 
 def run_task(task: Task) -> Tuple[Task, List[RunResult]]:
@@ -91,8 +91,8 @@ def run_task(task: Task) -> Tuple[Task, List[RunResult]]:
     grid = _GRIDS[scene]
     results = []
     for seed in _SEEDS:
-        trainer = Trainer(grid, LearnerConfig(algorithm=algorithm, seed=seed,
-                                              alpha_start=alpha_start, alpha_end=alpha_end))
+        trainer = new_trainer(grid, LearnerConfig(algorithm=algorithm, seed=seed,
+                                                  alpha_start=alpha_start, alpha_end=alpha_end))
         trainer.train()
         path = trainer.greedy_path()
         episode = trainer.convergence_episode

@@ -38,7 +38,7 @@ import time
 from types import SimpleNamespace
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.grid import Grid
 from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.rosenv import ensure_local_ros_env
@@ -141,7 +141,7 @@ DYNA = {'algorithm': 'dyna_aeq', 'episodes': 60, 'T1': 20, 'T2': 20, 'T3': 20, '
 
 def trained(done=40, **settings):
     """Return a Trainer on scene1 after ``done`` episodes."""
-    trainer = Trainer(SCENE1, LearnerConfig(**settings))
+    trainer = new_trainer(SCENE1, LearnerConfig(**settings))
     trainer.train(done)
     return trainer
 

@@ -20,7 +20,7 @@ the tests talk to it only through its topics, services and parameters, as anothe
 """
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.episodes import episode_fields
 from aeq_ros.messages.geometry import path_cells
@@ -127,6 +127,6 @@ def node_pose(x, y, frame_id):
 
 def core_run(scene, **settings):
     """Return a finished Trainer for these settings, without ROS."""
-    trainer = Trainer(load_scene(scene), LearnerConfig(**settings))
+    trainer = new_trainer(load_scene(scene), LearnerConfig(**settings))
     trainer.train()
     return trainer

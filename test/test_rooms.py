@@ -37,11 +37,12 @@ ARROWS = {('learning', 'maps'), ('serving', 'maps'), ('serving', 'learning'),
 # config (in the hall, read by every room) names the registry's algorithms and the schedules:
 # the one way the hall reaches into a room, to modules that import nothing of the core
 # (and ``__init__`` sets numba's cache folder, with ``learning.compiled_cache``, first)
-HALL_MAY_IMPORT = {'learning.algorithms', 'learning.compiled_cache', 'learning.schedules'}
+HALL_MAY_IMPORT = {'learning.algorithms', 'learning.compiled_cache', 'learning.learned_state',
+                   'learning.schedules'}
 MAX_LINES = 400
 # Modules over MAX_LINES when the core moved into rooms, at their length then (the branches
 # merged that day differ): to be split, never to grow.
-KNOWN_LONG = {'maps.mapfile': 423, 'serving.session': 425, 'learning.trainer': 403}
+KNOWN_LONG = {'maps.mapfile': 423, 'serving.session': 425}
 ROS = ('rclpy', 'rosidl', 'nav_msgs', 'geometry_msgs', 'std_msgs', 'nav2_msgs', 'bond',
        'sensor_msgs', 'tf2', 'builtin_interfaces', 'lifecycle_msgs')
 
@@ -172,13 +173,14 @@ def test_no_import_cycle_between_modules():
 
 
 @pytest.mark.linter
-def test_the_hall_reaches_only_into_modules_that_import_nothing_of_the_core():
+def test_the_hall_reaches_only_into_modules_that_import_nothing_else_of_the_core():
     graph = core_graph()
     for module in HALL:
         reached = {target for target in graph.get(module, ()) if room_of(target)}
         assert reached <= HALL_MAY_IMPORT, '%s imports %s' % (module, reached - HALL_MAY_IMPORT)
     for module in HALL_MAY_IMPORT:
-        assert not graph.get(module), '%s imports %s' % (module, graph[module])
+        beyond = graph.get(module, set()) - HALL_MAY_IMPORT
+        assert not beyond, '%s imports %s' % (module, beyond)
 
 
 @pytest.mark.linter

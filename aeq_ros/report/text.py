@@ -178,8 +178,9 @@ def report_text(seeds: int, jobs: int, rows, results, scale_rows, qstar, figures
     lines += ['## Warm against cold re-convergence after obstacles move', '',
               'Train to the end of the budget, move three obstacles (the shortest path still '
               'exists), then train again on the new map for the same budget with the same seed: '
-              '*cold* from q_init; *warm* from the learned Q-table (`Trainer(new_grid, config, '
-              'initial_q=old.q)`) with the exploration schedule starting again from episode 0; '
+              '*cold* from q_init; *warm* from the learned Q-table '
+              '(`new_trainer(new_grid, config, initial_q=old.q)`) with the exploration schedule '
+              'starting again from episode 0; '
               '*warm, greedy* from the learned Q-table with a constant schedule, greedy with '
               "probability 0.9 (`schedule='constant', epsilon=0.9`), which is what the learner "
               'node does with warm_start after a map change. On scene1 the moves are fixed; on '

@@ -19,7 +19,7 @@ import os
 
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learning.paths import is_valid_path
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.grid import Grid
 from aeq_ros.core.maps.map_saver import save_map
 from aeq_ros.core.maps.mapfile import load_map_yaml
@@ -40,7 +40,7 @@ from std_msgs.msg import Float32
 
 def core_greedy_path(scene, **settings):
     """Return the greedy path the core learns for these settings, without ROS."""
-    trainer = Trainer(load_scene(scene), LearnerConfig(**settings))
+    trainer = new_trainer(load_scene(scene), LearnerConfig(**settings))
     trainer.train()
     return trainer.greedy_path()
 

@@ -16,7 +16,7 @@
 """The learner's get_plan service (nav_msgs/GetPlan) over real DDS, the nodes in-process."""
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.geometry import geometry_of, path_cells
 from aeq_ros.messages.maps import grid_to_occupancy
@@ -60,7 +60,7 @@ def cells(plan):
 
 def core_path(start, goal, **settings):
     """Return the path the core learns from start to goal on scene1."""
-    trainer = Trainer(SCENE1.with_endpoints(start, goal), LearnerConfig(**settings))
+    trainer = new_trainer(SCENE1.with_endpoints(start, goal), LearnerConfig(**settings))
     trainer.train()
     return trainer.final_path()
 

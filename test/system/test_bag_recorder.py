@@ -20,7 +20,7 @@ import sys
 
 from aeq_ros.bag_writer import bag_qos, type_name
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.episodes import episode_fields
 from aeq_ros.messages.geometry import path_cells
@@ -80,7 +80,7 @@ def test_bringup_records_every_topic_of_the_run(tmp_path):
     assert [episode['episode'] for episode in episodes] == list(range(300))
     assert len({episode['run_id'] for episode in episodes}) == 1
     assert [len(messages[topic]) for topic in ('/map', '/aeq/start', '/aeq/goal')] == [1, 1, 1]
-    trainer = Trainer(load_scene('scene1'), LearnerConfig(seed=4))
+    trainer = new_trainer(load_scene('scene1'), LearnerConfig(seed=4))
     trainer.train()
     plan = messages['/plan'][-1]
     assert path_cells(plan, messages['/map'][-1].info) == trainer.greedy_path()

@@ -29,7 +29,7 @@ import zipfile
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learning.kernel import (C_BEST_MOVES, C_CONVERGENCE_EPISODE, C_HEAP_SIZE,
                                           C_PATH_MOVES, C_SEEN_PAIRS)
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.storage.checkpoint import (CheckpointError, kernel_problems, load_checkpoint,
                                              resume, save_checkpoint)
 from aeq_ros.core.storage.checkpoint_lock import CheckpointPathError
@@ -44,7 +44,7 @@ DYNA = {'algorithm': 'dyna_aeq', 'episodes': 60, 'T1': 20, 'T2': 20, 'T3': 20, '
 
 def trained(done=40, **settings):
     """Return a Trainer on scene1 after ``done`` episodes."""
-    trainer = Trainer(SCENE1, LearnerConfig(**settings))
+    trainer = new_trainer(SCENE1, LearnerConfig(**settings))
     trainer.train(done)
     return trainer
 
@@ -70,7 +70,7 @@ def run_learner(start_node, client, parameters, namespace=None):
 
 def damaged(trainer, change):
     """Return the problems the kernel check finds in a copy of ``trainer`` after ``change``."""
-    copy = Trainer(trainer.grid, trainer.config)
+    copy = new_trainer(trainer.grid, trainer.config)
     copy.load_state_arrays({name: np.copy(value) for name, value in
                             trainer.state_arrays().items()})
     change(copy)
@@ -85,10 +85,10 @@ def damaged(trainer, change):
     (lambda t: (t.counters.__setitem__(C_PATH_MOVES, 1), t.path.__setitem__((1, 1), 99)),
      'leaves the map'),
     (lambda t: t.counters.__setitem__(C_CONVERGENCE_EPISODE, 10**6), 'convergence episode'),
-    (lambda t: t.model_next.__setitem__((0, 0), 10**7), 'outside'),
-    (lambda t: t.model_terminal.__setitem__((0, 0), 9), 'terminal flags'),
-    (lambda t: t.seen_pairs.__setitem__(0, 10**8), 'do not match'),
-    (lambda t: t.model_reward.__setitem__((0, 0), np.inf), 'rewards'),
+    (lambda t: t.state.model_next.__setitem__((0, 0), 10**7), 'outside'),
+    (lambda t: t.state.model_terminal.__setitem__((0, 0), 9), 'terminal flags'),
+    (lambda t: t.state.seen_pairs.__setitem__(0, 10**8), 'do not match'),
+    (lambda t: t.state.model_reward.__setitem__((0, 0), np.inf), 'rewards'),
     (lambda t: t.history['success'].__setitem__(t.episode - 1, 7), 'recent successes'),
 ])
 def test_every_value_the_kernel_trusts_is_checked(change, words):
@@ -110,7 +110,7 @@ def test_the_size_follows_the_map_not_the_budget(tmp_path):
 def test_resume_is_bit_identical_with_the_small_checkpoint(tmp_path):
     path = str(tmp_path / 'learner.npz')
     save_checkpoint(path, trained(37, seed=9))
-    resumed = Trainer(SCENE1, LearnerConfig(seed=9))
+    resumed = new_trainer(SCENE1, LearnerConfig(seed=9))
     assert resume(path, resumed) == 37
     resumed.train()
     whole = trained(300, seed=9)
@@ -304,12 +304,12 @@ SWEEPING = {'algorithm': 'prioritized_sweeping', 'episodes': 60, 'seed': 3,
 
 def pending_heap(settings=SWEEPING):
     """Return a prioritized_sweeping trainer on scene1 with three backups queued, in order."""
-    trainer = Trainer(SCENE1, LearnerConfig(**settings))
+    trainer = new_trainer(SCENE1, LearnerConfig(**settings))
     trainer.train(20)
-    trainer.heap_position[trainer.heap[:trainer.counters[C_HEAP_SIZE]]] = -1
-    trainer.heap[:3] = (5, 7, 9)
-    trainer.heap_position[[5, 7, 9]] = (0, 1, 2)
-    trainer.heap_priority[[5, 7, 9]] = (-3.0, -2.0, -1.0)  # min_heap: most urgent lowest
+    trainer.state.heap_position[trainer.state.heap[:trainer.counters[C_HEAP_SIZE]]] = -1
+    trainer.state.heap[:3] = (5, 7, 9)
+    trainer.state.heap_position[[5, 7, 9]] = (0, 1, 2)
+    trainer.state.heap_priority[[5, 7, 9]] = (-3.0, -2.0, -1.0)  # min_heap: most urgent lowest
     trainer.counters[C_HEAP_SIZE] = 3
     return trainer
 
@@ -317,20 +317,20 @@ def pending_heap(settings=SWEEPING):
 def duplicate_first(trainer):
     """Queue the first state of the heap twice."""
     size = int(trainer.counters[C_HEAP_SIZE])
-    trainer.heap[size] = trainer.heap[0]
+    trainer.state.heap[size] = trainer.state.heap[0]
     trainer.counters[C_HEAP_SIZE] = size + 1
 
 
 def full_of_copies(trainer):
     """Mark the heap full, every slot the same state."""
-    trainer.heap[:] = trainer.heap[0]
-    trainer.counters[C_HEAP_SIZE] = trainer.heap.size
+    trainer.state.heap[:] = trainer.state.heap[0]
+    trainer.counters[C_HEAP_SIZE] = trainer.state.heap.size
 
 
 @pytest.mark.parametrize('change, words', [
     (duplicate_first, 'more than once'),
     (full_of_copies, 'more than once'),
-    (lambda t: t.counters.__setitem__(C_HEAP_SIZE, t.heap.size + 1), 'at most'),
+    (lambda t: t.counters.__setitem__(C_HEAP_SIZE, t.state.heap.size + 1), 'at most'),
 ])
 def test_a_queue_is_a_set_of_distinct_states(change, words):
     trainer = pending_heap()
@@ -414,7 +414,7 @@ def test_a_zip_bomb_is_refused_before_it_is_decompressed(tmp_path):
             np.lib.format.write_array(member, np.zeros(2**25))
     assert bomb.stat().st_size < 1_000_000
     with pytest.raises(CheckpointError, match='more than a checkpoint|compressed'):
-        resume(str(bomb), Trainer(SCENE1, LearnerConfig()))
+        resume(str(bomb), new_trainer(SCENE1, LearnerConfig()))
 
 
 # --- fuzzing every array, with numba's bounds checks on ---------------------------------------
@@ -477,19 +477,20 @@ def fuzzed(arrays, cells):
 
 def fuzz_every_array(folder: str) -> None:
     """Resume every learner from every changed checkpoint and train on: nothing but a refusal."""
-    from aeq_ros.core.config import ALGORITHMS
+    from aeq_ros.core.learning.algorithms import REGISTRY
     from aeq_ros.core.maps.grid import Grid
     grid = Grid(FUZZ_GRID, (0, 0), (3, 4))
     path, failures, accepted, tried = os.path.join(folder, 'fuzzed.npz'), [], 0, 0
-    for algorithm in ALGORITHMS:
+    # A learner whose session keeps its state saves none (save_checkpoint refuses it).
+    for algorithm in [name for name, spec in REGISTRY.items() if spec.state is not None]:
         config = LearnerConfig(algorithm=algorithm, episodes=40, T1=10, T2=10, T3=20, seed=1)
-        trainer = Trainer(grid, config)
+        trainer = new_trainer(grid, config)
         trainer.train(3)  # early: prioritized_sweeping is certain of its path after a few
         save_checkpoint(path, trainer)
         for what, arrays in fuzzed(saved_arrays(path), grid.rows * grid.cols):
             np.savez(path, **arrays)
             tried += 1
-            resumed = Trainer(grid, config)
+            resumed = new_trainer(grid, config)
             try:
                 resume(path, resumed)
             except CheckpointError:

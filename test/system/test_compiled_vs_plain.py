@@ -49,13 +49,14 @@ def test_every_registered_algorithm_runs_bit_identical_compiled_and_plain(algori
         'import sys, numpy as np\n'
         'from aeq_ros.core.config import LearnerConfig\n'
         'from aeq_ros.core.maps.scenes import load_scene\n'
-        'from aeq_ros.core.learning.trainer import Trainer\n'
-        't = Trainer(load_scene("scene1"), LearnerConfig(algorithm=sys.argv[2], seed=11,\n'
+        'from aeq_ros.core.learning.trainer import new_trainer\n'
+        't = new_trainer(load_scene("scene1"), LearnerConfig(algorithm=sys.argv[2], seed=11,\n'
         '            episodes=120, T1=40, T2=40, T3=40, planning_steps=3))\n'
         't.train()\n'
         'done = t.episode\n'
-        'np.savez(sys.argv[1], values=t.value_table(), counters=t.counters, path=t.path,\n'
-        '         steps=t.history["steps"][:done], returns=t.history["return"][:done])\n')
+        'np.savez(sys.argv[1], values=t.value_table(), path=np.array(t.final_path() or []),\n'
+        '         steps=t.history["steps"][:done], returns=t.history["return"][:done],\n'
+        '         learned=t.learned_cells())\n')
     assert_both_modes_agree(script, tmp_path, algorithm)
 
 
@@ -63,11 +64,11 @@ def test_compiled_and_plain_python_runs_are_bit_identical(tmp_path):
     script = (
         'import sys, numpy as np\n'
         'from aeq_ros.core.config import LearnerConfig\n'
-        'from aeq_ros.core.learning.trainer import Trainer\n'
+        'from aeq_ros.core.learning.trainer import new_trainer\n'
         'from aeq_ros.core.maps.scenes import load_scene\n'
         'arrays = {}\n'
         'for scene in ("scene2", "maze:15x15:2"):\n'
-        '    t = Trainer(load_scene(scene), LearnerConfig(\n'
+        '    t = new_trainer(load_scene(scene), LearnerConfig(\n'
         '        algorithm="prioritized_sweeping", seed=5, episodes=400, planning_steps=0))\n'
         '    t.train()\n'
         '    arrays[scene] = t.q\n'
@@ -81,12 +82,12 @@ def test_go_explore_compiled_and_plain_are_bit_identical(tmp_path):
     script = (
         'import sys, numpy as np\n'
         'from aeq_ros.core.config import LearnerConfig\n'
-        'from aeq_ros.core.learning.trainer import Trainer\n'
+        'from aeq_ros.core.learning.trainer import new_trainer\n'
         'from aeq_ros.core.maps.scenes import load_scene\n'
         'arrays = {}\n'
         'for scene, moves in (("scene2", 4), ("maze:15x15:2", 4), ("random:30x20:0.3:1", 8)):\n'
-        '    t = Trainer(load_scene(scene), LearnerConfig(algorithm="go_explore", episodes=900,\n'
-        '                                                 connectivity=moves))\n'
+        '    t = new_trainer(load_scene(scene), LearnerConfig(\n'
+        '        algorithm="go_explore", episodes=900, connectivity=moves))\n'
         '    t.train()\n'
         '    arrays[scene] = t.path\n'
         '    arrays[scene + " values"] = t.value_table()\n'

@@ -27,7 +27,7 @@ import sys
 
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learning.paths import is_valid_path
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.grid import Grid
 from aeq_ros.core.storage.checkpoint import save_checkpoint
 from aeq_ros.messages.episodes import episode_fields
@@ -103,7 +103,7 @@ def test_sigkill_then_resume_from_the_checkpoint(start_node, client, tmp_path):
     reference = core_run('scene1', seed=6)
     feeder.client.wait_for(lambda: feeder.plan() == reference.greedy_path(),
                            what='the plan of an uninterrupted run')
-    partial = Trainer(SCENE1, LearnerConfig(seed=6))
+    partial = new_trainer(SCENE1, LearnerConfig(seed=6))
     partial.train(saved_episode)
     assert np.array_equal(saved_q, partial.q)  # the checkpoint held that episode's Q-table
     resumed.stop()
@@ -113,7 +113,7 @@ def test_sigkill_then_resume_from_the_checkpoint(start_node, client, tmp_path):
 
 def test_a_truncated_checkpoint_is_set_aside(start_node, client, tmp_path):
     checkpoint = tmp_path / 'learner.npz'
-    whole = Trainer(SCENE1, LearnerConfig())
+    whole = new_trainer(SCENE1, LearnerConfig())
     whole.train(40)
     save_checkpoint(str(checkpoint), whole)
     checkpoint.write_bytes(checkpoint.read_bytes()[:500])

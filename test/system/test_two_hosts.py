@@ -32,7 +32,7 @@ import sys
 import time
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.episodes import episode_fields
 from aeq_ros.messages.geometry import path_cells
@@ -208,7 +208,7 @@ def test_two_hosts_lose_nothing_over_a_link_outage(hosts, tmp_path):
     times = [stamp for stamp, _ in recorded['/aeq/episode']]
     gap = max(after - before for before, after in zip(times, times[1:]))
     assert gap > OUTAGE_S - 2.0, f'no gap of the outage in the episodes ({gap:.1f} s at most)'
-    trainer = Trainer(load_scene('scene1'), LearnerConfig(seed=SEED, episodes=EPISODES))
+    trainer = new_trainer(load_scene('scene1'), LearnerConfig(seed=SEED, episodes=EPISODES))
     trainer.train()
     plan, grid_map = recorded['/plan'][-1][1], recorded['/map'][-1][1]
     assert path_cells(plan, grid_map.info) == trainer.greedy_path()

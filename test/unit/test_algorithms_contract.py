@@ -26,7 +26,7 @@ test/system/test_compiled_vs_plain.py, over the same registry.
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learning.algorithms import REGISTRY
 from aeq_ros.core.learning.kernel import C_HEAP_SIZE
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.generators import random_map
 from aeq_ros.core.maps.grid import Grid, MOVE_COL_OFFSETS, MOVE_ROW_OFFSETS
 from aeq_ros.core.maps.scenes import load_scene
@@ -51,17 +51,20 @@ def learned(trainer):
     Entries of an array that the learner has not written yet (a search allocates its arrays
     empty) are left out: untried moves of the model, cells never queued or reached.
     """
-    arrays = {name: np.array(value) for name, value in trainer.state_arrays().items()
-              if name not in ('elapsed_s', 'rng_state')}
-    tried = trainer.model_terminal >= 0
-    for name in ('model_next', 'model_reward'):
-        if name in arrays:
-            arrays[name] = arrays[name][tried]
+    if trainer.spec.lasting:  # its state is its session's tree: what it made certain, valued
+        arrays = {'certain': trainer.learned_cells(), 'values': trainer.value_table().copy()}
+    else:
+        arrays = {name: np.array(value) for name, value in trainer.state_arrays().items()
+                  if name not in ('elapsed_s', 'rng_state')}
+    if 'model_terminal' in arrays:
+        tried = trainer.state.model_terminal >= 0
+        arrays['model_next'] = arrays['model_next'][tried]
+        arrays['model_reward'] = arrays['model_reward'][tried]
     if 'heap' in arrays:
-        queued = trainer.heap_position >= 0
+        queued = trainer.state.heap_position >= 0
         arrays['heap'] = arrays['heap'][:trainer.counters[C_HEAP_SIZE]]
         arrays['heap_priority'] = arrays['heap_priority'][queued]
-        reached = trainer.heap_position != -1
+        reached = trainer.state.heap_position != -1
         if 'cost_to_come' in arrays:  # a search: written for the cells it reached
             arrays['cost_to_come'] = arrays['cost_to_come'][reached]
             reached[trainer.grid.start[0] * trainer.grid.cols + trainer.grid.start[1]] = False
@@ -82,7 +85,7 @@ def assert_same(first, second):
 def test_the_same_seed_gives_the_same_run(name):
     runs = []
     for _ in range(2):
-        trainer = Trainer(SCENE1, config(name, seed=7))
+        trainer = new_trainer(SCENE1, config(name, seed=7))
         trainer.train()
         runs.append(trainer)
     assert runs[0].episode > 0
@@ -92,9 +95,9 @@ def test_the_same_seed_gives_the_same_run(name):
 
 @pytest.mark.parametrize('name', NAMES)
 def test_chunks_give_the_run_one_call_gives(name):
-    whole = Trainer(SCENE1, config(name, seed=3))
+    whole = new_trainer(SCENE1, config(name, seed=3))
     whole.train()
-    chunked = Trainer(SCENE1, config(name, seed=3))
+    chunked = new_trainer(SCENE1, config(name, seed=3))
     while not chunked.finished:
         chunked.train(7)
     assert chunked.episode == whole.episode
@@ -121,7 +124,7 @@ def test_the_plan_is_a_path_of_legal_moves_from_start_to_goal(name, connectivity
         pytest.skip(f'{name} plans on 4 moves only')
     grid = Grid(np.zeros((6, 6), dtype=bool), (0, 0), (5, 4))
     grid.blocked[2, 1:5] = True
-    trainer = Trainer(grid, LearnerConfig(algorithm=name, seed=1, connectivity=connectivity))
+    trainer = new_trainer(grid, LearnerConfig(algorithm=name, seed=1, connectivity=connectivity))
     trainer.train()
     path = trainer.final_path()
     assert path is not None, f'{name} found no path in {trainer.episode} episodes'
@@ -152,19 +155,19 @@ def test_cells_the_learner_never_reached_change_nothing(name):
     goal = next(cell for cell in ((6, 7), (7, 6), (7, 7), (8, 8)) if not base.blocked[cell])
     grid = base.with_endpoints((0, 0), goal)
     settings = config(name, seed=3, episodes=40, T1=10, T2=10, T3=20)
-    first = Trainer(grid, settings)
+    first = new_trainer(grid, settings)
     first.train()
     near = near_learned(first)
     assert (~near).sum() > 0.3 * near.size, 'the test needs cells left unreached'
     flipped = grid.blocked.copy()
     flipped[~near] = ~flipped[~near]  # another map wherever the learner never was
-    second = Trainer(Grid(flipped, grid.start, grid.goal, 'flipped'), settings)
+    second = new_trainer(Grid(flipped, grid.start, grid.goal, 'flipped'), settings)
     second.train()
     # The greedy path's bookkeeping may look past the learned cells; it never feeds back into
     # what is learned, so the learned arrays and the episodes are compared, and the final plan.
     first_arrays, second_arrays = learned(first), learned(second)
     for name_ in ('counters', 'path', 'best_path', 'history path_moves', 'history converged'):
-        first_arrays.pop(name_), second_arrays.pop(name_)
+        first_arrays.pop(name_, None), second_arrays.pop(name_, None)
     assert_same(first_arrays, second_arrays)
     path = first.final_path()
     if path is not None and all(near[cell] for cell in path):
@@ -175,7 +178,7 @@ def test_cells_the_learner_never_reached_change_nothing(name):
     assert entered, f'{name} learned in no cell to wall off in the control'
     walled = grid.blocked.copy()
     walled[entered[len(entered) // 2]] = True
-    third = Trainer(Grid(walled, grid.start, grid.goal, 'walled'), settings)
+    third = new_trainer(Grid(walled, grid.start, grid.goal, 'walled'), settings)
     third.train()
     assert not all(np.array_equal(value, learned(third).get(key)) for key, value in
                    learned(first).items())
@@ -185,13 +188,17 @@ def test_cells_the_learner_never_reached_change_nothing(name):
 def test_a_checkpoint_resumes_the_run_where_the_entry_says_it_resumes(name, tmp_path):
     spec = REGISTRY[name]
     settings = config(name, seed=4)
-    whole = Trainer(SCENE1, settings)
+    whole = new_trainer(SCENE1, settings)
     whole.train()
-    stopped = Trainer(SCENE1, settings)
+    stopped = new_trainer(SCENE1, settings)
     stopped.train(min(10, max(1, whole.episode - 1)))
     path = str(tmp_path / 'run.npz')
+    if spec.state is None:
+        with pytest.raises(CheckpointError, match=f'{name} keeps no run state'):
+            save_checkpoint(path, stopped)
+        return
     save_checkpoint(path, stopped)
-    resumed = Trainer(SCENE1, settings)
+    resumed = new_trainer(SCENE1, settings)
     if not spec.resumable:
         with pytest.raises(CheckpointError, match=f'{name} does not resume'):
             resume(path, resumed)
@@ -221,7 +228,7 @@ def test_bad_settings_are_refused_with_reasons(name, setting, value):
     assert problems and all(isinstance(problem, str) and problem for problem in problems)
     assert any(setting in problem for problem in problems), problems
     with pytest.raises(ValueError, match=setting):
-        Trainer(SCENE1, bad)
+        new_trainer(SCENE1, bad)
 
 
 @pytest.mark.parametrize('name', NAMES)
@@ -237,3 +244,28 @@ def test_the_entry_refuses_with_reasons_and_accepts_its_defaults(name):
     on_costs = LearnerConfig(algorithm=name, connectivity=8).problems()
     assert bool(on_costs) != spec.costs
     assert all(name in problem for problem in on_costs)
+
+
+@pytest.mark.parametrize('name', NAMES)
+def test_a_run_is_made_by_its_entry_and_holds_its_state_alone(name):
+    spec = REGISTRY[name]
+    trainer = new_trainer(SCENE1, config(name, seed=2))
+    assert type(trainer) is spec.trainer_class()
+    trainer.train()
+    if spec.state is None:  # a lasting learner: its session keeps the state, the run none
+        assert not hasattr(trainer, 'state')
+        return
+    assert type(trainer.state) is spec.state
+    assert trainer.state._fields == spec.state_fields
+    others = {field for entry in REGISTRY.values() if entry.state is not None
+              for field in entry.state_fields} - set(spec.state_fields)
+    assert not [field for field in others if hasattr(trainer, field)]
+    assert set(trainer.state_arrays()) >= set(spec.state_fields)
+
+
+@pytest.mark.parametrize('name', NAMES)
+def test_a_run_of_another_class_is_refused_naming_the_maker(name):
+    for other in {entry.trainer_class() for entry in REGISTRY.values()}:
+        if other is not REGISTRY[name].trainer_class():
+            with pytest.raises(ValueError, match='make it with new_trainer'):
+                other(SCENE1, config(name))

@@ -17,7 +17,7 @@
 import math
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.trainer import Trainer, travel_costs
+from aeq_ros.core.learning.trainer import new_trainer, travel_costs
 from aeq_ros.core.maps.environment import DIAGONAL, OUTCOME_COLLISION, OUTCOME_MOVED, step_cost
 from aeq_ros.core.maps.grid import Grid, MAX_COST
 from aeq_ros.core.maps.map_problems import drawn_map_problem
@@ -103,7 +103,7 @@ def test_go_explore_finds_the_least_cost_path_dijkstra_finds(spec):
     for moves in (4, 8):
         config = LearnerConfig(algorithm='go_explore', episodes=10**6, connectivity=moves,
                                **COSTS)
-        trainer = Trainer(grid, config)
+        trainer = new_trainer(grid, config)
         trainer.train()
         best, _ = least_cost_path(grid, moves, travel_costs(grid, config))
         unit = GridGeometry(1.0, 0.0, 0.0, 0.0, *grid.blocked.shape)
@@ -121,8 +121,8 @@ def test_the_preset_keeps_off_the_walls_and_goes_diagonally():
     plans = {}
     for name, settings in (('4 moves', {'connectivity': 4, 'inflation_radius': 0.0}),
                            ('preset', dict(COSTS, connectivity=8, cost_travel_multiplier=2.0))):
-        trainer = Trainer(grid, LearnerConfig(algorithm='go_explore', episodes=10**6,
-                                              **settings))
+        trainer = new_trainer(grid, LearnerConfig(algorithm='go_explore', episodes=10**6,
+                                                  **settings))
         trainer.train()
         plans[name] = plan_measures(trainer.final_path(), geometry, trainer.travel, walls)
     assert plans['preset']['path_length_m'] < plans['4 moves']['path_length_m']

@@ -19,7 +19,7 @@ import os
 from aeq_ros.core.config import derive_for_grid
 from aeq_ros.core.learning.go_explore import EXPLORED, NOT_QUEUED, UNKNOWN
 from aeq_ros.core.learning.paths import greedy_path, is_valid_path
-from aeq_ros.core.learning.trainer import HISTORY_ROOM, Trainer, warm_up
+from aeq_ros.core.learning.trainer import HISTORY_ROOM, new_trainer, warm_up
 from aeq_ros.core.maps.endpoints import TIMEOUT
 from aeq_ros.core.maps.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
 from aeq_ros.core.maps.map_problems import drawn_map_problem, preset_config
@@ -37,7 +37,7 @@ def explorer(grid, **changes):
     config = preset_config(PRESET, **dict({'algorithm': 'go_explore', 'max_training_s': 0.0,
                                            'connectivity': 4, 'inflation_radius': 0.0},
                                           **changes))
-    return Trainer(grid, derive_for_grid(config, grid.rows, grid.cols)[0])
+    return new_trainer(grid, derive_for_grid(config, grid.rows, grid.cols)[0])
 
 
 def reversed_grid(grid):
@@ -75,7 +75,7 @@ def test_every_move_of_its_path_was_tried():
     moves = [(int(row), int(col)) for row, col in zip(ACTION_ROW_OFFSETS, ACTION_COL_OFFSETS)]
     for here, there in zip(trainer.final_path(), trainer.final_path()[1:]):
         action = moves.index((there[0] - here[0], there[1] - here[1]))
-        assert trainer.model_terminal[here[0] * grid.cols + here[1], action] != UNKNOWN
+        assert trainer.state.model_terminal[here[0] * grid.cols + here[1], action] != UNKNOWN
 
 
 def test_it_is_blind_to_cells_it_never_came_to():
@@ -84,7 +84,7 @@ def test_it_is_blind_to_cells_it_never_came_to():
     first.train()
     # Cells no tried move leads to (entered or bumped into): flipping them changes nothing.
     touched = np.zeros(grid.rows * grid.cols, dtype=bool)
-    states, actions = np.nonzero(first.model_terminal != UNKNOWN)
+    states, actions = np.nonzero(first.state.model_terminal != UNKNOWN)
     for state, action in zip(states, actions):
         row, col = divmod(int(state), grid.cols)
         target = (row + ACTION_ROW_OFFSETS[action], col + ACTION_COL_OFFSETS[action])
@@ -97,15 +97,16 @@ def test_it_is_blind_to_cells_it_never_came_to():
     changed[untouched] = ~changed[untouched]
     second = explorer(Grid(changed.reshape(grid.blocked.shape), grid.start, grid.goal))
     second.train()
-    tried = first.model_terminal != UNKNOWN
-    assert np.array_equal(tried, second.model_terminal != UNKNOWN)
+    tried = first.state.model_terminal != UNKNOWN
+    assert np.array_equal(tried, second.state.model_terminal != UNKNOWN)
     for name in ('model_next', 'model_reward', 'model_terminal'):
-        assert np.array_equal(getattr(first, name)[tried], getattr(second, name)[tried]), name
-    reached = first.heap_position != NOT_QUEUED
-    assert np.array_equal(reached, second.heap_position != NOT_QUEUED)
-    assert np.array_equal(first.cost_to_come[reached], second.cost_to_come[reached])
+        assert np.array_equal(getattr(first.state, name)[tried],
+                              getattr(second.state, name)[tried]), name
+    reached = first.state.heap_position != NOT_QUEUED
+    assert np.array_equal(reached, second.state.heap_position != NOT_QUEUED)
+    assert np.array_equal(first.state.cost_to_come[reached], second.state.cost_to_come[reached])
     for name in ('path', 'counters', 'progress'):
-        assert np.array_equal(getattr(first, name), getattr(second, name)), name
+        assert np.array_equal(getattr(first.state, name), getattr(second.state, name)), name
 
 
 def test_episodes_are_bands_of_returns_and_the_history_grows_as_used():
@@ -122,7 +123,7 @@ def test_episodes_are_bands_of_returns_and_the_history_grows_as_used():
     assert all(result.epsilon == 1.0 and result.alpha == 1.0 for result in results)
     # Each return tries the untried moves of one cell: at most four steps a return.
     assert trainer.env_steps <= 4 * trainer.planning_updates
-    explored = int((trainer.heap_position == EXPLORED).sum())
+    explored = int((trainer.state.heap_position == EXPLORED).sum())
     assert explored == trainer.planning_updates
 
 
@@ -134,7 +135,7 @@ def test_chunks_and_returns_caps_give_the_same_run():
     while not pieces.finished:
         pieces._train_chunk(3, 17)  # a few episodes, a few returns: stops mid-episode
     for name in ('path', 'counters', 'progress', 'model_terminal', 'heap_position'):
-        assert np.array_equal(getattr(whole, name), getattr(pieces, name)), name
+        assert np.array_equal(getattr(whole.state, name), getattr(pieces.state, name)), name
     for key in ('steps', 'success', 'path_moves'):
         assert np.array_equal(whole.history[key][:whole.episode],
                               pieces.history[key][:pieces.episode]), key

@@ -20,7 +20,7 @@ rules alone and action selection (READING 1) are in test_updates.
 """
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.grid import Grid
 from conftest import corridor, DOWN, RIGHT
 import numpy as np
@@ -36,7 +36,7 @@ def config(**overrides):
 
 
 def test_one_q_learning_update_bootstraps_on_the_next_state():
-    trainer = Trainer(corridor(), config())
+    trainer = new_trainer(corridor(), config())
     trainer.q[0] = [0.0, 0.5, 0.0, 0.0]
     trainer.q[1] = [0.1, 0.3, 0.0, 0.0]
     trainer.train()
@@ -53,8 +53,8 @@ def test_one_sarsa_update_uses_the_action_it_will_take():
     # the first move, and the truncated update still bootstraps on the chosen next action.
     for algorithm, expected in (('sarsa', 0.5 + 0.5 * (0.2 + 0.9 * 0.1 - 0.5)),
                                 ('qlearning', 0.5 + 0.5 * (0.2 + 0.9 * 0.3 - 0.5))):
-        trainer = Trainer(corridor(), config(algorithm=algorithm, epsilon=0.5, max_steps=1,
-                                             seed=29))
+        trainer = new_trainer(corridor(), config(algorithm=algorithm, epsilon=0.5, max_steps=1,
+                                                 seed=29))
         trainer.q[0] = [0.0, 0.5, 0.0, 0.0]
         trainer.q[1] = [0.1, 0.3, 0.0, 0.0]
         trainer.train()
@@ -63,7 +63,7 @@ def test_one_sarsa_update_uses_the_action_it_will_take():
 
 
 def test_goal_terminates_without_bootstrap():
-    trainer = Trainer(corridor(2), config())
+    trainer = new_trainer(corridor(2), config())
     trainer.q[0] = [0.0, 0.1, 0.0, 0.0]
     trainer.q[1] = [5.0, 5.0, 5.0, 5.0]
     trainer.train()
@@ -72,7 +72,7 @@ def test_goal_terminates_without_bootstrap():
 
 def test_collision_terminates_without_bootstrap():
     blocked = np.array([[False, False], [True, False]])
-    trainer = Trainer(Grid(blocked, (0, 0), (1, 1)), config())
+    trainer = new_trainer(Grid(blocked, (0, 0), (1, 1)), config())
     trainer.q[0] = [0.0, 0.0, 0.0, 0.1]  # down, into the obstacle
     trainer.q[2] = [5.0, 5.0, 5.0, 5.0]  # the obstacle's own entry must not be used
     trainer.train()
@@ -81,7 +81,7 @@ def test_collision_terminates_without_bootstrap():
 
 
 def test_truncation_bootstraps():
-    trainer = Trainer(corridor(), config(max_steps=1))
+    trainer = new_trainer(corridor(), config(max_steps=1))
     trainer.q[0] = [0.0, 0.5, 0.0, 0.0]
     trainer.q[1] = [0.0, 0.3, 0.0, 0.0]
     trainer.train()

@@ -17,7 +17,7 @@
 import math
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.messages.geometry import cell_to_xy, xy_to_cell
 from aeq_ros.messages.policy_arrows import policy_markers
@@ -77,7 +77,7 @@ def test_policy_of_an_untrained_table_clears_the_markers():
 
 def test_policy_arrows_follow_the_greedy_path_of_a_trained_table():
     grid = load_scene('scene1')
-    trainer = Trainer(grid, LearnerConfig(seed=2))
+    trainer = new_trainer(grid, LearnerConfig(seed=2))
     trainer.train()
     info = info_of(grid.cols, grid.rows, resolution=1.0, x=0.0, y=0.0)
     marker = policy_markers(trainer.q, learned_in(trainer.q, info), info, 'map',

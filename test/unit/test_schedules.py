@@ -16,7 +16,7 @@
 
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learning.schedules import aeq_epsilon, learning_rate, linear_epsilon
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.grid import Grid
 import numpy as np
 import pytest
@@ -56,7 +56,7 @@ def test_success_rate_drives_stage_two():
     """With no success in the last 10 episodes, stage 2 holds epsilon at step1."""
     walled = np.zeros((1, 3), dtype=bool)
     grid = Grid(walled, (0, 0), (0, 2))
-    trainer = Trainer(grid, LearnerConfig(T1=2, T2=4, T3=2, episodes=8, max_steps=1, seed=1))
+    trainer = new_trainer(grid, LearnerConfig(T1=2, T2=4, T3=2, episodes=8, max_steps=1, seed=1))
     trainer.train()
     epsilons = [result.epsilon for result in trainer.results()]
     successes = [result.success for result in trainer.results()]

@@ -15,7 +15,7 @@
 """The learner's decisions without ROS: warm starts, checkpoints, unchanged inputs."""
 
 from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.maps.planning_grid import GridGeometry
 from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.core.serving.session import MapInput, PlanningSession
@@ -56,7 +56,7 @@ def test_a_warm_run_resumes_warm_after_a_restart(tmp_path):
 
 def test_only_the_first_run_resumes(tmp_path):
     path = str(tmp_path / 'learner.npz')
-    earlier = Trainer(SCENE1, LearnerConfig(seed=3))
+    earlier = new_trainer(SCENE1, LearnerConfig(seed=3))
     earlier.train(60)
     save_checkpoint(path, earlier)
     made = session(path)
@@ -69,7 +69,7 @@ def test_only_the_first_run_resumes(tmp_path):
 
 def test_a_checkpoint_with_wrongly_typed_arrays_is_set_aside(tmp_path):
     path = tmp_path / 'learner.npz'
-    trainer = Trainer(SCENE1, LearnerConfig(seed=3))
+    trainer = new_trainer(SCENE1, LearnerConfig(seed=3))
     trainer.train(30)
     save_checkpoint(str(path), trainer)
     with np.load(path, allow_pickle=False) as archive:

@@ -19,7 +19,7 @@ from aeq_ros.core.config import derive_for_grid, LearnerConfig
 from aeq_ros.core.learning.kernel import C_HEAP_SIZE
 from aeq_ros.core.learning.paths import is_valid_path
 from aeq_ros.core.learning.sweeping import _pop, _push, optimistic_q, UNKNOWN, UNTRIED_MARGIN
-from aeq_ros.core.learning.trainer import Trainer, warm_up
+from aeq_ros.core.learning.trainer import new_trainer, warm_up
 from aeq_ros.core.maps.environment import REWARD_OTHERWISE
 from aeq_ros.core.maps.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
 from aeq_ros.core.maps.scenes import load_scene
@@ -34,7 +34,7 @@ def sweeping(grid, seed=0, **settings):
     """Return a prioritized_sweeping trainer with the preset's settings for the grid."""
     config = LearnerConfig(**{'algorithm': 'prioritized_sweeping', 'derive_from_map': True,
                               'planning_steps': 0, 'seed': seed, **settings})
-    return Trainer(grid, derive_for_grid(config, grid.rows, grid.cols)[0])
+    return new_trainer(grid, derive_for_grid(config, grid.rows, grid.cols)[0])
 
 
 def test_optimistic_values_are_the_obstacle_free_optimum():
@@ -99,7 +99,7 @@ def test_a_certain_path_was_walked_move_by_move():
     for here, there in zip(path, path[1:]):
         action = [(int(r), int(c)) for r, c in zip(ACTION_ROW_OFFSETS, ACTION_COL_OFFSETS)].index(
             (there[0] - here[0], there[1] - here[1]))
-        assert trainer.model_terminal[here[0] * grid.cols + here[1], action] != UNKNOWN
+        assert trainer.state.model_terminal[here[0] * grid.cols + here[1], action] != UNKNOWN
 
 
 def test_it_is_blind_to_cells_it_never_tried():
@@ -107,9 +107,9 @@ def test_it_is_blind_to_cells_it_never_tried():
     first = sweeping(grid, 2)
     first.train()
     # Cells the agent never entered nor bumped into: no tried move leads to them.
-    tried = first.model_terminal != UNKNOWN
+    tried = first.state.model_terminal != UNKNOWN
     reached = np.zeros(grid.rows * grid.cols, dtype=bool)
-    reached[first.model_next[tried]] = True
+    reached[first.state.model_next[tried]] = True
     states, actions = np.nonzero(tried)
     for state, action in zip(states, actions):  # bumped-into cells
         row, col = divmod(int(state), grid.cols)
@@ -124,7 +124,7 @@ def test_it_is_blind_to_cells_it_never_tried():
     second = sweeping(other, 2)
     second.train()
     for name in ('q', 'model_next', 'model_reward', 'model_terminal', 'path', 'counters'):
-        assert np.array_equal(getattr(first, name), getattr(second, name)), name
+        assert np.array_equal(getattr(first.state, name), getattr(second.state, name)), name
 
 
 def test_with_collisions_that_do_not_end_episodes_it_still_ends_on_a_shortest_path():
@@ -137,8 +137,8 @@ def test_with_collisions_that_do_not_end_episodes_it_still_ends_on_a_shortest_pa
             assert trainer.stop_reason == 'path certain and converged'
         # The agent stays where it bumped and goes on: far fewer episodes from the start.
         assert going_on.episode < ending.episode
-        states, actions = np.nonzero(going_on.model_terminal == 0)
-        stayed = going_on.model_next[states, actions] == states
+        states, actions = np.nonzero(going_on.state.model_terminal == 0)
+        stayed = going_on.state.model_next[states, actions] == states
         assert stayed.any()  # bumps remembered as moves that stay, not as ends
 
 
@@ -175,13 +175,13 @@ def test_a_resumed_run_continues_bit_for_bit(tmp_path):
     resumed.train()
     assert resumed.episode == whole.episode
     for name in ('q', 'model_next', 'model_terminal', 'heap_position', 'counters', 'path'):
-        assert np.array_equal(getattr(resumed, name), getattr(whole, name)), name
+        assert np.array_equal(getattr(resumed.state, name), getattr(whole.state, name)), name
 
 
 @pytest.mark.parametrize('damage, words', [
-    (lambda t: t.heap.__setitem__(0, 10 ** 9), 'backup queue'),
-    (lambda t: t.heap_position.__setitem__(3, 7), 'backup queue'),
-    (lambda t: t.model_next.__setitem__((0, 1), -5), 'outside'),
+    (lambda t: t.state.heap.__setitem__(0, 10 ** 9), 'backup queue'),
+    (lambda t: t.state.heap_position.__setitem__(3, 7), 'backup queue'),
+    (lambda t: t.state.model_next.__setitem__((0, 1), -5), 'outside'),
     (lambda t: t.best_path.__setitem__((0, 0), 10 ** 6), 'best path'),
 ])
 def test_a_crafted_checkpoint_of_it_is_refused_before_the_kernel_runs(tmp_path, damage, words):
@@ -189,10 +189,10 @@ def test_a_crafted_checkpoint_of_it_is_refused_before_the_kernel_runs(tmp_path, 
     trainer = sweeping(grid, 1, planning_steps=1)  # leaves backups pending in the queue
     trainer.train(3)
     trainer.counters[C_HEAP_SIZE] = max(1, trainer.counters[C_HEAP_SIZE])
-    trainer.heap_position[:] = -1
-    trainer.heap_position[trainer.heap[:trainer.counters[C_HEAP_SIZE]]] = np.arange(
+    trainer.state.heap_position[:] = -1
+    trainer.state.heap_position[trainer.state.heap[:trainer.counters[C_HEAP_SIZE]]] = np.arange(
         trainer.counters[C_HEAP_SIZE])
-    trainer.model_terminal[0, 1] = 0
+    trainer.state.model_terminal[0, 1] = 0
     assert kernel_problems(trainer) == []
     damage(trainer)
     path = str(tmp_path / 'crafted.npz')

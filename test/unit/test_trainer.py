@@ -22,7 +22,7 @@ test/unit/test_algorithms_contract.py.
 
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learning.paths import is_valid_path
-from aeq_ros.core.learning.trainer import Trainer
+from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.learning.updates import N_ACTIONS
 from aeq_ros.core.maps.generators import random_map
 from aeq_ros.core.maps.grid import ACTION_COL_OFFSETS, ACTION_ROW_OFFSETS, Grid
@@ -36,7 +36,7 @@ def test_convergence_matches_its_definition():
     """READING 8: the first episode whose greedy path reaches the goal and stays for K more."""
     grid = load_scene('scene1')
     window = 20
-    trainer = Trainer(grid, LearnerConfig(seed=5, convergence_window=window))
+    trainer = new_trainer(grid, LearnerConfig(seed=5, convergence_window=window))
     paths = []
     while not trainer.finished:
         trainer.train(1)
@@ -55,7 +55,7 @@ def test_aeq_learns_the_shortest_path_on_both_scenes():
         grid = load_scene(scene)
         lengths = []
         for seed in range(10):
-            trainer = Trainer(grid, LearnerConfig(seed=seed))
+            trainer = new_trainer(grid, LearnerConfig(seed=seed))
             trainer.train()
             path = trainer.greedy_path()
             assert path is None or is_valid_path(path, grid)
@@ -75,7 +75,7 @@ def _read_cells(trainer):
     """
     grid = trainer.grid
     cells = {grid.start}
-    for state, action in zip(*np.nonzero(trainer.model_terminal >= 0)):
+    for state, action in zip(*np.nonzero(trainer.state.model_terminal >= 0)):
         row = state // grid.cols + ACTION_ROW_OFFSETS[action]
         col = state % grid.cols + ACTION_COL_OFFSETS[action]
         if 0 <= row < grid.rows and 0 <= col < grid.cols:
@@ -93,7 +93,7 @@ def test_dyna_aeq_never_reads_cells_it_did_not_try(settings):
     grid = base.with_endpoints((0, 0), next((r, c) for r, c in [(4, 5), (5, 4), (5, 5), (6, 6)]
                                             if not base.blocked[r, c]))
     config = LearnerConfig(algorithm='dyna_aeq', seed=3, **settings)
-    first = Trainer(grid, config)
+    first = new_trainer(grid, config)
     first.train()
     read = _read_cells(first)
     unread = [(r, c) for r in range(grid.rows) for c in range(grid.cols) if (r, c) not in read]
@@ -102,11 +102,11 @@ def test_dyna_aeq_never_reads_cells_it_did_not_try(settings):
     flipped = grid.blocked.copy()
     for cell in unread:
         flipped[cell] = not flipped[cell]
-    second = Trainer(Grid(flipped, grid.start, grid.goal, 'flipped'), config)
+    second = new_trainer(Grid(flipped, grid.start, grid.goal, 'flipped'), config)
     second.train()
     assert np.array_equal(first.q, second.q)
     for name in ('model_next', 'model_reward', 'model_terminal', 'seen_pairs'):
-        assert np.array_equal(getattr(first, name), getattr(second, name))
+        assert np.array_equal(getattr(first.state, name), getattr(second.state, name))
     for key in ('success', 'steps', 'return', 'epsilon'):
         assert np.array_equal(first.history[key], second.history[key])
     path = first.greedy_path()
@@ -117,7 +117,7 @@ def test_dyna_aeq_never_reads_cells_it_did_not_try(settings):
                      and cell not in (grid.start, grid.goal))
     changed = grid.blocked.copy()
     changed[entered[len(entered) // 2]] = True
-    third = Trainer(Grid(changed, grid.start, grid.goal, 'changed'), config)
+    third = new_trainer(Grid(changed, grid.start, grid.goal, 'changed'), config)
     third.train()
     assert not np.array_equal(first.q, third.q)
     assert first.q.shape[1] == N_ACTIONS

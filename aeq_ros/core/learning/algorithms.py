@@ -23,7 +23,10 @@ names an algorithm. docs/layout.md says how to add one.
 
 from dataclasses import dataclass
 from enum import IntEnum
-from typing import Any, Callable, Dict, List, Tuple
+import importlib
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+from aeq_ros.core.learning.learned_state import PairsState, SearchState, SweepState, TableState
 
 
 class Algorithm(IntEnum):
@@ -51,18 +54,15 @@ class Rule(IntEnum):
     SWEEPING = 2  # a full backup through a model of tried moves, then a sweep (``sweeping``)
 
 
-# Which training loop runs an algorithm.
+# Which training loop runs an algorithm, and the class that drives it (module, class): imported
+# when a run is made, so that reading the settings compiles nothing.
 KERNEL_EPISODES = 'episodes'  # kernel.train_chunk: episodes from the start (the paper's)
 KERNEL_RETURNS = 'returns'  # go_explore.explore_chunk: returns to reached cells
-# goal_tree.GoalTree: costs-to-goal kept across requests (tree_trainer.TreeTrainer runs it)
+# goal_tree.GoalTree: costs-to-goal kept across requests
 KERNEL_TREE = 'tree'
-
-# The arrays of a Trainer that a checkpoint saves (``AlgorithmSpec.state_fields``), by need.
-STATE_FIELDS = ('q', 'counters', 'path', 'best_path')
-MODEL_FIELDS = ('model_next', 'model_reward', 'model_terminal')
-PAIRS_FIELDS = ('seen_pairs',)
-HEAP_FIELDS = ('heap', 'heap_position', 'heap_priority')
-SEARCH_FIELDS = ('cost_to_come', 'parent', 'progress')
+TRAINERS = {KERNEL_EPISODES: ('aeq_ros.core.learning.trainer', 'Trainer'),
+            KERNEL_RETURNS: ('aeq_ros.core.learning.go_explore_trainer', 'ExploreTrainer'),
+            KERNEL_TREE: ('aeq_ros.core.learning.tree_trainer', 'TreeTrainer')}
 
 
 def no_problems(config: Any) -> List[str]:
@@ -85,16 +85,16 @@ class AlgorithmSpec:
 
     algorithm: Algorithm
     schedule: str  # its own exploration schedule (READING 7)
-    kernel: str = KERNEL_EPISODES
+    kernel: str = KERNEL_EPISODES  # its training loop (``TRAINERS``)
     rule: Rule = Rule.Q_LEARNING  # the episodes kernel's update after each real step
-    model: bool = False  # keeps a model of the moves it tried (model_next, ...)
-    pairs: bool = False  # draws remembered pairs for planning updates (Dyna)
-    heap: bool = False  # keeps a priority queue over the cells
+    # What it learns, one array a field (``learned_state``); None: a lasting learner's state,
+    # which its session keeps (``lasting``), not its run.
+    state: Optional[type] = TableState
     optimistic: bool = False  # starts from obstacle-free values, not q_init
-    search: bool = False  # keeps a known cost and a predecessor per reached cell
     warm_startable: bool = True  # a new map of the same shape may start from the old values
     resumable: bool = True  # a run resumes from a checkpoint
     stops_when_certain: bool = False  # ends once its path is certain to be shortest
+    lasting: bool = False  # what it learned of a map and goal outlives the run (TreeMemory)
     costs: bool = False  # plans 8-connected and on inflation costs when asked (issue 16)
     # Its refusals beyond every algorithm's, one sentence each (config: a LearnerConfig).
     problems: Callable[[Any], List[str]] = no_problems
@@ -108,8 +108,38 @@ class AlgorithmSpec:
             raise ValueError(f'{self.name}: certainty is read from a model of tried moves')
         if self.rule == Rule.SWEEPING and not (self.model and self.heap):
             raise ValueError(f'{self.name}: the sweeping rule needs a model and a heap')
-        if (self.pairs or self.search) and not self.model:
-            raise ValueError(f'{self.name}: pairs and searches are drawn from a model')
+        if self.kernel not in TRAINERS:
+            raise ValueError(f'{self.name}: no training loop is called {self.kernel!r}')
+        if (self.state is None) != self.lasting:
+            raise ValueError(f'{self.name}: a run keeps a state unless its session does')
+
+    def _keeps(self, field: str) -> bool:
+        return self.state is not None and field in self.state._fields
+
+    @property
+    def model(self) -> bool:
+        """Whether it keeps a model of the moves it tried (model_next, ...)."""
+        return self._keeps('model_terminal')
+
+    @property
+    def pairs(self) -> bool:
+        """Whether it draws remembered pairs for planning updates (Dyna)."""
+        return self._keeps('seen_pairs')
+
+    @property
+    def heap(self) -> bool:
+        """Whether it keeps a priority queue over the cells."""
+        return self._keeps('heap')
+
+    @property
+    def search(self) -> bool:
+        """Whether it keeps a known cost and a predecessor per reached cell."""
+        return self._keeps('cost_to_come')
+
+    def trainer_class(self) -> type:
+        """Return the class that runs it (importing its loop, which compiles on first use)."""
+        module, name = TRAINERS[self.kernel]
+        return getattr(importlib.import_module(module), name)
 
     @property
     def name(self) -> str:
@@ -118,33 +148,31 @@ class AlgorithmSpec:
 
     @property
     def state_fields(self) -> Tuple[str, ...]:
-        """Return the Trainer's arrays that hold what this algorithm learned (a checkpoint's)."""
-        return (STATE_FIELDS + (MODEL_FIELDS if self.model else ())
-                + (PAIRS_FIELDS if self.pairs else ()) + (HEAP_FIELDS if self.heap else ())
-                + (SEARCH_FIELDS if self.search else ()))
+        """Return the arrays that hold what it learned (a checkpoint's), its state's fields."""
+        return () if self.state is None else self.state._fields
 
 
 REGISTRY: Dict[str, AlgorithmSpec] = {spec.name: spec for spec in (
     AlgorithmSpec(Algorithm.AEQ, 'aeq', paper=True),
     AlgorithmSpec(Algorithm.QLEARNING, 'linear', paper=True),
     AlgorithmSpec(Algorithm.SARSA, 'linear', rule=Rule.ON_POLICY, paper=True),
-    AlgorithmSpec(Algorithm.DYNA_AEQ, 'aeq', model=True, pairs=True,
+    AlgorithmSpec(Algorithm.DYNA_AEQ, 'aeq', state=PairsState,
                   planning_steps='simulated updates from remembered transitions after each '
                                  'real step'),
     # Explores through its optimistic values alone; its values come with a model of the old map,
     # so a new map restarts it cold.
-    AlgorithmSpec(Algorithm.PRIORITIZED_SWEEPING, 'greedy', rule=Rule.SWEEPING, model=True,
-                  heap=True, optimistic=True, warm_startable=False, stops_when_certain=True,
+    AlgorithmSpec(Algorithm.PRIORITIZED_SWEEPING, 'greedy', rule=Rule.SWEEPING,
+                  state=SweepState, optimistic=True, warm_startable=False, stops_when_certain=True,
                   problems=_needs_gamma_inside,
                   planning_steps='states backed up after each real step, 0 until no value '
                                  'changes'),
     # A run takes about as long as a classical search: it starts over rather than resume.
-    AlgorithmSpec(Algorithm.GO_EXPLORE, 'greedy', kernel=KERNEL_RETURNS, model=True, heap=True,
-                  search=True, warm_startable=False, resumable=False,
+    AlgorithmSpec(Algorithm.GO_EXPLORE, 'greedy', kernel=KERNEL_RETURNS, state=SearchState,
+                  warm_startable=False, resumable=False,
                   stops_when_certain=True, costs=True),
     # Its certain costs-to-goal outlive a request: kept per map and goal, repaired on a change.
-    AlgorithmSpec(Algorithm.GOAL_TREE, 'greedy', kernel=KERNEL_TREE, warm_startable=False,
-                  resumable=False, stops_when_certain=True, costs=True),
+    AlgorithmSpec(Algorithm.GOAL_TREE, 'greedy', kernel=KERNEL_TREE, state=None, lasting=True,
+                  warm_startable=False, resumable=False, stops_when_certain=True, costs=True),
 )}
 ALGORITHMS: Tuple[str, ...] = tuple(REGISTRY)
 

@@ -15,18 +15,18 @@
 """
 The arrays a Trainer keeps: made as its registry entry says, grown, and checked on a resume.
 
-Each learner's own arrays (a model, a heap, a search's costs) exist only for the learners
-whose entry asks for them: the others get one element each, which the kernels never read.
-A learner with a search writes every array before it reads it, except the queue positions and
-the tried flags: only those are filled, so its setup costs little on a large map.
+A run holds the arrays of its entry's state (``learned_state``) and no others; the kernels,
+compiled for one signature, get one-element stand-ins for the groups a learner has no use for
+(``unused_model``, ``unused_heap``), made for the call and never read. A learner that writes
+an array before it reads it may have it allocated unfilled (``filled=False``): the queue
+positions and the tried flags are filled still, so its setup costs little on a large map.
 """
 
 import json
-from typing import Dict, Optional, Tuple
+from typing import Callable, Dict, NamedTuple, Optional, Tuple
 
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learning.algorithms import AlgorithmSpec
-from aeq_ros.core.learning.go_explore import N_PROGRESS, Search
 from aeq_ros.core.learning.kernel import (C_BEST_MOVES, C_CERTIFIED_EPISODE, C_CONVERGENCE_EPISODE,
                                           C_PATH_MOVES, Heap, Model, N_COUNTERS, Settings)
 from aeq_ros.core.learning.schedules import Schedule
@@ -46,17 +46,13 @@ def initial_values(grid: Grid, config: LearnerConfig, spec: AlgorithmSpec,
     """
     Return the Q-table a run starts from (rows * cols, 4).
 
-    The optimistic learners: the values of an obstacle-free grid of this size; a search: an
-    empty table (its values are derived from its model when asked for); the others:
+    The optimistic learners: the values of an obstacle-free grid of this size; the others:
     ``q_init`` everywhere. A warm start (what an earlier run on this shape learned) replaces it.
     """
-    cells = grid.rows * grid.cols
     if spec.optimistic:
         q = optimistic_q(grid.rows, grid.cols, grid.goal[0], grid.goal[1], config.gamma)
-    elif spec.search:
-        q = np.zeros((0, N_ACTIONS), dtype=np.float64)
     else:
-        q = np.full((cells, N_ACTIONS), config.q_init, dtype=np.float64)
+        q = np.full((grid.rows * grid.cols, N_ACTIONS), config.q_init, dtype=np.float64)
     if warm_start is not None:
         if warm_start.shape != q.shape:
             raise ValueError(f'a warm start needs a Q-table of shape {q.shape}, got '
@@ -89,37 +85,41 @@ def new_counters() -> np.ndarray:
     return counters
 
 
-def path_arrays(cells: int, spec: AlgorithmSpec) -> Tuple[np.ndarray, ...]:
-    """Return the path, best path, scratch path and visited flags (a search: sized later)."""
-    paths = 1 if spec.search else cells
-    return (np.zeros((paths, 2), dtype=np.int64), np.zeros((paths, 2), dtype=np.int64),
-            np.zeros((paths, 2), dtype=np.int64), np.zeros(paths, dtype=np.bool_))
+def new_state(spec: AlgorithmSpec, cells: int, q: np.ndarray, moves: int, path_room: int,
+              filled: bool = True, **own: np.ndarray) -> NamedTuple:
+    """
+    Return the entry's state (``spec.state``) for a run that has not begun.
+
+    ``q``: its table; ``moves``: the model's moves a cell; ``path_room``: cells the paths hold;
+    ``own``: arrays of the learner's own that are made by its module. Only the fields the state
+    names are made: every move untried, no cell queued.
+    """
+    allocate = np.zeros if filled else np.empty
+    makers: Dict[str, Callable[[], np.ndarray]] = {
+        'q': lambda: q, 'counters': new_counters,
+        'path': lambda: np.zeros((path_room, 2), dtype=np.int64),
+        'best_path': lambda: np.zeros((path_room, 2), dtype=np.int64),
+        'model_next': lambda: allocate((cells, moves), dtype=np.int64),
+        'model_reward': lambda: allocate((cells, moves), dtype=np.float64),
+        'model_terminal': lambda: np.full((cells, moves), UNKNOWN, dtype=np.int8),
+        'seen_pairs': lambda: np.zeros(cells * N_ACTIONS, dtype=np.int64),
+        'heap': lambda: allocate(cells, dtype=np.int64),
+        'heap_position': lambda: np.full(cells, -1, dtype=np.int64),
+        'heap_priority': lambda: allocate(cells, dtype=np.float64)}
+    return spec.state(**{name: own[name] if name in own else makers[name]()
+                         for name in spec.state_fields})
 
 
-def model_arrays(cells: int, moves: int, spec: AlgorithmSpec) -> Model:
-    """Return the model of tried moves (every move untried), for the learners with one."""
-    model_cells = cells if spec.model else 1
-    allocate = np.empty if spec.search else np.zeros
-    return Model(allocate((model_cells, moves), dtype=np.int64),
-                 allocate((model_cells, moves), dtype=np.float64),
-                 np.full((model_cells, moves), UNKNOWN, dtype=np.int8),
-                 np.zeros((cells if spec.pairs else 1) * N_ACTIONS, dtype=np.int64))
+def unused_model() -> Model:
+    """Return the model group of a kernel call for a learner without one (never read)."""
+    return Model(np.zeros((1, 1), dtype=np.int64), np.zeros((1, 1), dtype=np.float64),
+                 np.full((1, 1), UNKNOWN, dtype=np.int8), np.zeros(1, dtype=np.int64))
 
 
-def heap_arrays(cells: int, spec: AlgorithmSpec) -> Heap:
-    """Return an empty priority queue over the cells, for the learners with one."""
-    heap_cells = cells if spec.heap else 1
-    allocate = np.empty if spec.search else np.zeros
-    return Heap(allocate(heap_cells, dtype=np.int64), np.full(heap_cells, -1, dtype=np.int64),
-                allocate(heap_cells, dtype=np.float64))
-
-
-def search_arrays(cells: int, spec: AlgorithmSpec) -> Search:
-    """Return a search's costs, predecessors and progress (one element for the others)."""
-    search_cells = cells if spec.search else 1
-    allocate = np.empty if spec.search else np.zeros
-    return Search(allocate(search_cells, dtype=np.float64),
-                  allocate(search_cells, dtype=np.int64), np.zeros(N_PROGRESS, dtype=np.float64))
+def unused_heap() -> Heap:
+    """Return the heap group of a kernel call for a learner without one (never read)."""
+    return Heap(np.zeros(1, dtype=np.int64), np.full(1, -1, dtype=np.int64),
+                np.zeros(1, dtype=np.float64))
 
 
 def new_history(episodes: int) -> Dict[str, np.ndarray]:

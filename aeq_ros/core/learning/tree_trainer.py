@@ -32,12 +32,10 @@ import time
 from typing import Dict, List, Optional, Tuple
 
 from aeq_ros.core.config import LearnerConfig
-from aeq_ros.core.learning.algorithms import spec_of
-from aeq_ros.core.learning.episode_result import EpisodeResult
+from aeq_ros.core.learning.base_trainer import BaseTrainer, CERTAIN_END, GOING, UNREACHABLE_END
 from aeq_ros.core.learning.goal_tree import (CERTAIN, GoalTree, move_values, RepairSummary,
                                              UNREACHABLE)
-from aeq_ros.core.learning.paths import count_turns
-from aeq_ros.core.learning.trainer_arrays import grow_history, HISTORY_ROOM, new_history
+from aeq_ros.core.learning.trainer_arrays import grow_history, HISTORY_ROOM
 from aeq_ros.core.maps.environment import REWARD_GOAL
 from aeq_ros.core.maps.grid import Cell, Grid
 import numpy as np
@@ -104,24 +102,19 @@ class TreeMemory:
         self._trees.clear()
 
 
-class TreeTrainer:
+class TreeTrainer(BaseTrainer):
     """One request to the goal-rooted learner, with the Trainer's interface."""
 
-    def __init__(self, grid: Grid, config: LearnerConfig, tree: Optional[GoalTree] = None,
-                 checked: bool = False):
-        began = time.perf_counter()
-        if not checked:  # a session checks its settings once, not at every request
-            config.validated()
-        self.grid, self.config, self.spec = grid, config, spec_of(config.algorithm)
-        self.tree = tree if tree is not None else GoalTree(
+    def __init__(self, grid: Grid, config: LearnerConfig, rng=None, initial_q=None,
+                 kept: Optional[GoalTree] = None, checked: bool = False):
+        """``kept``: the tree of this goal that the session kept; rng, initial_q: not used."""
+        super().__init__(grid, config, checked)
+        self.tree = kept if kept is not None else GoalTree(
             grid.blocked, grid.costs, travel_multiplier(grid, config), config.connectivity,
             grid.goal)
         cells = grid.rows * grid.cols
         # Enough cells an episode that the budget covers the whole grid, whatever it is.
         self.episode_cells = max(EPISODE_CELLS, -(-cells // max(1, config.episodes)))
-        self.history = new_history(config.episodes)
-        self.episode = 0
-        self.elapsed_s = 0.0
         self._status = -1
         self._steps_before = self.tree.moves_tried
         self._path: Optional[np.ndarray] = None
@@ -129,31 +122,10 @@ class TreeTrainer:
         self.q = np.empty((0, config.connectivity))
         self._values_at = -1
         self.travel = np.zeros((1, 1))  # costs are priced by the tree, from grid.costs
-        self.setup_s = time.perf_counter() - began
+        self._constructed()
 
-    @property
-    def finished(self) -> bool:
-        """Whether the request is answered: the start certain or unreachable, or out of budget."""
-        return self._status in (CERTAIN, UNREACHABLE) or self.episode >= self.config.episodes \
-            or self.out_of_time
-
-    @property
-    def out_of_time(self) -> bool:
-        """Whether ``max_training_s`` have passed, the setup included."""
-        return 0 < self.config.max_training_s <= self.setup_s + self.elapsed_s
-
-    @property
-    def stop_reason(self) -> str:
-        """Why the request is over ('' while it is not)."""
-        if self._status == UNREACHABLE:
-            return 'every reachable cell explored: the goal cannot be reached'
-        if self._status == CERTAIN:
-            return 'path certain and converged'
-        if self.out_of_time:
-            return f'time budget of {self.config.max_training_s:g} s spent (TIMEOUT)'
-        if self.episode >= self.config.episodes:
-            return 'episode budget spent'
-        return ''
+    def _ended(self) -> int:
+        return {CERTAIN: CERTAIN_END, UNREACHABLE: UNREACHABLE_END}.get(self._status, GOING)
 
     @property
     def env_steps(self) -> int:
@@ -218,14 +190,6 @@ class TreeTrainer:
             self._cells = [tuple(cell) for cell in self._path.tolist()]
         return self._cells
 
-    best_greedy_path = greedy_path
-    final_path = greedy_path
-
-    def path_turns(self) -> Optional[int]:
-        """Count the turns of the plan, or return None if there is none."""
-        path = self.greedy_path()
-        return None if path is None else count_turns(path)
-
     def learned_cells(self) -> np.ndarray:
         """Return which cells' costs-to-goal are certain, one flag per cell (row-major)."""
         return self.tree.certain_mask()
@@ -237,16 +201,3 @@ class TreeTrainer:
             move_values(self.tree, REWARD_GOAL, self.q)
             self._values_at = self.episode
         return self.q
-
-    def results(self, episodes: Optional[range] = None) -> List[EpisodeResult]:
-        """Describe the request's episodes (all of them by default)."""
-        history = self.history
-        chosen = range(self.episode) if episodes is None else episodes
-        return [EpisodeResult(
-            episode=episode, success=bool(history['success'][episode]),
-            steps=int(history['steps'][episode]),
-            episode_return=float(history['return'][episode]), epsilon=1.0, alpha=1.0,
-            path_length=(int(history['path_moves'][episode])
-                         if history['path_moves'][episode] >= 0 else None),
-            converged=bool(history['converged'][episode]),
-            elapsed_s=float(history['elapsed_s'][episode])) for episode in chosen]

@@ -27,8 +27,9 @@ from typing import List, Optional
 import uuid
 
 from aeq_ros.core.config import derive_for_grid, LearnerConfig, LearnerNodeConfig
-from aeq_ros.core.learning.algorithms import KERNEL_TREE, spec_of
-from aeq_ros.core.learning.trainer import EpisodeResult, new_trainer, Trainer, travel_costs
+from aeq_ros.core.learning.algorithms import spec_of
+from aeq_ros.core.learning.base_trainer import BaseTrainer
+from aeq_ros.core.learning.trainer import EpisodeResult, new_trainer, travel_costs
 from aeq_ros.core.learning.tree_trainer import TreeMemory
 from aeq_ros.core.maps.endpoints import (endpoints_grid, frame_problem, NO_VALID_PATH, PlanError,
                                          TIMEOUT)
@@ -106,7 +107,7 @@ class PlanningSession:
         self._frame_problem: Optional[PlanError] = None
         self._poses_given = (False, False)  # received as poses, though no map places them yet
         self.derived_note = ''
-        self.trainer: Optional[Trainer] = None
+        self.trainer: Optional[BaseTrainer] = None
         self.run_id = ''
         self._labels: Optional[np.ndarray] = None  # the planning grid's free regions
         self._optimum_of = None  # (grid, settings) the optimum was asked for, and its value
@@ -258,16 +259,16 @@ class PlanningSession:
             return run
         last = self._last_run
         spec = spec_of(self.config.algorithm)
-        if spec.kernel == KERNEL_TREE:  # what it learned of this map and goal lives on
+        if spec.lasting:  # what it learned of this map and goal lives on
             tree, run.kept = self.memory.tree_for(grid, self.config)
-            self.trainer = new_trainer(grid, self._lasting_config(), tree=tree, checked=True)
+            self.trainer = new_trainer(grid, self._lasting_config(), kept=tree, checked=True)
             self._resume_pending = False
             return run
         run.warm = bool(self.node_config.warm_start and last is not None and spec.warm_startable
                         and last[0].shape == (grid.rows * grid.cols, 4)
                         and (last[1], last[2], last[3]) == (grid.start, grid.goal, self.config))
-        self.trainer = Trainer(grid, self._config_for(run.warm),
-                               initial_q=last[0].copy() if run.warm else None)
+        self.trainer = new_trainer(grid, self._config_for(run.warm),
+                                   initial_q=last[0].copy() if run.warm else None)
         path = self.node_config.checkpoint_path
         if path and self._resume_pending and not spec.resumable:
             run.checkpoint_note = (f'{self.config.algorithm} does not resume from checkpoints '
@@ -300,7 +301,7 @@ class PlanningSession:
             run.checkpoint_error = self._once(problem)
             return
         for warm in (False, True):
-            trainer = Trainer(grid, self._config_for(warm))
+            trainer = new_trainer(grid, self._config_for(warm))
             try:
                 run.resumed_from = resume(path, trainer)
             except FileNotFoundError:

@@ -82,9 +82,14 @@ def save_checkpoint(path: str, trainer: Trainer, lock: Optional[CheckpointLock] 
     """
     Write the trainer's state to ``path`` atomically; CheckpointPathError if it is no file.
 
+    A learner whose state its session keeps (``AlgorithmSpec.state`` None) is refused.
+
     With the ``lock`` of the path, a file already there is replaced only when it is the lock
     holder's own, and the temporary is named in the lock file while it is written.
     """
+    if trainer.spec.state is None:
+        raise CheckpointError(f'{trainer.config.algorithm} keeps no run state to save: what it '
+                              'learned lives in its session')
     problem = path_problem(path) or (lock.replace_problem() if lock else None)
     if problem:
         raise CheckpointPathError(problem)
@@ -237,21 +242,30 @@ def kernel_problems(trainer: Trainer) -> List[str]:
                                         trainer.episode]
     if not np.isin(recent, (0, 1)).all():
         found.append('its recent successes are not all 0 or 1')
-    if not np.isin(trainer.model_terminal, (-1, 0, 1)).all():
+    if trainer.spec.model:
+        found.extend(_model_problems(trainer, cells))
+    elif counters[C_SEEN_PAIRS] != 0:
+        found.append(f'it counts {counters[C_SEEN_PAIRS]} remembered pairs and keeps no model')
+    return found
+
+
+def _model_problems(trainer: Trainer, cells: int) -> List[str]:
+    """Check a saved model of tried moves: flags, the pairs drawn from it, cells, rewards."""
+    state, found = trainer.state, []
+    if not np.isin(state.model_terminal, (-1, 0, 1)).all():
         found.append('its model holds terminal flags other than -1, 0 and 1')
-    seen = int(counters[C_SEEN_PAIRS])
-    remembered = np.flatnonzero(trainer.model_terminal.ravel() >= 0)
+    seen = int(trainer.counters[C_SEEN_PAIRS])
+    remembered = np.flatnonzero(state.model_terminal.ravel() >= 0)
     if not trainer.spec.pairs:
         remembered = remembered[:0]  # no pairs are drawn from the model
     if seen != remembered.size:
         found.append(f'it counts {seen} remembered pairs, its model {remembered.size}')
-    elif not np.array_equal(np.sort(trainer.seen_pairs[:seen]), remembered):
+    elif trainer.spec.pairs and not np.array_equal(np.sort(state.seen_pairs[:seen]), remembered):
         found.append('its remembered pairs do not match its model')
-    tried = trainer.model_terminal >= 0
-    if trainer.model_next.shape == tried.shape and not (
-            (trainer.model_next[tried] >= 0) & (trainer.model_next[tried] < cells)).all():
+    tried = state.model_terminal >= 0
+    if not ((state.model_next[tried] >= 0) & (state.model_next[tried] < cells)).all():
         found.append(f'its model leads to states outside 0..{cells - 1}')
-    if not np.isfinite(trainer.model_reward).all():
+    if not np.isfinite(state.model_reward).all():
         found.append('its model holds rewards that are not finite')
     return found
 
@@ -272,7 +286,10 @@ def _path_problems(trainer: Trainer, cells: np.ndarray, what: str) -> List[str]:
 def _heap_problems(trainer: Trainer, cells: int) -> List[str]:
     """Check prioritized sweeping's queue: distinct states, matching positions, heap order."""
     size = int(trainer.counters[C_HEAP_SIZE])
-    heap, position, priority = trainer.heap, trainer.heap_position, trainer.heap_priority
+    if not trainer.spec.heap:
+        return [] if size == 0 else [f'its backup queue holds {size} states and it keeps none']
+    state = trainer.state
+    heap, position, priority = state.heap, state.heap_position, state.heap_priority
     room = min(heap.size, position.size, priority.size, cells)
     if not 0 <= size <= room:
         return [f'its backup queue holds {size} states, at most {room} fit']
@@ -301,7 +318,8 @@ def resume(path: str, trainer: Trainer) -> int:
     not a regular file, and CheckpointError when there is one that does not match this map,
     start, goal and settings, or is damaged (the trainer is then not to be used).
     """
-    limit = sum(array.nbytes for array in trainer.state_arrays().values()) + HEADROOM_BYTES
+    kept = trainer.state_arrays().values() if trainer.spec.state is not None else ()
+    limit = sum(array.nbytes for array in kept) + HEADROOM_BYTES
     meta, arrays = load_checkpoint(path, limit)
     if not trainer.spec.resumable:  # its arrays are not checked: none may reach its kernel
         raise CheckpointError(f'{path}: {trainer.config.algorithm} does not resume from '
