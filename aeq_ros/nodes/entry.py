@@ -24,8 +24,10 @@ noted by a Python handler: during start-up the node ends as soon as it is built 
 raised at an arbitrary point of the start-up could leave a lock held, a hang at shutdown, or
 come out of an import as another exception; only a second signal, for a start-up that takes
 too long, raises KeyboardInterrupt); during the spin, which wakes every SIGNAL_POLL_S to let
-the handler run, the spin ends. The node's ``destroy_node`` then does its last work with the
-context still up, and the context goes down after it.
+the handler run, the spin ends, after the node's ``stop_while_spinning`` if it has one (the
+planner's goals in flight are aborted while their results can still go out). The node's
+``destroy_node`` then does its last work with the context still up, and the context goes down
+after it.
 
 Once a node is built, two mistakes that would otherwise pass in silence are said: parameters it
 was given but does not declare (``-p episode:=5`` for ``episodes``) are a warning naming them,
@@ -157,13 +159,30 @@ def run_node(node_class: Callable[[], Node], args=None,
 
 
 def spin_until_signal(node: Node, executor: Executor, signals: _Signals) -> None:
-    """Spin ``node`` until a signal is noted or the context goes down."""
+    """
+    Spin ``node`` until a signal is noted or the context goes down.
+
+    After a signal, a node's ``stop_while_spinning()``, if it has one, runs in the executor,
+    which spins on until it has returned and what it queued has run: its last work that needs
+    callbacks (a goal's result goes out through the executor).
+    """
     executor.add_node(node)
     try:
         while executor.context.ok() and signals.received is None:
             executor.spin_once(timeout_sec=SIGNAL_POLL_S)
+        stop = getattr(node, 'stop_while_spinning', None)
+        if stop is not None and executor.context.ok():
+            spin_until_done(executor, executor.create_task(stop))
+            # Tasks run in the order they were made: the callbacks the stop queued come first.
+            spin_until_done(executor, executor.create_task(lambda: None))
     finally:
         executor.remove_node(node)
+
+
+def spin_until_done(executor: Executor, task) -> None:
+    """Spin until ``task`` is done or the context goes down (the watchdog bounds the wait)."""
+    while executor.context.ok() and not task.done():
+        executor.spin_once(timeout_sec=SIGNAL_POLL_S)
 
 
 def end_within(seconds: float, code: int) -> None:

@@ -54,6 +54,7 @@ SUCCESS = TransitionCallbackReturn.SUCCESS
 EVERY = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
                    reliability=ReliabilityPolicy.RELIABLE)
 GOAL_END_S = 5.0  # a transition waits this long for the goal that plans to be aborted
+STOPPING = 'aborted: the planner is stopping'  # a signal, or the node destroyed
 
 
 class Planner(SettingsNode, AnsweringLifecycleNode):
@@ -212,9 +213,13 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
                          (goal.planner_id, self.settings.planner_id), why,
                          self.map_refused or 'no map has been received yet')
 
+    def stop_while_spinning(self) -> None:
+        """After a signal (nodes/entry.py): abort the goals while their results can go out."""
+        self.stop_goals(STOPPING)
+
     def destroy_node(self) -> None:
         """Abort the goals, break the bond (the manager hears it at once), destroy the node."""
-        self.stop_goals('aborted: the planner is stopping')
+        self.stop_goals(STOPPING)
         super().destroy_node()
 
 

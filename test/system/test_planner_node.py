@@ -31,13 +31,14 @@ from geometry_msgs.msg import PoseWithCovarianceStamped
 from lifecycle_msgs.msg import State, Transition
 from nav_msgs.msg import OccupancyGrid, Path
 import pytest
+from rclpy.action import ActionClient
 
 pytest.importorskip('nav2_msgs.action', reason='nav2_msgs is not built: `make interfaces` '
                     'builds it (it needs cmake and a C/C++ compiler)')
 pytest.importorskip('bond.msg', reason='bond is not built: `make interfaces` builds it')
 
 from bond.msg import Status  # noqa: E402, I100 (these need the builds)
-from nav2_msgs.action import ComputePathToPose  # noqa: E402
+from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose  # noqa: E402
 from planner_client import (BOND_TIMEOUT, first_and_last, Manager, maze_map, NAME,  # noqa: E402
                             NAMESPACE, Navigator, pose, Result, room_map)
 
@@ -237,3 +238,38 @@ def test_a_signal_stops_an_active_planner_with_0_after_a_dead_bond_status(planne
     assert 'Traceback' not in planner.output(), planner.output()
     test.wait_for(lambda: manager.bond.broken, 10.0, 'the manager to see the bond broken')
     assert 'sister broke' in manager.bond.bond.why  # told, not timed out
+
+
+@pytest.mark.parametrize('signum, action, name', [
+    (signal.SIGINT, ComputePathToPose, 'compute_path_to_pose'),
+    (signal.SIGTERM, ComputePathThroughPoses, 'compute_path_through_poses')])
+def test_a_signal_aborts_the_goal_in_flight_with_a_reason_and_exits_0(start_node, client,
+                                                                      signum, action, name):
+    # Time enough to learn a 201 x 201 maze that it is still training when the signal comes.
+    planner = start_node(NAME, dict(SLOW, max_training_s=120.0), NAMESPACE,
+                         'aeq_ros.nodes.planner')
+    test, publisher, navigator = activate(client)
+    publisher.publish(maze_map(test.node.get_clock().now().to_msg(), 201))
+    for _ in range(100):  # the maze is held once a pose off the room is on the map
+        if navigator.plan(pose(0.5, 200.5), pose(0.5, 200.5))[1].error_code == Result.NONE:
+            break
+    far, start = pose(200.5, 0.5), pose(0.5, 200.5)
+    server = ActionClient(test.node, action, name)
+    test.wait_for(server.server_is_ready, what=f'the {name} server')
+    request = action.Goal(start=start, use_start=True)
+    if action is ComputePathToPose:
+        request.goal = far
+    else:
+        request.goals = [pose(100.5, 100.5), far]
+    sent = server.send_goal_async(request)
+    test.wait_for(sent.done, what='the goal to be accepted')
+    assert sent.result().accepted
+    result = sent.result().get_result_async()
+    planner.process.send_signal(signum)
+    test.wait_for(result.done, 60.0, "the goal's result")
+    assert result.result().status == GoalStatus.STATUS_ABORTED
+    answer = result.result().result
+    assert answer.error_code == action.Result.UNKNOWN, answer.error_msg
+    assert 'the planner is stopping' in answer.error_msg and not answer.path.poses
+    assert planner.process.wait(30) == 0
+    assert 'Traceback' not in planner.output(), planner.output()

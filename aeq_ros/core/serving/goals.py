@@ -101,7 +101,7 @@ class PlanAnswer:
     code: str = ''
     message: str = ''
     learned: bool = False  # answered from the last run, without training
-    stopped: str = ''  # CANCELED, PREEMPTED or a deactivation's reason: aborted or canceled
+    stopped: str = ''  # CANCELED, PREEMPTED or why the planner closes: aborted or canceled
     seconds: float = 0.0
     restarts: int = 0  # newer maps that restarted the plan
 
@@ -183,6 +183,20 @@ def warm_up_for(config: LearnerConfig) -> None:
               lambda: '')
 
 
+def stopped_answer(stopped: str, when: str, restarts: int = 0) -> PlanAnswer:
+    """
+    Return the answer of a goal stopped for reason ``stopped`` (``when``: how far it got).
+
+    A cancel or a preemption has no error code, as nav2's; any other reason is the planner
+    closing (a deactivation, a cleanup, a shutdown, a signal): the goal is aborted with
+    UNKNOWN, nav2's code of a planner that failed, and the reason.
+    """
+    code = '' if stopped in (CANCELED, PREEMPTED) else UNKNOWN
+    message = f'{stopped} {when}'
+    return PlanAnswer(code=code, stopped=stopped, restarts=restarts,
+                      message=f'{code}: {message}' if code else message)
+
+
 def planner_id_problem(requested: str, served: str) -> Optional[str]:
     """Say why a goal's planner_id is not served (None when it is), as nav2's planner_server."""
     if not requested or not served or requested == served:
@@ -229,7 +243,7 @@ def plan_goal(session: PlanningSession, current_map: Callable[[], Optional[MapIn
 def _plan(session, current_map, start, goal, stop, planner_ids, no_start, no_map) -> PlanAnswer:
     stopped = stop()
     if stopped:
-        return PlanAnswer(stopped=stopped, message=f'{stopped} before it began')
+        return stopped_answer(stopped, 'before it began')
     problem = planner_id_problem(*planner_ids)
     if problem:
         return PlanAnswer(code=INVALID_PLANNER, message=f'{INVALID_PLANNER}: {problem}')
@@ -256,8 +270,8 @@ def _plan(session, current_map, start, goal, stop, planner_ids, no_start, no_map
         if session.training:
             stopped = stop()
             if stopped:
-                return PlanAnswer(stopped=stopped, restarts=restarts, message=(
-                    f'{stopped} after {session.trainer.episode} episodes'))
+                return stopped_answer(stopped, f'after {session.trainer.episode} episodes',
+                                      restarts)
             session.train_for(CHUNK_S)
             continue
         break  # trained on the map held now
