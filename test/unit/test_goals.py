@@ -111,6 +111,23 @@ def test_a_deactivation_stops_every_goal_with_its_reason():
     assert order.arrive(a) == [a] and order.stop_reason(a, False) == ''
 
 
+def test_a_goal_the_closing_planner_stops_is_unknown_with_the_reason_a_preempted_one_no_code():
+    def stops_once_begun(reason):
+        checks = []
+
+        def stop() -> str:  # the first check comes before the run begins
+            checks.append(1)
+            return reason if len(checks) > 1 else ''
+        return stop
+    for reason, code in (('aborted: the planner is stopping', UNKNOWN), (PREEMPTED, ''),
+                         (CANCELED, '')):
+        for stop in (lambda: reason, stops_once_begun(reason)):  # before it began, or training
+            answer = plan_goal(session(), held(MAP), PoseInput(1.5, 1.5, 'map'),
+                               PoseInput(7.5, 7.5, 'map'), stop)
+            assert (answer.code, answer.stopped) == (code, reason) and not answer.cells
+            assert reason in answer.message and answer.message.startswith(code)
+
+
 def test_planner_ids_as_nav2_matches_them():
     assert planner_id_problem('', 'GridBased') is None
     assert planner_id_problem('GridBased', 'GridBased') is None
