@@ -338,6 +338,9 @@ class GridmapConfig:
     scene: str = _setting('scene1', 'a built-in scene (scene1, scene2), a scene file path, a '
                           'generator spec (random:, maze:, office:, aisles:) or a map YAML')
     map_yaml: str = _setting('', 'a map_server map YAML; wins over scene when set')
+    map_folder: str = _setting('', 'a map file named at run time (map_yaml, scene, ~/load_map) '
+                               'must lie in this folder; empty: the folder of the start-up '
+                               'map file, else the working directory', read_only=True)
     frame_id: str = _setting('map', 'frame of the map, start and goal')
     resolution: float = _setting(1.0, 'metres per cell of a scene', 0.0, 1000.0, open_low=True)
     origin: list = _setting([0.0, 0.0, 0.0], "map-frame [x, y, yaw] of a scene's bottom-left "

@@ -25,12 +25,16 @@ command made: a new (or empty) folder, which then holds a marker file listing wh
 (``MARKER``), and a file whose first bytes are the command's signature. Such a folder is the
 command's to replace (the files the marker lists are removed first, so no old picture stays); a
 folder holding anything else, or a file without the signature, is refused, and not touched.
+
+A file a peer names at run time (the gridmap's ``map_yaml``, ``scene``, ``~/load_map``) is read
+only inside the folder the node was started with (:func:`start_up_folder`,
+:func:`outside_folder_problem`); the files a node writes are named at start-up only.
 """
 
 import errno
 import os
 import stat
-from typing import List, Optional
+from typing import List, Optional, Sequence
 
 _KINDS = ((stat.S_ISDIR, 'a directory'), (stat.S_ISLNK, 'a symbolic link'),
           (stat.S_ISFIFO, 'a FIFO'), (stat.S_ISSOCK, 'a socket'),
@@ -43,6 +47,34 @@ class NotARegularFile(OSError):
 
 def _kind(mode: int) -> str:
     return next((words for test, words in _KINDS if test(mode)), 'not a regular file')
+
+
+def start_up_folder(given: str, start_up_files: Sequence[Optional[str]]) -> str:
+    """
+    Return the folder a node was started with, for the files a peer names at run time.
+
+    ``given`` when set (a read-only setting); else the folder of the first of
+    ``start_up_files`` (the files its start-up settings name; None: a setting naming none);
+    else the working directory it was started in. Links and ``..`` are resolved.
+    """
+    named = next((path for path in start_up_files if path), None)
+    folder = given or (os.path.dirname(os.path.abspath(named)) if named else os.getcwd())
+    return os.path.realpath(folder)
+
+
+def outside_folder_problem(path: str, folder: str, setting: str) -> Optional[str]:
+    """
+    Say why ``path``, named at run time by ``setting``, may not be read; None when it may.
+
+    It must lie inside ``folder`` (start_up_folder) once links and ``..`` are resolved, so a
+    peer cannot have a node read a file elsewhere. The answer depends on the name alone, not
+    on whether a file is there.
+    """
+    real = os.path.realpath(path)
+    if os.path.commonpath([real, folder]) == folder:
+        return None
+    return (f'{setting} {path!r} is outside {folder!r}, the folder this node was started '
+            'with: a file named at run time must lie in it')
 
 
 def path_problem(path: str) -> Optional[str]:

@@ -19,14 +19,18 @@ Publishes map (OccupancyGrid), aeq/start and aeq/goal (PoseStamped at cell centr
 as nav2's map_server latches its map, and again whenever its parameters change. Serves
 map_server's services under its own name: ~/map (GetMap) answers the map last published, and
 ~/load_map (LoadMap) loads a map_server YAML by setting map_yaml, so the start and goal
-parameters stay in force; on any failure the old map stays.
+parameters stay in force; on any failure the old map stays. A map file named at run time must
+lie in the folder the node was started with (core.files.start_up_folder); load_map answers
+MAP_DOES_NOT_EXIST otherwise, as map_server does for a map_url it cannot use.
 """
 
 from dataclasses import replace
 
 from aeq_ros.core.config import GridmapConfig, LearnerNodeConfig
+from aeq_ros.core.files import start_up_folder
 from aeq_ros.core.maps.grid import SceneError
-from aeq_ros.core.maps.map_source import load_source, MAP_FILE
+from aeq_ros.core.maps.map_source import (changed_map_problems, load_source, MAP_FILE,
+                                          named_file, run_time_map_problem)
 from aeq_ros.core.maps.mapfile import MapFileError, MISSING
 from aeq_ros.messages.geometry import cell_pose
 from aeq_ros.messages.load_map import load_map_result
@@ -48,6 +52,9 @@ class GridMap(SettingsNode, Node):
     def __init__(self, **kwargs):
         super().__init__('gridmap', **kwargs)
         self.declare_all_settings(config=GridmapConfig)
+        config = self.config
+        self.map_folder = start_up_folder(config.map_folder, [
+            config.map_yaml and named_file(config.map_yaml, MAP_FILE), named_file(config.scene)])
         self.map_msg = OccupancyGrid()  # the last map published (none yet: empty)
         self.loaded = None  # (settings, what load gave) checked by on_set_parameters
         self.map_pub = self.create_publisher(OccupancyGrid, 'map', LATCHED)
@@ -116,6 +123,9 @@ class GridMap(SettingsNode, Node):
 
     def check_settings(self, candidates) -> list:
         candidate = candidates['config']
+        problems = changed_map_problems(self.config, candidate, self.map_folder)
+        if problems:  # never read
+            return problems
         if self.loaded is None or self.loaded[0] != candidate:
             try:  # refuse a scene or map file that cannot be loaded, keeping the old one
                 self.loaded = (candidate, self.load(candidate))
@@ -136,6 +146,9 @@ class GridMap(SettingsNode, Node):
         try:
             if not url:  # as map_server: an empty name is a map that does not exist
                 raise MapFileError(url, 'no map_url given', MISSING)
+            outside = run_time_map_problem(url, MAP_FILE, self.map_folder, 'map_url')
+            if outside:  # never read
+                raise MapFileError(url, outside, MISSING)
             candidate = replace(self.config, map_yaml=url)
             self.loaded = (candidate, self.load(candidate))  # on_set_parameters takes it
             outcome = self.set_parameters([Parameter('map_yaml', value=url)])[0]

@@ -14,6 +14,7 @@
 
 """gridmap's map_server services, the node built in-process: ~/map (GetMap), ~/load_map."""
 
+import os
 import time
 
 from aeq_ros.core.maps.map_saver import save_map
@@ -85,7 +86,8 @@ def test_load_map_publishes_the_file_and_keeps_the_start_and_goal(graph, tmp_pat
     starts = watcher.subscribe(PoseStamped, 'aeq/start', EVERY)
     goals = watcher.subscribe(PoseStamped, 'aeq/goal', EVERY)
     # Metres that are free on scene1 and on the room (origin (-1, 2), 0.5 m cells).
-    _, maps = start_gridmap(graph, watcher, start=[0.5, 3.2], goal=[2.6, 5.1])
+    _, maps = start_gridmap(graph, watcher, start=[0.5, 3.2], goal=[2.6, 5.1],
+                            map_folder=str(tmp_path))
     watcher.wait_for(lambda: starts and goals, what='the first start and goal')
     path = room_yaml(tmp_path)
     response, seconds = call(watcher, LOAD_MAP, LoadMap.Request(map_url=path))
@@ -115,7 +117,7 @@ def test_load_map_publishes_the_file_and_keeps_the_start_and_goal(graph, tmp_pat
 def test_load_map_says_when_the_kept_start_is_not_free(graph, tmp_path):
     watcher = graph.client()
     # The room spans x -1..5 and y 2..6: scene1's S is off it, and (0.8, 3.8) is on its pillar.
-    _, maps = start_gridmap(graph, watcher, goal=[1.8, 3.8])
+    _, maps = start_gridmap(graph, watcher, goal=[1.8, 3.8], map_folder=str(tmp_path))
     response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=room_yaml(tmp_path)))
     assert response.result == LoadMap.Response.RESULT_SUCCESS
     watcher.wait_for(lambda: 'START_OUTSIDE_MAP: the start (0.50, 11.50) is not on the'
@@ -152,7 +154,7 @@ def broken_map(tmp_path, what):
 def test_a_failed_load_keeps_the_old_map(graph, tmp_path, what, result):
     url = broken_map(tmp_path, what)
     watcher = graph.client()
-    _, maps = start_gridmap(graph, watcher)
+    _, maps = start_gridmap(graph, watcher, map_folder=str(tmp_path))
     response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=url))
     assert response.result == result
     assert response.map.info.width == 0  # no map in a failed answer, as map_server
@@ -167,7 +169,7 @@ def test_refusals_and_logs_never_show_the_named_file(graph, tmp_path):
     secret = tmp_path / 'app.env'
     secret.write_text('DB_PASSWORD=hunter2\nAPI_KEY=sesame\n')
     watcher = graph.client()
-    start_gridmap(graph, watcher)
+    start_gridmap(graph, watcher, map_folder=str(tmp_path))
     parameters = AsyncParameterClient(watcher.node, 'gridmap')
     watcher.wait_for(parameters.services_are_ready, what='the parameter services')
     future = parameters.set_parameters([Parameter('map_yaml', value=str(secret))])
@@ -180,3 +182,52 @@ def test_refusals_and_logs_never_show_the_named_file(graph, tmp_path):
                      what='the reason in the log')
     for words in ('hunter2', 'sesame', 'DB_PASSWORD'):
         assert words not in refusal.reason and words not in graph.output()
+
+
+def set_parameter(watcher, name, value):
+    """Set a gridmap parameter as a peer would; return its SetParametersResult."""
+    parameters = AsyncParameterClient(watcher.node, 'gridmap')
+    watcher.wait_for(parameters.services_are_ready, what='the parameter services')
+    future = parameters.set_parameters([Parameter(name, value=value)])
+    watcher.wait_for(future.done, what='the set_parameters answer')
+    return future.result().results[0]
+
+
+def test_a_map_named_at_run_time_outside_the_start_up_maps_folder_is_refused(graph, tmp_path):
+    (tmp_path / 'maps').mkdir()
+    (tmp_path / 'elsewhere').mkdir()
+    started = room_yaml(tmp_path / 'maps')
+    other = room_yaml(tmp_path / 'maps', 'other.yaml')
+    outside = room_yaml(tmp_path / 'elsewhere')  # a valid map: only where it is is wrong
+    os.symlink(outside, tmp_path / 'maps' / 'link.yaml')
+    scene = tmp_path / 'elsewhere' / 'scene.txt'
+    scene.write_text('S..\n...\n..G\n')
+    watcher = graph.client()
+    _, maps = start_gridmap(graph, watcher, map_yaml=started, start=[0.5, 3.2],
+                            goal=[2.6, 5.1])
+    for url in (outside, str(tmp_path / 'maps' / 'link.yaml'),
+                str(tmp_path / 'maps' / '..' / 'elsewhere' / 'room.yaml')):
+        response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=url))
+        assert response.result == LoadMap.Response.RESULT_MAP_DOES_NOT_EXIST, url
+        assert response.map.info.width == 0
+        watcher.wait_for(lambda: f'{url!r} is outside' in graph.output(), what='the reason')
+    for name, value in (('map_yaml', outside), ('scene', str(scene))):
+        refusal = set_parameter(watcher, name, value)
+        assert not refusal.successful and f'{name} {value!r} is outside' in refusal.reason
+        assert 'the folder this node was started with' in refusal.reason
+    assert len(maps) == 1 and call(watcher, GET_MAP, GetMap.Request())[0].map == maps[0]
+    # Inside the folder, a built-in scene and a generator spec: loaded as before.
+    response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=other))
+    assert response.result == LoadMap.Response.RESULT_SUCCESS
+    assert set_parameter(watcher, 'map_yaml', '').successful  # scene1 again
+    assert set_parameter(watcher, 'scene', 'maze:11x11:3').successful
+    watcher.wait_for(lambda: len(maps) == 4, what='the map in the folder, scene1, the maze')
+
+
+def test_the_maps_folder_is_set_at_start_up_only(graph, tmp_path):
+    watcher = graph.client()
+    start_gridmap(graph, watcher, map_folder=str(tmp_path))  # scene1, a built-in scene
+    response, _ = call(watcher, LOAD_MAP, LoadMap.Request(map_url=room_yaml(tmp_path)))
+    assert response.result == LoadMap.Response.RESULT_SUCCESS
+    refusal = set_parameter(watcher, 'map_folder', '/')
+    assert not refusal.successful and 'read-only' in refusal.reason, refusal.reason

@@ -16,7 +16,8 @@
 
 import os
 
-from aeq_ros.core.files import (claim_folder, MARKER, NotOurs, owned_file_problem, seal_folder,
+from aeq_ros.core.files import (claim_folder, MARKER, NotOurs, outside_folder_problem,
+                                owned_file_problem, seal_folder, start_up_folder,
                                 write_owned_file)
 import pytest
 
@@ -84,3 +85,27 @@ def test_a_link_is_replaced_never_written_through(tmp_path):
     outside.write_text(SIGNATURE.decode() + '}')
     os.symlink(outside, tmp_path / 'runs.json')
     assert 'symbolic link' in owned_file_problem(str(tmp_path / 'runs.json'), SIGNATURE)
+
+
+def test_the_start_up_folder_is_the_given_else_the_first_named_files_else_the_cwd(
+        tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / 'maps').mkdir()
+    os.symlink(tmp_path / 'maps', tmp_path / 'link')
+    assert start_up_folder(str(tmp_path / 'link'), ['/elsewhere/a.yaml']) == str(tmp_path / 'maps')
+    assert start_up_folder('', [None, 'maps/a.yaml', '/b.yaml']) == str(tmp_path / 'maps')
+    assert start_up_folder('', [None, '']) == str(tmp_path)
+
+
+def test_a_file_named_at_run_time_must_lie_in_the_folder_links_and_dots_resolved(tmp_path):
+    folder = tmp_path / 'maps'
+    folder.mkdir()
+    (folder / 'sub').mkdir()
+    os.symlink('/etc/passwd', folder / 'passwd.yaml')
+    root = str(folder)
+    for inside in ('a.yaml', 'sub/b.yaml', 'sub/../c.yaml'):
+        assert outside_folder_problem(str(folder / inside), root, 'map_yaml') is None
+    for outside in (str(folder / 'passwd.yaml'), str(folder / '../x.yaml'), '/etc/passwd',
+                    str(tmp_path / 'maps2' / 'a.yaml')):
+        problem = outside_folder_problem(outside, root, 'map_yaml')
+        assert problem.startswith(f'map_yaml {outside!r} is outside {root!r}'), problem

@@ -16,9 +16,11 @@
 
 import os
 
+from aeq_ros.core.config import GridmapConfig
 from aeq_ros.core.maps.grid import SceneError
-from aeq_ros.core.maps.map_source import (GENERATED, load_source, MAP_FILE, SCENE, SOURCE_ERRORS,
-                                          source_kind)
+from aeq_ros.core.maps.map_source import (changed_map_problems, GENERATED, load_source, MAP_FILE,
+                                          named_file, run_time_map_problem, SCENE,
+                                          SOURCE_ERRORS, source_kind)
 from aeq_ros.core.maps.mapfile import MapFileError
 from aeq_ros.core.maps.scenes import load_scene
 from conftest import TEST_DATA
@@ -62,3 +64,19 @@ def test_a_bad_name_raises_one_of_the_source_errors(name, error):
     with pytest.raises(error) as raised:
         load_source(name)
     assert isinstance(raised.value, SOURCE_ERRORS) and name in str(raised.value)
+
+
+def test_only_a_file_named_at_run_time_outside_the_folder_is_refused(tmp_path):
+    folder = str(tmp_path)
+    assert named_file('scene1') is None and named_file('maze:11x11:3') is None  # no file named
+    assert named_file('msg_configs/scenes/scene2.txt') == 'msg_configs/scenes/scene2.txt'
+    assert named_file('scene1', MAP_FILE) == 'scene1'  # map_yaml always names a file
+    for name, kind in (('scene1', None), ('random:20x20:0.2:1', None),
+                       (str(tmp_path / 'a.yaml'), MAP_FILE)):
+        assert run_time_map_problem(name, kind, folder, 'scene') is None
+    assert 'outside' in run_time_map_problem(WARD, MAP_FILE, folder, 'map_yaml')
+    # A change is checked, what the node was started with is not.
+    old, new = GridmapConfig(map_yaml=WARD), GridmapConfig(map_yaml=WARD, scene=WARD)
+    assert changed_map_problems(old, old, folder) == []
+    problems = changed_map_problems(old, new, folder)
+    assert len(problems) == 1 and problems[0].startswith(f'scene {WARD!r} is outside')

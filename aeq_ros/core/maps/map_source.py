@@ -24,13 +24,14 @@ a built-in scene (``scene1``) or a scene file's path.
 """
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import List, Optional
 
+from aeq_ros.core.files import outside_folder_problem
 from aeq_ros.core.maps.generators import is_generated
 from aeq_ros.core.maps.grid import Grid, SceneError
 from aeq_ros.core.maps.mapfile import load_map_yaml, MapData, MapFileError
 from aeq_ros.core.maps.movingai import CELL_SIZE, load_map, MAP_SUFFIX, OctileMap
-from aeq_ros.core.maps.scenes import load_scene
+from aeq_ros.core.maps.scenes import builtin_scene_path, load_scene
 import numpy as np
 
 SCENE = 'scene'
@@ -66,6 +67,36 @@ def source_kind(name: str) -> str:
     if name.lower().endswith(MAP_SUFFIX):
         return BENCHMARK_MAP
     return SCENE
+
+
+def named_file(name: str, kind: Optional[str] = None) -> Optional[str]:
+    """Return the file a map's name makes load_source read; None for a generator or built-in."""
+    kind = kind or source_kind(name)
+    if kind == GENERATED or kind == SCENE and builtin_scene_path(name):
+        return None
+    return name
+
+
+def run_time_map_problem(name: str, kind: Optional[str], folder: str,
+                         setting: str) -> Optional[str]:
+    """Say why a map ``setting`` names at run time may not be read: a file outside ``folder``."""
+    path = named_file(name, kind)
+    return None if path is None else outside_folder_problem(path, folder, setting)
+
+
+def changed_map_problems(current, candidate, folder: str) -> List[str]:
+    """
+    Say why the maps a run-time change names may not be read; [] when they may.
+
+    ``current`` and ``candidate`` are settings with ``map_yaml`` and ``scene`` (GridmapConfig):
+    each one changed to a file must name one inside ``folder``.
+    """
+    problems = []
+    for setting, kind in (('map_yaml', MAP_FILE), ('scene', None)):
+        name = getattr(candidate, setting)
+        if name and name != getattr(current, setting):
+            problems.append(run_time_map_problem(name, kind, folder, setting))
+    return [problem for problem in problems if problem]
 
 
 def load_source(name: str, max_cells: Optional[int] = None,

@@ -105,13 +105,19 @@ def scenes_dir() -> str:
         return os.path.join(sys.prefix, 'share', 'aeq_ros', 'msg_configs', 'scenes')
 
 
+def builtin_scene_path(name: str) -> Optional[str]:
+    """Return the shipped file of the built-in scene ``name``; None when it names no such scene."""
+    builtin = os.path.join(scenes_dir(), name + '.txt')
+    if os.sep not in name and os.path.isfile(builtin) and not os.path.lexists(name):
+        return builtin
+    return None
+
+
 def load_scene(name_or_path: str) -> Grid:
     """Load a built-in scene (``scene1``), a generated map (``random:``, ``maze:``) or a file."""
     if is_generated(name_or_path):
         return generate(name_or_path)
-    builtin = os.path.join(scenes_dir(), name_or_path + '.txt')
-    path = builtin if os.sep not in name_or_path and os.path.isfile(builtin) and \
-        not os.path.lexists(name_or_path) else name_or_path
+    path = builtin_scene_path(name_or_path) or name_or_path
     # Missing or unreadable alike: a refusal does not say whether a file is there.
     try:
         text = read_named_file(path, 'a scene').decode('utf-8')
