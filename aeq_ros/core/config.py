@@ -47,9 +47,10 @@ def _setting(default: Any, description: str, low: Optional[float] = None,
     Declare a field with what a ROS ParameterDescriptor needs and what validation checks.
 
     ``read_only``: set at start-up only (command line, parameter file), refused at run time. A
-    bound (max_cells) and a file a node writes (checkpoint_path, csv_path, bag_path) are so: a
-    bound any peer on the domain can lift is no bound, and a path it can name is a file it
-    can have written anywhere (docs/security.md).
+    bound (max_cells), a file a node writes (checkpoint_path, csv_path, bag_path) and the folder
+    the files a peer names must lie in (map_folder) are so: a bound any peer on the domain can
+    lift is no bound, and a path it can name is a file it can have written anywhere
+    (docs/security.md).
     """
     metadata = {'description': description, 'low': low, 'high': high, 'open_low': open_low,
                 'open_high': open_high, 'choices': choices, 'restarts': restarts,

@@ -89,7 +89,8 @@ TABLES = (LearnerConfig, LearnerNodeConfig, MonitorConfig, RecorderConfig, Gridm
 def test_bounds_and_written_files_are_set_at_start_up_only(context, tmp_path):
     read_only = {name for table in TABLES for name, _, meta in settings(table)
                  if meta['read_only']}
-    assert read_only == {'max_cells', 'checkpoint_path', 'csv_path', 'bag_path'}
+    assert read_only == {'max_cells', 'checkpoint_path', 'csv_path', 'bag_path',
+                         'map_folder'}
     start_up = {'max_cells': 100, 'bag_path': str(tmp_path / 'first')}
     for table in TABLES:
         names = {name for name, _, _ in settings(table)}
