@@ -15,7 +15,7 @@
 """Cells, poses and paths to and from metres in the map frame (aeq_ros.messages)."""
 
 import math
-from typing import List, Optional, Sequence, Union
+from typing import List, Optional, Sequence, Tuple, Union
 
 from aeq_ros.core.maps.grid import Cell
 from aeq_ros.core.maps.inputs import GridGeometry, PoseInput
@@ -133,6 +133,22 @@ class PlanMessages:
         self._cells: Optional[np.ndarray] = None
         self._poses: list = []
         self._key = None
+        self._last = None  # (cells, info, frame_id) and the Path of the last plan served
+
+    def served(self, cells: Sequence[Cell], info: Placement, frame_id: str,
+               stamp) -> Tuple[Path, bool]:
+        """
+        Return a served plan's Path, stamped ``stamp``, and whether it differs from the last one.
+
+        A repeat is the last Path restamped: a path of many poses costs tens of ms to build,
+        more than a replan takes.
+        """
+        key = (cells, info, frame_id)
+        new = self._last is None or self._last[0] != key
+        if new:
+            self._last = (key, self.message(cells, info, frame_id, stamp))
+        self._last[1].header.stamp = stamp
+        return self._last[1], new
 
     def message(self, cells: Union[Sequence[Cell], np.ndarray], info: Placement,
                 frame_id: str, stamp) -> Path:

@@ -21,14 +21,26 @@ out. The planner uses it after activation; the tests' lifecycle manager uses it 
 """
 
 import threading
+from typing import Optional
 import uuid
 
-from aeq_ros.core.serving.bond import Bond, BondTimes, DEAD_PUBLISH_PERIOD
+from aeq_ros.core.serving.bond import (Bond, BondTimes, DEAD_PUBLISH_PERIOD,
+                                       DEFAULT_HEARTBEAT_TIMEOUT)
 from aeq_ros.topics import publish_while_up
 from bond.msg import Status
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.qos import QoSProfile
+
+
+def server_bond(node, period: float) -> Optional['BondLink']:
+    """Start a nav2 server's side of its bond (its own heartbeat timeout disabled); 0: none."""
+    if period <= 0:
+        return None
+    node.get_logger().info(f'bond {node.get_name()!r} to the lifecycle manager, heartbeat every '
+                           f'{period:g} s (nav2 expects one within its bond_timeout, '
+                           f'{DEFAULT_HEARTBEAT_TIMEOUT:g} s)')
+    return BondLink(node, node.get_name(), BondTimes(period, 0.0))
 
 
 class BondLink:

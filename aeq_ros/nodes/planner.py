@@ -27,13 +27,12 @@ plans and each goal's answer (docs/nav2.md).
 
 from aeq_ros.core.config import LearnerNodeConfig
 from aeq_ros.core.maps.endpoints import UNKNOWN
-from aeq_ros.core.serving.bond import BondTimes, DEFAULT_HEARTBEAT_TIMEOUT
-from aeq_ros.core.serving.goals import (CANCELED, GoalOrder, plan_goal, PlanAnswer, PlannerConfig,
-                                        PlannerTrainingConfig, warm_up_for)
+from aeq_ros.core.serving.goals import (goal_end, GoalOrder, plan_goal, PlanAnswer,
+                                        PlannerConfig, PlannerTrainingConfig, warm_up_for)
 from aeq_ros.core.serving.plan_calls import PlanCallsConfig
 from aeq_ros.core.serving.session import PlanningSession
 from aeq_ros.messages.geometry import PlanMessages
-from aeq_ros.nodes.bond_link import BondLink
+from aeq_ros.nodes.bond_link import server_bond
 from aeq_ros.nodes.entry import main_of
 from aeq_ros.nodes.lifecycle import AnsweringLifecycleNode
 from aeq_ros.nodes.planner_calls import PlannerCalls
@@ -82,7 +81,7 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
         if problem:  # given at start-up
             self.get_logger().error(f'cannot configure: {problem}')
             return TransitionCallbackReturn.FAILURE
-        self.session, self.last_path = PlanningSession(self.training, self.node_config), None
+        self.session = PlanningSession(self.training, self.node_config)
         self.plans, self.plan_to_publish = PlanMessages(), None
         warm_up_for(self.training)  # compile (or load) what goals run now, not at the first
         self.calls = PlannerCalls(self)  # the costmap (the map input), TF, the other calls
@@ -100,12 +99,7 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
         return SUCCESS
 
     def on_activate(self, state) -> TransitionCallbackReturn:
-        period = self.settings.bond_heartbeat_period
-        if period > 0:  # nav2's server side: its own heartbeat timeout disabled
-            self.bond = BondLink(self, self.get_name(), BondTimes(period, 0.0))
-            self.get_logger().info(f'bond {self.get_name()!r} to the lifecycle manager, '
-                                   f'heartbeat every {period:g} s (nav2 expects one within '
-                                   f'its bond_timeout, {DEFAULT_HEARTBEAT_TIMEOUT:g} s)')
+        self.bond = server_bond(self, self.settings.bond_heartbeat_period)
         self.calls.transition('activate')
         self.order.reopen()
         self.active = True
@@ -161,20 +155,17 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
         if answer.code:
             self.get_logger().warn(f'goal aborted: {answer.message}')
             result.error_code = getattr(Result, answer.code)  # nav2's number for the name
-        elif not answer.stopped:
-            result.path, new_plan = self.path_of(answer.cells)
+        elif not answer.stopped:  # a repeat's path is the last one, restamped
+            result.path, new_plan = self.plans.served(answer.cells, self.session.geometry,
+                                                      self.session.frame_id,
+                                                      self.get_clock().now().to_msg())
             self.calls.face_goal(result.path, goal_handle.request.goal)
             if answer.learned:
                 self.get_logger().info(f'goal answered from what was learned in '
                                        f'{answer.seconds * 1e3:.1f} ms')
         result.planning_time = (self.get_clock().now() - began).to_msg()
         self.calls.warn_if_slow((self.get_clock().now() - began).nanoseconds * 1e-9)
-        if answer.stopped == CANCELED:
-            goal_handle.canceled()
-        elif answer.code or answer.stopped:  # preempted: nav2 aborts it with no error code
-            goal_handle.abort()
-        else:
-            goal_handle.succeed()
+        getattr(goal_handle, goal_end(answer))()  # preempted: aborted with no error code
         if new_plan:  # as nav2, for RViz, once the answer is on its way: a long path takes ms
             self.plan_to_publish = result.path
             self.plan_ready.trigger()
@@ -186,20 +177,6 @@ class Planner(SettingsNode, AnsweringLifecycleNode):
         plan, self.plan_to_publish = self.plan_to_publish, None
         if plan is not None:
             publish_while_up(self, self.plan_pub, plan)
-
-    def path_of(self, cells):
-        """Return the plan's Path, stamped now, and whether it differs from the last one."""
-        # A repeat's path is the last one, restamped; a plan that ends on the last one (the
-        # robot drove on) takes its poses from it: a path of many poses costs tens of ms to
-        # build, more than a replan takes.
-        stamp = self.get_clock().now().to_msg()
-        key = (cells, self.session.geometry, self.session.frame_id)
-        new = self.last_path is None or self.last_path[0] != key
-        if new:
-            self.last_path = (key, self.plans.message(
-                cells, self.session.geometry, self.session.frame_id, stamp))
-        self.last_path[1].header.stamp = stamp
-        return self.last_path[1], new
 
     def answer(self, goal_handle, goal) -> PlanAnswer:
         frame = self.map_input.frame_id if self.map_input else 'map'

@@ -20,9 +20,10 @@ from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, settings
 from aeq_ros.core.maps.endpoints import TIMEOUT, UNKNOWN
 from aeq_ros.core.maps.planning_grid import GridGeometry
 from aeq_ros.core.params_file import node_parameters_of
-from aeq_ros.core.serving.goals import (CANCELED, GOAL_BUDGET_S, GoalOrder, plan_goal,
-                                        planner_id_problem, PlannerConfig, PlannerTrainingConfig,
-                                        PREEMPTED, REAL_MAPS_PRESET, warm_up_for)
+from aeq_ros.core.serving.goals import (CANCELED, GOAL_BUDGET_S, goal_end, GoalOrder, plan_goal,
+                                        PlanAnswer, planner_id_problem, PlannerConfig,
+                                        PlannerTrainingConfig, PREEMPTED, REAL_MAPS_PRESET,
+                                        warm_up_for)
 from aeq_ros.core.serving.session import MapInput, PlanningSession, PoseInput
 import numpy as np
 
@@ -126,6 +127,14 @@ def test_a_goal_the_closing_planner_stops_is_unknown_with_the_reason_a_preempted
                                PoseInput(7.5, 7.5, 'map'), stop)
             assert (answer.code, answer.stopped) == (code, reason) and not answer.cells
             assert reason in answer.message and answer.message.startswith(code)
+
+
+def test_how_a_goal_ends_as_nav2_ends_it():
+    assert goal_end(PlanAnswer(stopped=CANCELED)) == 'canceled'
+    for aborted in (PlanAnswer(stopped=PREEMPTED), PlanAnswer(code=UNKNOWN),
+                    PlanAnswer(code=UNKNOWN, stopped='aborted: the planner is stopping')):
+        assert goal_end(aborted) == 'abort'
+    assert goal_end(PlanAnswer(cells=[(0, 0)])) == 'succeed'
 
 
 def test_planner_ids_as_nav2_matches_them():

@@ -197,6 +197,13 @@ def stopped_answer(stopped: str, when: str, restarts: int = 0) -> PlanAnswer:
                       message=f'{code}: {message}' if code else message)
 
 
+def goal_end(answer: PlanAnswer) -> str:
+    """Return how a goal's action ends: 'canceled', 'abort' (an error, a stop) or 'succeed'."""
+    if answer.stopped == CANCELED:
+        return 'canceled'
+    return 'abort' if answer.code or answer.stopped else 'succeed'
+
+
 def planner_id_problem(requested: str, served: str) -> Optional[str]:
     """Say why a goal's planner_id is not served (None when it is), as nav2's planner_server."""
     if not requested or not served or requested == served:
