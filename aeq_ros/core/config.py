@@ -47,9 +47,10 @@ def _setting(default: Any, description: str, low: Optional[float] = None,
     Declare a field with what a ROS ParameterDescriptor needs and what validation checks.
 
     ``read_only``: set at start-up only (command line, parameter file), refused at run time. A
-    bound (max_cells) and a file a node writes (checkpoint_path, csv_path, bag_path) are so: a
-    bound any peer on the domain can lift is no bound, and a path it can name is a file it
-    can have written anywhere (docs/security.md).
+    bound (max_cells), a file a node writes (checkpoint_path, csv_path, bag_path) and the folder
+    the files a peer names must lie in (map_folder) are so: a bound any peer on the domain can
+    lift is no bound, and a path it can name is a file it can have written anywhere
+    (docs/security.md).
     """
     metadata = {'description': description, 'low': low, 'high': high, 'open_low': open_low,
                 'open_high': open_high, 'choices': choices, 'restarts': restarts,
@@ -338,6 +339,9 @@ class GridmapConfig:
     scene: str = _setting('scene1', 'a built-in scene (scene1, scene2), a scene file path, a '
                           'generator spec (random:, maze:, office:, aisles:) or a map YAML')
     map_yaml: str = _setting('', 'a map_server map YAML; wins over scene when set')
+    map_folder: str = _setting('', 'a map file named at run time (map_yaml, scene, ~/load_map) '
+                               'must lie in this folder; empty: the folder of the start-up '
+                               'map file, else the working directory', read_only=True)
     frame_id: str = _setting('map', 'frame of the map, start and goal')
     resolution: float = _setting(1.0, 'metres per cell of a scene', 0.0, 1000.0, open_low=True)
     origin: list = _setting([0.0, 0.0, 0.0], "map-frame [x, y, yaw] of a scene's bottom-left "

@@ -20,9 +20,10 @@ from aeq_ros.core.config import LearnerConfig, LearnerNodeConfig, settings
 from aeq_ros.core.maps.endpoints import TIMEOUT, UNKNOWN
 from aeq_ros.core.maps.planning_grid import GridGeometry
 from aeq_ros.core.params_file import node_parameters_of
-from aeq_ros.core.serving.goals import (CANCELED, GOAL_BUDGET_S, GoalOrder, plan_goal,
-                                        planner_id_problem, PlannerConfig, PlannerTrainingConfig,
-                                        PREEMPTED, REAL_MAPS_PRESET, warm_up_for)
+from aeq_ros.core.serving.goals import (CANCELED, GOAL_BUDGET_S, goal_end, GoalOrder, plan_goal,
+                                        PlanAnswer, planner_id_problem, PlannerConfig,
+                                        PlannerTrainingConfig, PREEMPTED, REAL_MAPS_PRESET,
+                                        warm_up_for)
 from aeq_ros.core.serving.session import MapInput, PlanningSession, PoseInput
 import numpy as np
 
@@ -109,6 +110,31 @@ def test_a_deactivation_stops_every_goal_with_its_reason():
     assert order.close('again', 0.01) == ([], True)
     order.reopen()
     assert order.arrive(a) == [a] and order.stop_reason(a, False) == ''
+
+
+def test_a_goal_the_closing_planner_stops_is_unknown_with_the_reason_a_preempted_one_no_code():
+    def stops_once_begun(reason):
+        checks = []
+
+        def stop() -> str:  # the first check comes before the run begins
+            checks.append(1)
+            return reason if len(checks) > 1 else ''
+        return stop
+    for reason, code in (('aborted: the planner is stopping', UNKNOWN), (PREEMPTED, ''),
+                         (CANCELED, '')):
+        for stop in (lambda: reason, stops_once_begun(reason)):  # before it began, or training
+            answer = plan_goal(session(), held(MAP), PoseInput(1.5, 1.5, 'map'),
+                               PoseInput(7.5, 7.5, 'map'), stop)
+            assert (answer.code, answer.stopped) == (code, reason) and not answer.cells
+            assert reason in answer.message and answer.message.startswith(code)
+
+
+def test_how_a_goal_ends_as_nav2_ends_it():
+    assert goal_end(PlanAnswer(stopped=CANCELED)) == 'canceled'
+    for aborted in (PlanAnswer(stopped=PREEMPTED), PlanAnswer(code=UNKNOWN),
+                    PlanAnswer(code=UNKNOWN, stopped='aborted: the planner is stopping')):
+        assert goal_end(aborted) == 'abort'
+    assert goal_end(PlanAnswer(cells=[(0, 0)])) == 'succeed'
 
 
 def test_planner_ids_as_nav2_matches_them():
