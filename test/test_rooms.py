@@ -42,7 +42,7 @@ HALL_MAY_IMPORT = {'learning.algorithms', 'learning.compiled_cache', 'learning.l
 MAX_LINES = 400
 # Modules over MAX_LINES when the core moved into rooms, at their length then (the branches
 # merged that day differ): to be split, never to grow.
-KNOWN_LONG = {'maps.mapfile': 423, 'serving.session': 425}
+KNOWN_LONG = {'serving.session': 425}
 ROS = ('rclpy', 'rosidl', 'nav_msgs', 'geometry_msgs', 'std_msgs', 'nav2_msgs', 'bond',
        'sensor_msgs', 'tf2', 'builtin_interfaces', 'lifecycle_msgs')
 

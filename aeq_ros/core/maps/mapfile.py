@@ -52,10 +52,10 @@ readable regular file at the YAML's path: missing, unreadable or a folder alike)
 from dataclasses import dataclass
 import math
 import os
-import re
 from typing import Any, Dict, Optional, Tuple
 
 from aeq_ros.core.files import NO_FILE, open_regular, read_named_file, UnreadableFile
+from aeq_ros.core.maps.yaml_scalars import as_bool_word, as_double, as_int
 import numpy as np
 from PIL import Image
 import yaml
@@ -66,15 +66,6 @@ UNKNOWN = -1
 MODES = ('trinary', 'scale', 'raw')
 
 _QUANTUM_MAX = 65535.0  # GraphicsMagick Q16: an 8-bit sample v is the quantum 257 * v.
-_INT_MAX = 2 ** 31 - 1
-# A number as yaml-cpp's as<double>() reads it from a scalar that PyYAML leaves a string
-# (PyYAML's YAML 1.1 resolver wants a dot in a float: '1e-3' and '5E2' stay strings).
-_NUMBER_TEXT = re.compile(r'[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?')
-_NUMBER_SPECIAL = {'.inf': math.inf, '+.inf': math.inf, '-.inf': -math.inf, '.nan': math.nan}
-_INT_TEXT = re.compile(r'[-+]?\d+')
-# The spellings yaml-cpp's as<bool>() accepts (each in lower case, Capitalised or UPPER case).
-_BOOL_WORDS = {'y': True, 'yes': True, 'true': True, 'on': True,
-               'n': False, 'no': False, 'false': False, 'off': False}
 
 
 # Which part of a map failed to load (MapFileError.part), the failures map_server tells apart
@@ -129,32 +120,6 @@ class MapData:
 # --- YAML -----------------------------------------------------------------------------------
 
 
-def _as_number(value: Any) -> Optional[float]:
-    """Return ``value`` as yaml-cpp's ``as<double>()`` would read it, or None if it would fail."""
-    if isinstance(value, bool):
-        return None
-    if isinstance(value, (int, float)):
-        try:
-            return float(value)
-        except OverflowError:
-            return None
-    if isinstance(value, str):
-        text = value.strip()
-        if text.lower() in _NUMBER_SPECIAL:
-            return _NUMBER_SPECIAL[text.lower()]
-        if _NUMBER_TEXT.fullmatch(text):
-            number = float(text)
-            return None if math.isinf(number) else number
-    return None
-
-
-def _as_bool_word(text: str) -> Optional[bool]:
-    word = text.strip()
-    if word.lower() in _BOOL_WORDS and word in (word.lower(), word.capitalize(), word.upper()):
-        return _BOOL_WORDS[word.lower()]
-    return None
-
-
 def _require(doc: Dict[Any, Any], key: str, yaml_path: str) -> Any:
     if key not in doc:
         raise MapFileError(yaml_path, f'missing required key {key!r}')
@@ -163,7 +128,7 @@ def _require(doc: Dict[Any, Any], key: str, yaml_path: str) -> Any:
 
 def _number(doc: Dict[Any, Any], key: str, yaml_path: str) -> float:
     value = _require(doc, key, yaml_path)
-    number = _as_number(value)
+    number = as_double(value)
     if number is None:
         raise MapFileError(yaml_path, f'{key!r} must be a number')
     return number
@@ -174,15 +139,11 @@ def _negate(doc: Dict[Any, Any], yaml_path: str) -> bool:
     value = _require(doc, 'negate', yaml_path)
     if isinstance(value, bool):
         return value
-    if isinstance(value, int) and abs(value) <= _INT_MAX:
-        return value != 0
-    if isinstance(value, str):
-        text = value.strip()
-        if _INT_TEXT.fullmatch(text) and abs(int(text)) <= _INT_MAX:
-            return int(text) != 0
-        word = _as_bool_word(text)
-        if word is not None:
-            return word
+    number = as_int(value)
+    if number is not None:
+        return number != 0
+    if isinstance(value, str) and as_bool_word(value) is not None:
+        return as_bool_word(value)
     raise MapFileError(yaml_path, "'negate' must be 0, 1 or a boolean")
 
 
@@ -227,7 +188,7 @@ def _parse(doc: Dict[Any, Any], yaml_path: str) -> Dict[str, Any]:
         raise MapFileError(yaml_path, "'origin' must be a list [x, y, yaw]")
     if len(origin) != 3:
         raise MapFileError(yaml_path, "'origin' must have 3 elements [x, y, yaw]")
-    numbers = [_as_number(element) for element in origin]
+    numbers = [as_double(element) for element in origin]
     for element, number in zip(origin, numbers):
         if number is None or not math.isfinite(number):
             raise MapFileError(yaml_path, "'origin' elements must be finite numbers")
