@@ -52,7 +52,7 @@ from aeq_ros.core.maps.plan_measures import occupied_centres, plan_measures
 from aeq_ros.core.maps.planning_grid import build_planning_grid, GridGeometry, occupied_cells
 from aeq_ros.core.maps.search import least_cost_path
 from aeq_ros.core.params_file import node_parameters_of
-from aeq_ros.core.serving.session import optimal_moves
+from aeq_ros.core.serving.optimum import optimal_moves
 import numpy as np
 
 # A scene's cells are 1 m, from the origin, as gridmap publishes a scene by default.

@@ -40,9 +40,9 @@ ARROWS = {('learning', 'maps'), ('serving', 'maps'), ('serving', 'learning'),
 HALL_MAY_IMPORT = {'learning.algorithms', 'learning.compiled_cache', 'learning.learned_state',
                    'learning.schedules'}
 MAX_LINES = 400
-# Modules over MAX_LINES when the core moved into rooms, at their length then (the branches
-# merged that day differ): to be split, never to grow.
-KNOWN_LONG = {'serving.session': 425}
+# Modules over MAX_LINES, at their length when found, to be split, never to grow (none now:
+# the last were split by issue 25).
+KNOWN_LONG = {}
 ROS = ('rclpy', 'rosidl', 'nav_msgs', 'geometry_msgs', 'std_msgs', 'nav2_msgs', 'bond',
        'sensor_msgs', 'tf2', 'builtin_interfaces', 'lifecycle_msgs')
 

@@ -25,7 +25,7 @@ from aeq_ros.core.maps.plan_measures import occupied_centres, plan_measures
 from aeq_ros.core.maps.planning_grid import build_planning_grid, GridGeometry
 from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.core.maps.search import least_cost_path
-from aeq_ros.core.serving.session import optimal_moves
+from aeq_ros.core.serving.optimum import optimal_moves
 from aeq_ros.messages.views import costmap_grid, TRANSLATION
 import numpy as np
 import pytest

@@ -29,7 +29,7 @@ import uuid
 from aeq_ros.core.config import derive_for_grid, LearnerConfig, LearnerNodeConfig
 from aeq_ros.core.learning.algorithms import spec_of
 from aeq_ros.core.learning.base_trainer import BaseTrainer
-from aeq_ros.core.learning.trainer import EpisodeResult, new_trainer, travel_costs
+from aeq_ros.core.learning.trainer import EpisodeResult, new_trainer
 from aeq_ros.core.learning.tree_trainer import TreeMemory
 from aeq_ros.core.maps.endpoints import (endpoints_grid, frame_problem, NO_VALID_PATH, PlanError,
                                          TIMEOUT)
@@ -38,13 +38,11 @@ from aeq_ros.core.maps.inputs import MapInput, PoseInput  # noqa: F401 (callers 
 from aeq_ros.core.maps.planning_grid import (build_planning_grid, GridGeometry,
                                              planning_grid_from_costs, PlanningGrid)
 from aeq_ros.core.maps.planning_grid_update import update_planning_grid
-from aeq_ros.core.maps.search import component_labels, least_cost_path, shortest_path_length
+from aeq_ros.core.maps.search import component_labels
+from aeq_ros.core.serving.optimum import optimal_moves
 from aeq_ros.core.storage.checkpoint import CheckpointError, resume, save_checkpoint, set_aside
 from aeq_ros.core.storage.checkpoint_lock import CheckpointLock, CheckpointPathError
 import numpy as np
-
-# The largest planning grid on which a learner node computes the least-cost optimum it logs.
-OPTIMUM_MAX_CELLS = 250_000
 
 
 @dataclass
@@ -68,26 +66,6 @@ class RunStart:
     checkpoint_error: Optional[str] = None  # the path cannot be used at all (said once)
     trivial: bool = False
     kept: bool = False  # a lasting learner went on from what it had learned of the map
-
-
-def optimal_moves(grid: Grid, config: LearnerConfig, shortest: Optional[int] = None,
-                  max_cells: Optional[int] = OPTIMUM_MAX_CELLS) -> Optional[int]:
-    """
-    Return the moves of the plan a certain learner ends on (None: unreachable, or not computed).
-
-    A shortest 4-connected path's (``shortest``, when already known), or with costs or
-    diagonals (the costed learners) a least-cost path's, by Dijkstra on the same moves and
-    costs: the optimum the logs and the monitor compare with. The Dijkstra is skipped above
-    ``max_cells`` (None: never): on such a map it costs about as much as the learner, which ends
-    on a least-cost path anyway (docs/real_maps.md).
-    """
-    travel = travel_costs(grid, config)
-    if config.connectivity == 4 and travel.shape[0] <= 1:
-        return shortest_path_length(grid) if shortest is None else shortest
-    if max_cells is not None and grid.rows * grid.cols > max_cells:
-        return None
-    found = least_cost_path(grid, config.connectivity, travel)
-    return None if found is None else len(found[1]) - 1
 
 
 class PlanningSession:
