@@ -23,12 +23,11 @@ current costmap; starts and goals in another frame are moved into the map's with
 """
 
 from aeq_ros.core.maps.endpoints import UNKNOWN
-from aeq_ros.core.serving.goals import CANCELED, plan_goal, PlanAnswer
-from aeq_ros.core.serving.plan_calls import (path_validity, plan_through, PlanCallsConfig,
-                                             rate_warning)
+from aeq_ros.core.serving.goals import plan_goal, PlanAnswer
+from aeq_ros.core.serving.plan_calls import (costmap_path_validity, goal_ending, in_frame,
+                                             plan_through, PlanCallsConfig, rate_warning)
 from aeq_ros.core.serving.session import MapInput, PoseInput
-from aeq_ros.core.serving.tf_buffer import (Pose2D, robot_pose, TfBuffer, transform_pose,
-                                            TransformError)
+from aeq_ros.core.serving.tf_buffer import TfBuffer
 from aeq_ros.messages.geometry import path_to_msg, pose_input, quaternion_to_yaw
 from aeq_ros.nodes.global_costmap import GlobalCostmapNode
 from aeq_ros.nodes.tf_listener import stamp_seconds, TfListener
@@ -87,17 +86,13 @@ class PlannerCalls:
 
     def in_map_frame(self, msg, map_frame: str) -> PoseInput:
         """Return a PoseStamped in the map's frame, moved with TF at its stamp if need be."""
-        given = pose_input(msg)
-        if given.frame_id in ('', map_frame):
-            return given
-        try:
-            moved = transform_pose(self.buffer, Pose2D(
-                given.x, given.y, quaternion_to_yaw(msg.pose.orientation), given.frame_id,
-                stamp_seconds(msg.header.stamp)), map_frame, self.settings.transform_tolerance)
-        except TransformError as error:
+        pose, error = in_frame(self.buffer, pose_input(msg),
+                               quaternion_to_yaw(msg.pose.orientation),
+                               stamp_seconds(msg.header.stamp), map_frame,
+                               self.settings.transform_tolerance)
+        if error is not None:
             self.planner.get_logger().error(error.nav2_message())
-            return given  # refused as TF_ERROR: its frame is not the map's
-        return PoseInput(moved.x, moved.y, map_frame)
+        return pose
 
     def face_goal(self, path, goal_msg) -> None:
         """Give a plan's last pose the goal's orientation (NavFn's default)."""
@@ -145,31 +140,14 @@ class PlannerCalls:
             self.face_goal(result.path, goal.goals[-1])
         result.planning_time = (planner.get_clock().now() - began).to_msg()
         self.warn_if_slow((planner.get_clock().now() - began).nanoseconds * 1e-9)
-        if answer.stopped == CANCELED:
-            goal_handle.canceled()
-        elif answer.code or answer.stopped:
-            goal_handle.abort()
-        else:
-            goal_handle.succeed()
+        getattr(goal_handle, goal_ending(answer))()
         for handle in planner.order.done(goal_handle):  # the goal that waited plans now
             handle.execute()
         return result
 
     def is_path_valid(self, request, response):
         """Answer IsPathValid on the current costmap, as nav2 jazzy."""
-        costmap = self.costmap.costmap
-        response.is_valid = False
-        if costmap is None or costmap.costs is None:
-            return response
-        try:
-            robot = robot_pose(self.buffer, costmap.settings.global_frame,
-                               costmap.settings.robot_base_frame,
-                               costmap.settings.transform_tolerance)
-            robot_xy = (robot.x, robot.y)
-        except TransformError:
-            robot_xy = None
-        with self.costmap.lock:
-            response.is_valid = path_validity(
-                costmap.costs, costmap.geometry,
-                [(p.pose.position.x, p.pose.position.y) for p in request.path.poses], robot_xy)
+        response.is_valid = costmap_path_validity(
+            self.costmap.updates, self.buffer,
+            [(p.pose.position.x, p.pose.position.y) for p in request.path.poses])
         return response

@@ -15,10 +15,13 @@
 """aeq_ros/core/serving/plan_calls.py: through poses, IsPathValid, the rate warning."""
 
 from aeq_ros.core.maps.planning_grid import GridGeometry, INSCRIBED_INFLATED_OBSTACLE
-from aeq_ros.core.serving.goals import PlanAnswer
-from aeq_ros.core.serving.plan_calls import (NO_VIAPOINTS_GIVEN, path_validity, plan_through,
+from aeq_ros.core.serving.costmap_updates import CostmapUpdates
+from aeq_ros.core.serving.goals import CANCELED, PlanAnswer, PREEMPTED
+from aeq_ros.core.serving.plan_calls import (costmap_path_validity, goal_ending, in_frame,
+                                             NO_VIAPOINTS_GIVEN, path_validity, plan_through,
                                              rate_warning)
 from aeq_ros.core.serving.session import PoseInput
+from aeq_ros.core.serving.tf_buffer import TfBuffer, Transform
 import numpy as np
 import pytest
 
@@ -76,3 +79,25 @@ def test_a_slow_plan_is_warned_in_nav2s_words():
     assert rate_warning(1.0, 0.0) is None
     assert rate_warning(0.1, 20.0) == ('Planner loop missed its desired rate of 20.0000 Hz. '
                                        'Current loop rate is 10.0000 Hz')
+
+
+def test_a_pose_in_another_frame_is_moved_with_tf_or_kept_with_the_error():
+    buffer = TfBuffer()
+    given = PoseInput(1.0, 2.0, 'odom')
+    assert in_frame(buffer, PoseInput(1.0, 2.0, ''), 0.0, 0.0, 'map', 0.3) == \
+        (PoseInput(1.0, 2.0, ''), None)
+    kept, error = in_frame(buffer, given, 0.0, 0.0, 'map', 0.3)
+    assert kept == given and error.nav2_message().startswith('No Transform available')
+    buffer.set_transform('map', 'odom', 0.0, Transform((10.0, 0.0, 0.0)), static=True)
+    assert in_frame(buffer, given, 0.0, 0.0, 'map', 0.3) == (PoseInput(11.0, 2.0, 'map'), None)
+
+
+def test_how_a_goal_ends():
+    assert goal_ending(PlanAnswer(cells=[(0, 0)])) == 'succeed'
+    assert goal_ending(PlanAnswer(code='NO_VALID_PATH')) == 'abort'
+    assert goal_ending(PlanAnswer(stopped=PREEMPTED)) == 'abort'
+    assert goal_ending(PlanAnswer(stopped=CANCELED)) == 'canceled'
+
+
+def test_no_path_is_valid_before_the_costmap_has_a_map():
+    assert costmap_path_validity(CostmapUpdates(), TfBuffer(), [(0.5, 0.5)]) is False

@@ -20,7 +20,12 @@ The planner_server calls beside ComputePathToPose, decided without ROS.
   the cell where they meet (nav2's concatenation); no goals: NO_VIAPOINTS_GIVEN.
 - IsPathValid, as nav2 jazzy's planner_server with a robot radius: from the pose nearest the
   robot (the first if its pose is unknown), invalid at the first pose on a lethal or inscribed
-  cell of the current costmap or off it; an empty path is invalid.
+  cell of the current costmap or off it; an empty path is invalid, and any path before the
+  costmap has a map.
+- A start or goal in another frame than the map's is moved into it with TF at its stamp; one
+  TF cannot move is kept as given, and refused (TF_ERROR).
+- A goal that was canceled ends canceled; one with an error code or stopped otherwise
+  (preempted) is aborted; the rest succeed.
 - The last pose of a plan faces the goal's orientation (NavFn's
   use_final_approach_orientation false); a goal slower than ``expected_planner_frequency``
   is warned about in nav2's words.
@@ -33,8 +38,11 @@ from typing import Callable, List, Optional, Sequence, Tuple
 from aeq_ros.core.config import _setting
 from aeq_ros.core.maps.planning_grid import (GridGeometry, INSCRIBED_INFLATED_OBSTACLE,
                                              LETHAL_OBSTACLE)
-from aeq_ros.core.serving.goals import PlanAnswer
+from aeq_ros.core.serving.costmap_updates import CostmapUpdates
+from aeq_ros.core.serving.goals import CANCELED, PlanAnswer
 from aeq_ros.core.serving.session import PoseInput
+from aeq_ros.core.serving.tf_buffer import (Pose2D, robot_pose, TfBuffer, transform_pose,
+                                            TransformError)
 import numpy as np
 
 NO_VIAPOINTS_GIVEN = 'NO_VIAPOINTS_GIVEN'
@@ -88,6 +96,48 @@ def path_validity(costs_bottom_up: np.ndarray, geometry: GridGeometry,
         if costs_bottom_up[rows - 1 - cell[0], cell[1]] in BLOCKING:
             return False
     return True
+
+
+def costmap_path_validity(updates: CostmapUpdates, buffer: TfBuffer,
+                          positions: Sequence[Tuple[float, float]]) -> bool:
+    """Return whether a path is valid on the current global costmap (none yet: invalid)."""
+    costmap = updates.costmap
+    if costmap is None or costmap.costs is None:
+        return False
+    settings = costmap.settings
+    try:
+        robot = robot_pose(buffer, settings.global_frame, settings.robot_base_frame,
+                           settings.transform_tolerance)
+        robot_xy = (robot.x, robot.y)
+    except TransformError:  # checked from the first pose
+        robot_xy = None
+    with updates.lock:
+        return path_validity(costmap.costs, costmap.geometry, positions, robot_xy)
+
+
+def in_frame(buffer: TfBuffer, given: PoseInput, yaw: float, stamp: float, frame: str,
+             tolerance: float) -> Tuple[PoseInput, Optional[TransformError]]:
+    """
+    Return a start or goal in ``frame``, moved with TF at its ``stamp`` if need be.
+
+    A pose TF cannot move is returned as given, with the error: its frame is not the map's,
+    so the plan is refused as TF_ERROR.
+    """
+    if given.frame_id in ('', frame):
+        return given, None
+    try:
+        moved = transform_pose(buffer, Pose2D(given.x, given.y, yaw, given.frame_id, stamp),
+                               frame, tolerance)
+    except TransformError as error:
+        return given, error
+    return PoseInput(moved.x, moved.y, frame), None
+
+
+def goal_ending(answer: PlanAnswer) -> str:
+    """Return how a plan goal ends, as its handle's method: 'canceled', 'abort' or 'succeed'."""
+    if answer.stopped == CANCELED:
+        return 'canceled'
+    return 'abort' if answer.code or answer.stopped else 'succeed'
 
 
 def rate_warning(seconds: float, expected_planner_frequency: float) -> Optional[str]:
