@@ -17,7 +17,7 @@
 ``experiment --scen``: a sweep of Moving AI scenarios, resumable, serial or on Dask.
 
     experiment --scen FILE.scen [MORE.scen | FOLDER ...] [--map FILE.map] [--buckets A-B]
-               [--scenarios N] [--algorithms go_explore,...] [--seeds K] [--first-seed S]
+               [--scenarios N] [--algorithms A,B,...] [--seeds K] [--first-seed S]
                [--episodes N] [--params-file PATH] [--set NAME=VALUE ...]
                [--results FILE.jsonl] [--workers N] [--scheduler tcp://HOST:8786]
                [--check-optimum] [--time-convergence]
@@ -25,6 +25,8 @@
 Every chosen scenario x algorithm x seed is one task; each finished run is one JSON line of
 ``--results`` at once, and the same command again runs only the runs not in it. At the end, a
 summary per map and bucket (of every chosen run, those of earlier runs of the command too).
+Without ``--algorithms`` the sweep runs the learner of the real-maps preset
+(``msg_configs/learner_real_maps.yaml``): the one the project plans real maps with.
 """
 
 import argparse
@@ -38,7 +40,12 @@ from aeq_ros.research.cluster import default_workers, run_tasks
 from aeq_ros.research.results import format_summary, ResultsFile, summarize
 from aeq_ros.research.tasks import make_tasks, parse_buckets, run_settings, Task
 
-DEFAULT_ALGORITHMS = 'go_explore'
+
+def default_algorithm() -> str:
+    """Return the sweep's default learner: the real-maps preset's ``algorithm``."""
+    from aeq_ros.core.maps.map_problems import preset_config
+    from aeq_ros.core.serving.goals import REAL_MAPS_PRESET
+    return preset_config(REAL_MAPS_PRESET).algorithm
 
 
 def parse_args(argv: List[str]) -> argparse.Namespace:
@@ -55,9 +62,9 @@ def parse_args(argv: List[str]) -> argparse.Namespace:
     parser.add_argument('--buckets', metavar='A-B', help='only buckets A to B (inclusive)')
     parser.add_argument('--scenarios', type=int, metavar='N',
                         help='the first N scenarios of each chosen bucket')
-    parser.add_argument('--algorithms', default=DEFAULT_ALGORITHMS,
+    parser.add_argument('--algorithms', default=default_algorithm(),
                         help=f'comma-separated, from {",".join(ALGORITHMS)} (default '
-                        f'{DEFAULT_ALGORITHMS})')
+                        "%(default)s, the real-maps preset's)")
     parser.add_argument('--seeds', type=int, default=1, help='seeds per scenario (default 1)')
     parser.add_argument('--first-seed', type=int, default=0, help='first seed (default 0)')
     parser.add_argument('--episodes', type=int, help='episodes per run (default: the '

@@ -109,7 +109,8 @@ def test_the_command_sweeps_resumes_and_summarizes(tmp_path, run_main):
     done = run_main(experiment_main, *arguments)
     assert done.returncode == 0, done.stderr
     assert '4 runs (2 scenarios x 1 algorithms x 2 seeds); 0 already in' in done.stdout
-    assert '| terrain.map | 1 | go_explore | 2 | 2 | 2/2 |' in done.stdout
+    # Without --algorithms: the real-maps preset's learner (msg_configs/learner_real_maps.yaml).
+    assert '| terrain.map | 1 | goal_tree | 2 | 2 | 2/2 |' in done.stdout
     again = run_main(experiment_main, *arguments)
     assert '4 already in' in again.stdout and '0 to run' in again.stdout
     assert len(lines_of(results_path)) == 4
