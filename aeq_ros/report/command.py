@@ -288,7 +288,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     # A map drawn with both plans is not drawn again with the shortest alone.
     planned = {result['scene'] for result in results['plans']}
     real_figures = [figure_real_map(result, args.out) for result in results['real']
-                    if result['variant'] == 'go_explore' and result['scene'] not in planned]
+                    if real_maps.ALGORITHMS[result['variant']].drawn and
+                    result['scene'] not in planned]
     plan_figures = [figure_plans(result, args.out) for result in results['plans']]
     figures += real_figures + plan_figures
     nav2 = real_maps.nav2_present()

@@ -25,7 +25,7 @@ to a cap of environment steps.
 
 import os
 import statistics
-from typing import Any, Dict, List, Sequence, Tuple
+from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learning.runs import run_once
@@ -52,22 +52,41 @@ OTHER_SEEDS = 3
 # where an optimistic learner wanders for whole episodes (Dyna-AEQ fast on depot).
 ENV_STEPS_PER_CELL = 20
 BFS_REPEATS = 5
-# name: (label, preset file in msg_configs/ or None, settings)
+
+
+class Learner(NamedTuple):
+    """A row of the comparison: its label, settings, seeds, cost and what the report does."""
+
+    label: str
+    preset: Optional[str]  # a preset file in msg_configs/, or None: the defaults
+    settings: Dict[str, Any]
+    seeds: int = OTHER_SEEDS  # seeds a map below LARGE_CELLS
+    large_seeds: int = 0  # seeds a map of LARGE_CELLS or more (0: not run there)
+    weight: int = 1  # its cost a cell beside the others', so that the longest blocks go first
+    certain: bool = False  # stops once its path is certain to be shortest: no step cap
+    drawn: bool = False  # its plan is drawn on each map (a figure a map)
+
+
 # go_explore plans here as the others do, on 4 moves without costs, so that every row looks for
 # the same shortest path; the preset's own plans are those of real_map_plans.
 ALGORITHMS = {
-    'go_explore': ('go_explore on 4 moves (learner_real_maps.yaml)', 'learner_real_maps.yaml',
-                   dict(SHORTEST_CHANGES, algorithm='go_explore', max_training_s=0.0)),
-    'prioritized_sweeping': ('prioritized sweeping', None, {
-        'algorithm': 'prioritized_sweeping', 'derive_from_map': True, 'planning_steps': 0}),
-    'aeq': ('AEQ', None, {'algorithm': 'aeq'}),
-    'qlearning': ('Q-learning', None, {'algorithm': 'qlearning'}),
-    'sarsa': ('SARSA', None, {'algorithm': 'sarsa'}),
-    'dyna_fast': ('Dyna-AEQ fast (learner_dyna_fast.yaml)', 'learner_dyna_fast.yaml', {}),
-    'dyna_large': ('Dyna-AEQ large (learner_dyna_large.yaml)', 'learner_dyna_large.yaml', {}),
+    'go_explore': Learner('go_explore on 4 moves (learner_real_maps.yaml)',
+                          'learner_real_maps.yaml',
+                          dict(SHORTEST_CHANGES, algorithm='go_explore', max_training_s=0.0),
+                          seeds=SWEEPING_SEEDS, large_seeds=SWEEPING_SEEDS, certain=True,
+                          drawn=True),
+    'prioritized_sweeping': Learner('prioritized sweeping', None, {
+        'algorithm': 'prioritized_sweeping', 'derive_from_map': True, 'planning_steps': 0},
+        seeds=SWEEPING_SEEDS, large_seeds=LARGE_SWEEPING_SEEDS, weight=10, certain=True),
+    'aeq': Learner('AEQ', None, {'algorithm': 'aeq'}),
+    'qlearning': Learner('Q-learning', None, {'algorithm': 'qlearning'}),
+    'sarsa': Learner('SARSA', None, {'algorithm': 'sarsa'}),
+    'dyna_fast': Learner('Dyna-AEQ fast (learner_dyna_fast.yaml)', 'learner_dyna_fast.yaml', {}),
+    'dyna_large': Learner('Dyna-AEQ large (learner_dyna_large.yaml)', 'learner_dyna_large.yaml',
+                          {}),
 }
 # The learners that stop once their path is certain to be shortest: no step cap for them.
-CERTAIN = ('go_explore', 'prioritized_sweeping')
+CERTAIN = tuple(name for name, learner in ALGORITHMS.items() if learner.certain)
 OTHERS = tuple(name for name in ALGORITHMS if name not in CERTAIN)
 
 
@@ -96,7 +115,7 @@ def load_problem(name: str, maps_dir: str = SHARED_MAPS) -> MapProblem:
 
 def config(algorithm: str, seed: int) -> LearnerConfig:
     """Return one run's settings: the algorithm's preset or the defaults, with the seed."""
-    _, preset, settings = ALGORITHMS[algorithm]
+    preset, settings = ALGORITHMS[algorithm].preset, ALGORITHMS[algorithm].settings
     if preset is None:
         return LearnerConfig(seed=seed, **settings)
     return preset_config(os.path.join(os.path.dirname(scenes_dir()), preset), seed=seed,
@@ -105,11 +124,8 @@ def config(algorithm: str, seed: int) -> LearnerConfig:
 
 def seed_count(algorithm: str, cells: int) -> int:
     """Seeds of an algorithm on a map of this many cells (0: not run there)."""
-    if algorithm == 'go_explore':
-        return SWEEPING_SEEDS
-    if algorithm == 'prioritized_sweeping':
-        return SWEEPING_SEEDS if cells < LARGE_CELLS else LARGE_SWEEPING_SEEDS
-    return OTHER_SEEDS if cells < LARGE_CELLS else 0
+    learner = ALGORITHMS[algorithm]
+    return learner.seeds if cells < LARGE_CELLS else learner.large_seeds
 
 
 def build_tasks(maps_dir: str = SHARED_MAPS) -> List[Tuple[int, Tuple]]:
@@ -121,7 +137,7 @@ def build_tasks(maps_dir: str = SHARED_MAPS) -> List[Tuple[int, Tuple]]:
         for algorithm in ALGORITHMS:
             seeds = list(range(seed_count(algorithm, cells)))
             blocks = [[seed] for seed in seeds] if cells >= LARGE_CELLS else [seeds]
-            weight = cells * (10 if algorithm == 'prioritized_sweeping' else 1)
+            weight = cells * ALGORITHMS[algorithm].weight
             weighted += [(weight, ('real', name, algorithm, block, maps_dir))
                          for block in blocks if block]
     return weighted
@@ -199,7 +215,7 @@ def table_lines(results: List[Dict[str, Any]]) -> List[str]:
         lines.append(
             f'| {result["scene"]} | {result["resolution"]:g} m | {result["cols"]} x '
             f'{result["rows"]} | {result["optimal_length"]} | '
-            f'{ALGORITHMS[result["variant"]][0]} | {numbers["optimal"]}/{numbers["n"]} | '
+            f'{ALGORITHMS[result["variant"]].label} | {numbers["optimal"]}/{numbers["n"]} | '
             f'{_number(numbers["episodes"])} | {numbers["seconds"]:.4f} | '
             f'{result["bfs_seconds"]:.6f} | {ratio} |')
     return lines
@@ -207,7 +223,7 @@ def table_lines(results: List[Dict[str, Any]]) -> List[str]:
 
 def certain_sentence(results: List[Dict[str, Any]], algorithm: str) -> str:
     """Say, from the numbers, where a certain learner ends on a shortest path, and its cost."""
-    label = ALGORITHMS[algorithm][0]
+    label = ALGORITHMS[algorithm].label
     mine = [result for result in results if result['variant'] == algorithm]
     if not mine:
         return f'{label} was not run.'
@@ -237,7 +253,7 @@ def others_sentence(results: List[Dict[str, Any]]) -> str:
         optimal_maps += sum(1 for n in numbers if n['optimal'] == n['n'])
         runs = sum(n['n'] for n in numbers)
         capped = sum(n['capped'] for n in numbers)
-        parts.append(f'{ALGORITHMS[algorithm][0]}: a plan to the goal in '
+        parts.append(f'{ALGORITHMS[algorithm].label}: a plan to the goal in '
                      f'{sum(n["reached"] for n in numbers)} of {runs} runs, a shortest one in '
                      f'{sum(n["optimal"] for n in numbers)}' +
                      (f', {capped} stopped by the step cap' if capped else ''))
@@ -284,8 +300,8 @@ def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool)
              'and setup) over it, given only where a seed ended on a shortest path.',
              '']
     lines += table_lines(results)
-    lines += ['', certain_sentence(results, 'go_explore'), '',
-              certain_sentence(results, 'prioritized_sweeping'), '', others_sentence(results),
-              '']
+    for algorithm in CERTAIN:
+        lines += ['', certain_sentence(results, algorithm)]
+    lines += ['', others_sentence(results), '']
     lines += [f'![{name}]({name})' for name in figures]
     return lines + ['']
