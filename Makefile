@@ -34,7 +34,8 @@ $(IFACE_STAMP): $(wildcard interfaces/*.cmake interfaces/*/* interfaces/*/*/*) |
 
 interfaces: $(IFACE_STAMP)
 
-# The three nodes on scene1 with AEQ, started without a launch file; ends by itself.
+# bringup: the monitor, gridmap and learner nodes on scene1 with AEQ, without a launch file;
+# ends by itself.
 run: $(STAMP)
 	$(PY) -m aeq_ros.rosenv $(VENV)/bin/bringup --scene scene1 --algorithm aeq
 

@@ -12,4 +12,9 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""aeq_ros: path planning on grid maps by AEQ, Q-learning and SARSA."""
+"""
+aeq_ros: path planning on grid maps by reinforcement learning, on ROS 2 and nav2.
+
+The learners are those of the registry (aeq_ros.core.learning.algorithms), the paper's AEQ
+among them.
+"""

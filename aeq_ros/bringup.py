@@ -71,7 +71,7 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     parser.add_argument('--algorithm', choices=ALGORITHMS, help='learning algorithm')
     parser.add_argument('--episodes', type=int, help='training episodes')
     parser.add_argument('--seed', type=int, help='seed of the learner')
-    parser.add_argument('--namespace', default='', help='namespace of all three nodes, e.g. r1')
+    parser.add_argument('--namespace', default='', help='namespace of its nodes, e.g. r1')
     parser.add_argument('--params-file', help='an extra ROS parameters file for every node, '
                         'read after the defaults in msg_configs/')
     parser.add_argument('--record', metavar='DIR', help='write every topic of the suite to a '
@@ -328,7 +328,7 @@ def run(args: argparse.Namespace, suite: Suite, folder: str) -> int:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    """Run the three nodes once, as the module docstring describes; return the exit status."""
+    """Run the nodes once, as the module docstring describes; return the exit status."""
     args = parse_args(argv)
     chosen = bool(os.environ.get('ROS_DOMAIN_ID'))
     domain_id = ensure_local_ros_env()

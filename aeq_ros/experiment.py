@@ -73,8 +73,8 @@ JSON_SIGNATURE = json.dumps(JSON_MARK)[:-1].encode('utf-8') + b','
 def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     """Read the command line."""
     parser = argparse.ArgumentParser(
-        prog='experiment', description='Train AEQ, Q-learning and SARSA on a scene for many '
-        'seeds and print how often each finds the shortest path and how fast it converges.',
+        prog='experiment', description="Train learners (by default the paper's) on a scene for "
+        'many seeds and print how often each finds the shortest path and how fast it converges.',
         epilog='experiment --scen FILE.scen [...] runs a sweep of Moving AI benchmark '
         'scenarios instead: experiment --scen --help says how.')
     parser.add_argument('--scene', default='scene1',

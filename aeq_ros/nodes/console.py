@@ -80,7 +80,7 @@ def recorder() -> None:
 
 
 def bringup() -> None:
-    """Start the three nodes as the console script ``bringup`` does, quiet while importing."""
+    """Start the nodes as the console script ``bringup`` does, quiet while importing."""
     stop_quietly_while_importing()
     sys.exit(importlib.import_module('aeq_ros.bringup').main())
 

@@ -43,7 +43,7 @@ from rclpy.node import Node
 
 
 class Learner(SettingsNode, Node):
-    """Train AEQ, Q-learning, SARSA or Dyna-AEQ on the received map; publish the greedy path."""
+    """Train one of the registry's learners on the received map; publish the greedy path."""
 
     def __init__(self, **kwargs):
         super().__init__('learner', **kwargs)

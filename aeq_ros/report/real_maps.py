@@ -18,9 +18,9 @@ The real-maps section's runs: which maps and algorithms, their blocks of work, t
 The maps are nav2's (from ../shared/maps when it is there; robot radius 0.15 m) and generated
 ones of 10^4 to 10^6 cells, with start and goal far apart (:mod:`aeq_ros.core.maps.map_problems`,
 the same choices as scripts/benchmark_real_maps.py). Every run is seeded and none has a time
-budget, so everything but the times repeats exactly: go_explore (the preset) and prioritized
-sweeping run to their own stop (the preset's ``max_training_s`` is set to 0), the other learners
-to a cap of environment steps.
+budget, so everything but the times repeats exactly: go_explore (on the preset's settings) and
+prioritized sweeping run to their own stop (the preset's ``max_training_s`` is set to 0), the
+other learners to a cap of environment steps.
 """
 
 import os
@@ -269,7 +269,7 @@ def others_sentence(results: List[Dict[str, Any]]) -> str:
 def section_lines(results: List[Dict[str, Any]], figures: List[str], nav2: bool) -> List[str]:
     """Compose the real-maps section of table.md."""
     lines = ['## Real robot maps', '',
-             'The preset learner, go_explore with `msg_configs/learner_real_maps.yaml` '
+             'go_explore with the settings of `msg_configs/learner_real_maps.yaml` '
              '(docs/real_maps.md; its time budget set to 0, so that runs repeat exactly) but on '
              '4 moves without costs (`connectivity` 4, `inflation_radius` 0), so that every row '
              "looks for the same shortest path (the preset's own cost-aware 8-connected plans "
