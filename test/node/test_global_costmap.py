@@ -108,9 +108,12 @@ def test_a_scan_marks_the_costmap_and_clear_entirely_removes_it(graph):
     # Scans still on their way when it cleared may mark it once more (as in nav2); none come
     # after them, so a clear after the last one leaves it clear.
     for _ in range(5):
+        before = len(updates)
         future = clear.call_async(ClearEntireCostmap.Request())
         client.wait_for(future.done, what='clear_entirely_global_costmap')
-        client.wait_for(lambda: updates[-1][3][marked] == 0, what='the box cleared')
+        # Any update since the clear, not the last: a late scan may have marked it again.
+        client.wait_for(lambda: any(update[3][marked] == 0 for update in updates[before:]),
+                        what='the box cleared')
         answer = getter.call_async(GetCostmap.Request())
         client.wait_for(answer.done, what='get_costmap')
         got = answer.result().map
