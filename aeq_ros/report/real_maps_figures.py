@@ -19,7 +19,7 @@ import re
 from typing import Any, Dict
 
 from aeq_ros.core.maps.grid import MAX_COST
-from aeq_ros.report.real_map_plans import plan_row, PLANS
+from aeq_ros.report.real_map_plans import plan_config, plan_row, PLANS
 from aeq_ros.report.real_maps import ALGORITHMS, load_problem, SHARED_MAPS
 from matplotlib.figure import Figure
 from matplotlib.transforms import offset_copy
@@ -120,7 +120,7 @@ def figure_real_map(result: Dict[str, Any], out: str, maps_dir: str = SHARED_MAP
         f'{run["path_length"]} moves (shortest {result["optimal_length"]})'
     figure, axes = _map_axes(problem, (
         f'{result["scene"]}: {grid.cols} x {grid.rows} planning cells of '
-        f'{geometry.resolution:g} m\n{ALGORITHMS[result["variant"]][0]}, seed {run["seed"]}: '
+        f'{geometry.resolution:g} m\n{ALGORITHMS[result["variant"]].label}, seed {run["seed"]}: '
         f'{words}\nmap in grey, blocked planning cells orange, start green, goal red'))
     _draw_path(axes, geometry, run['path'], '#1f77b4')
     _draw_ends(axes, problem)
@@ -131,9 +131,10 @@ def figure_plans(result: Dict[str, Any], out: str, maps_dir: str = SHARED_MAPS) 
     """Draw a map with its costs faintly, and both plans of seed 0, each in its colour."""
     problem = load_problem(result['scene'], maps_dir)
     geometry, grid = problem.geometry, problem.grid
+    learner = plan_config(next(iter(PLANS))).algorithm  # the preset's, for every plan
     figure, axes = _map_axes(problem, (
         f'{result["scene"]}: {grid.cols} x {grid.rows} planning cells of '
-        f'{geometry.resolution:g} m, go_explore\nmap in grey, inflation costs faint purple, '
+        f'{geometry.resolution:g} m, {learner}\nmap in grey, inflation costs faint purple, '
         'blocked planning cells orange, start green, goal red'), costs=True)
     for plan, (label, _) in PLANS.items():
         row = plan_row(result, plan)
