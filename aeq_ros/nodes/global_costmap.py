@@ -119,11 +119,9 @@ class GlobalCostmapNode(LifecycleNode):
         self.update_timers = []
 
     def on_cleanup(self, state) -> TransitionCallbackReturn:
-        for made in self.made:
-            if hasattr(made, 'topic_name'):
-                self.destroy_subscription(made)
-            else:
-                self.destroy_service(made)
+        for made in self.made:  # subscriptions, then services
+            (self.destroy_subscription if hasattr(made, 'topic_name') else
+             self.destroy_service)(made)
         self.destroy_publisher(self.costmap_pub)
         self.destroy_publisher(self.raw_pub)
         self.made = []
