@@ -29,7 +29,7 @@ costmap_raw of that moment).
 import math
 import os
 
-from aeq_ros.core.learning.trainer import new_trainer
+from aeq_ros.core.learning.trainer import travel_costs
 from aeq_ros.core.maps.grid import Grid
 from aeq_ros.core.maps.plan_measures import plan_measures
 from aeq_ros.core.maps.planning_grid import GridGeometry, planning_grid_from_costs
@@ -124,7 +124,7 @@ def least_cost_check(plan, costmap):
     cells = path_cells(plan, planning.geometry)
     assert None not in cells and all(not planning.blocked[cell] for cell in cells)
     grid = Grid(planning.blocked, cells[0], cells[-1], 'costmap', planning.costs)
-    travel = new_trainer(grid, config).travel
+    travel = travel_costs(grid, config)  # the moves' costs the learner plans on
     best, _ = least_cost_path(grid, config.connectivity, travel if travel.shape[0] > 1 else None)
     unit = GridGeometry(1.0, 0.0, 0.0, 0.0, *planning.blocked.shape)
     assert plan_measures(cells, unit, travel, np.zeros((0, 2)))['path_cost'] == \
