@@ -16,8 +16,8 @@
 Plans a robot would drive: the preset's cost-aware 8-connected plan beside the shortest one.
 
 On nav2's maps (when ../shared/maps is there) and on a drawn office and warehouse, the preset's
-learner (goal_tree) plans twice on the same planning grid (robot radius 0.15 m): on 4 moves without
-costs (the shortest path, as the paper's moves give it) and with
+learner (its ``algorithm``: goal_tree today) plans twice on the same planning grid (robot radius
+0.15 m): on 4 moves without costs (the shortest path, as the paper's moves give it) and with
 ``msg_configs/learner_real_maps.yaml`` as it is (8 moves, nav2's inflation costs). Both are
 measured on the preset's costs (:mod:`aeq_ros.core.maps.plan_measures`: length, cost, clearance
 from the map's obstacles), the first against the breadth-first search's shortest path, the second

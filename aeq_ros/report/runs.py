@@ -35,8 +35,8 @@ from aeq_ros.report.map_editing import moved_grid
 from aeq_ros.report.real_map_plans import task_plans
 from aeq_ros.report.real_maps import task_real_map
 from aeq_ros.report.value_iteration import reward_optimal_path
-from aeq_ros.report.variants import (ENV_STEPS_PER_CELL, scaling_episodes, STARTS, VARIANTS,
-                                     WARM_GREEDY)
+from aeq_ros.report.variants import (ENV_STEPS_PER_CELL, scaling_episodes, STARTS, TUNED,
+                                     VARIANTS, WARM_GREEDY)
 import numpy as np
 
 HISTORY_KEYS = ('success', 'steps', 'epsilon')
@@ -72,9 +72,9 @@ def task_main(scene: str, variant_name: str, seeds: Sequence[int]) -> Dict[str, 
 
 
 def tuning_config(setting: Tuple[int, float, int], seed: int) -> LearnerConfig:
-    """Return Dyna-AEQ's configuration for a tuning setting (planning_steps, q_init, T)."""
+    """Return the tuned learner's configuration for a setting (planning_steps, q_init, T)."""
     planning, q_init, stage = setting
-    return LearnerConfig(algorithm='dyna_aeq', seed=seed, planning_steps=planning,
+    return LearnerConfig(algorithm=TUNED, seed=seed, planning_steps=planning,
                          q_init=q_init, T1=stage, T2=stage, T3=stage)
 
 

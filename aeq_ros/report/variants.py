@@ -116,6 +116,7 @@ START_LABELS = {'cold': 'cold (from q_init)', 'warm': 'warm (schedule from episo
 # The warm start that keeps exploiting: a constant schedule, greedy with probability 0.9.
 WARM_GREEDY = {'schedule': 'constant', 'epsilon': 0.9}
 
+TUNED = 'dyna_aeq'  # the learner the tuning section tunes, over the settings below
 TUNING_PLANNING = (0, 1, 2, 5)  # 0 is AEQ with an optimistic start: shown, never picked
 TUNING_Q_INIT = (0.5, 0.75, 1.0)
 TUNING_STAGES = (1, 2)
