@@ -16,7 +16,7 @@
 The experiment command: every algorithm on one scene for many seeds, no ROS graph needed.
 
     experiment [--scene {scene1|scene2|PATH} | --map-yaml FILE --start X,Y --goal X,Y]
-               [--algorithms aeq,qlearning,sarsa] [--seeds N] [--first-seed S] [--episodes N]
+               [--algorithms A,B,...] [--seeds N] [--first-seed S] [--episodes N]
                [--json PATH] [--params-file PATH] [--set NAME=VALUE ...]
 
 A map file is planned on as the learner node plans on it: its planning grid (robot_radius,
