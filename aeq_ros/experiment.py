@@ -16,7 +16,7 @@
 The experiment command: every algorithm on one scene for many seeds, no ROS graph needed.
 
     experiment [--scene {scene1|scene2|PATH} | --map-yaml FILE --start X,Y --goal X,Y]
-               [--algorithms aeq,qlearning,sarsa] [--seeds N] [--first-seed S] [--episodes N]
+               [--algorithms A,B,...] [--seeds N] [--first-seed S] [--episodes N]
                [--json PATH] [--params-file PATH] [--set NAME=VALUE ...]
 
 A map file is planned on as the learner node plans on it: its planning grid (robot_radius,
@@ -52,7 +52,7 @@ from aeq_ros.core.maps.plan_measures import occupied_centres, plan_measures
 from aeq_ros.core.maps.planning_grid import build_planning_grid, GridGeometry, occupied_cells
 from aeq_ros.core.maps.search import least_cost_path
 from aeq_ros.core.params_file import node_parameters_of
-from aeq_ros.core.serving.session import optimal_moves
+from aeq_ros.core.serving.optimum import optimal_moves
 import numpy as np
 
 # A scene's cells are 1 m, from the origin, as gridmap publishes a scene by default.
@@ -73,8 +73,8 @@ JSON_SIGNATURE = json.dumps(JSON_MARK)[:-1].encode('utf-8') + b','
 def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     """Read the command line."""
     parser = argparse.ArgumentParser(
-        prog='experiment', description='Train AEQ, Q-learning and SARSA on a scene for many '
-        'seeds and print how often each finds the shortest path and how fast it converges.',
+        prog='experiment', description="Train learners (by default the paper's) on a scene for "
+        'many seeds and print how often each finds the shortest path and how fast it converges.',
         epilog='experiment --scen FILE.scen [...] runs a sweep of Moving AI benchmark '
         'scenarios instead: experiment --scen --help says how.')
     parser.add_argument('--scene', default='scene1',
