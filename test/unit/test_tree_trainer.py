@@ -147,3 +147,14 @@ def test_the_memory_keeps_the_newest_goals_within_its_budget():
     assert session.memory.kept == 2 and not _answer(session, map_input, middle, goal)[0].kept
     assert _answer(session, map_input, middle, start)[0].kept is False  # dropped in turn
     assert _answer(session, map_input, goal, goal)[0].trivial
+
+
+def test_its_travel_table_is_the_trainers_made_when_asked_for():
+    session, _ = _session()
+    map_input = _map()
+    session.set_inputs(map_input, None, None)
+    _answer(session, map_input, *far_apart_cells(session.blocked, (0, 0)))
+    trainer = session.trainer
+    assert trainer._travel is None  # a request made none
+    expected = travel_costs(trainer.grid, trainer.config)
+    assert expected.shape[0] > 1 and np.array_equal(trainer.travel, expected)

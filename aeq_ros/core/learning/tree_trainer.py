@@ -35,7 +35,7 @@ from aeq_ros.core.config import LearnerConfig
 from aeq_ros.core.learning.base_trainer import BaseTrainer, CERTAIN_END, GOING, UNREACHABLE_END
 from aeq_ros.core.learning.goal_tree import (CERTAIN, GoalTree, move_values, RepairSummary,
                                              UNREACHABLE)
-from aeq_ros.core.learning.trainer_arrays import grow_history, HISTORY_ROOM
+from aeq_ros.core.learning.trainer_arrays import grow_history, HISTORY_ROOM, travel_costs
 from aeq_ros.core.maps.environment import REWARD_GOAL
 from aeq_ros.core.maps.grid import Cell, Grid
 import numpy as np
@@ -121,8 +121,20 @@ class TreeTrainer(BaseTrainer):
         self._cells: Optional[List[Cell]] = None
         self.q = np.empty((0, config.connectivity))
         self._values_at = -1
-        self.travel = np.zeros((1, 1))  # costs are priced by the tree, from grid.costs
+        self._travel: Optional[np.ndarray] = None
         self._constructed()
+
+    @property
+    def travel(self) -> np.ndarray:
+        """
+        Return what entering each cell costs beyond its length, as the Trainer's (views, tests).
+
+        The tree prices moves from ``grid.costs`` itself; this table is made only when asked for,
+        so a request pays nothing for it.
+        """
+        if self._travel is None:
+            self._travel = travel_costs(self.grid, self.config)
+        return self._travel
 
     def _ended(self) -> int:
         return {CERTAIN: CERTAIN_END, UNREACHABLE: UNREACHABLE_END}.get(self._status, GOING)
