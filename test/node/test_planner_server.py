@@ -161,10 +161,15 @@ def test_the_bond_ignores_a_third_instance_and_says_so(start_node, client):
     statuses = []
     test.node.create_subscription(Status, 'bond', statuses.append, 100)
     stray = test.node.create_publisher(Status, 'bond', 5)
-    test.wait_for(lambda: stray.get_subscription_count() >= 2, what='the bond topic matched')
-    for _ in range(3):  # a third peer's dead status, or a second planner_server deactivating
+
+    def stray_heard():
+        # A third peer's dead status, or a second planner_server deactivating, sent until the
+        # planner says it heard it: the manager's subscription to the topic may match the stray
+        # before the planner's does, and a status sent before that is lost (volatile).
         stray.publish(Status(id=NAME, instance_id='stray', active=False))
-    test.wait_for(lambda: 'third instance stray' in planner.output(), what='the warning')
+        return 'third instance stray' in planner.output()
+
+    test.wait_for(stray_heard, what='the warning')
     seen = len(statuses)
     mine = manager.bond.bond.instance_id
     test.wait_for(lambda: sum(s.active and s.instance_id not in (mine, 'stray')
