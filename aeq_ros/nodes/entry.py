@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The one entry point of the three nodes: init, construct, spin, and a clean end on any signal.
+The one entry point of every node: init, construct, spin, and a clean end on any signal.
 
 SIGINT or SIGTERM at any moment ends a node with exit code 0 and no traceback. rclpy's own
 handlers are never installed: they shut the context down from another thread at once, which

@@ -16,7 +16,7 @@
 The learning room: the algorithms' registry, the kernel and the learners.
 
 The registry (``algorithms``), the update rules and the compiled kernel, the learners
-(``trainer.Trainer``, the goal tree, go_explore, sweeping), their runs, paths and
-values, and numba's cache folder (``compiled_cache``). It imports ``maps`` and the
+(``trainer.Trainer`` and the loops of the learners that have their own), their runs, paths
+and values, and numba's cache folder (``compiled_cache``). It imports ``maps`` and the
 hall's ``core.config``, never ``serving`` or ``storage``.
 """

@@ -15,9 +15,9 @@
 """
 What every run of a learner offers, whichever loop drives it: its budget, its end, its episodes.
 
-The Trainer (``trainer``), the returns loop's (``go_explore_trainer``) and the lasting learner's
-(``tree_trainer``) keep a per-episode history and the seconds they trained here, and say here
-why they stopped; each says whether it ended by itself (``_ended``).
+The Trainer (``trainer``) and the runs of the learners with a loop of their own (the registry's
+``TRAINERS``) keep a per-episode history and the seconds they trained here, and say here why
+they stopped; each says whether it ended by itself (``_ended``).
 """
 
 import time

@@ -16,7 +16,7 @@
 The update rules of the episodes kernel (``kernel.train_chunk``), one function each.
 
 Each is called once per real step with the transition just made. Q-learning's (eq. 1)
-bootstraps on the best value of the next state; the on-policy rule (SARSA's) on the action taken
+bootstraps on the best value of the next state; the on-policy rule on the action taken
 next; Dyna's adds planning updates on remembered transitions after the real one; the sweeping
 rule records the move in a model and backs it up through that model (``sweeping.sweep``). An
 algorithm's registry entry names its rule (``algorithms.Rule``). The behaviour policy they
@@ -113,7 +113,7 @@ def on_policy_update(q: np.ndarray, state: int, action: int, reward: float, next
                      next_action: int, terminal: bool, gamma: float, alpha: float,
                      policy_changed: bool) -> bool:
     """
-    Update on policy (as SARSA does): bootstrap on the value of the action taken next.
+    Update on policy: bootstrap on the value of the action taken next.
 
     The kernel chooses ``next_action`` (with ``choose_action``) before this update, and none
     after a terminal step, which does not bootstrap. Returns whether a greedy action changed
