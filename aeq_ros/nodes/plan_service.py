@@ -29,6 +29,11 @@ rclpy sends a service's response when its callback returns (an ``async`` callbac
 a future stalls Jazzy's executor), so each request waits in its own thread of the learner's
 multi-threaded executor, in a reentrant callback group. Everything that touches the learner
 runs in the node's default group through a guard condition, one callback at a time as before.
+
+That response goes out after the callback has returned, so a stopping learner releases the
+requests it holds and waits until their responses are sent before it destroys the service: sent
+to a destroyed service, a response is an InvalidHandle in a task that the stopped executor never
+reads ("The following exception was never retrieved" at exit) and the client never gets it.
 """
 
 from collections import deque
@@ -46,6 +51,7 @@ EVERY_REQUEST = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
                            reliability=ReliabilityPolicy.RELIABLE)
 # Threads of the learner's executor: the default group's one, and one per request.
 EXECUTOR_THREADS = MAX_REQUESTS + 2
+CLOSE_WAIT_S = 5.0  # for the released requests' responses; each goes out as soon as it wakes
 
 
 class PendingRequest:
@@ -73,11 +79,34 @@ class PlanService:
         self.node, self.restart, self.scripted = node, restart, scripted
         self.requests = deque()
         self.lock = threading.Lock()
+        self.unsent = 0  # requests taken whose response has not gone out yet
+        self.all_sent = threading.Condition(self.lock)
         self.wake = node.create_guard_condition(self.begin_next)
-        node.create_service(GetPlan, 'get_plan', self.on_request, qos_profile=EVERY_REQUEST,
-                            callback_group=ReentrantCallbackGroup())
+        self.service = node.create_service(GetPlan, 'get_plan', self.on_request,
+                                           qos_profile=EVERY_REQUEST,
+                                           callback_group=ReentrantCallbackGroup())
+        self.send_response = self.service.send_response
+        self.service.send_response = self.sent_response  # the executor sends through it
 
     def on_request(self, request: GetPlan.Request, response: GetPlan.Response):
+        with self.lock:
+            self.unsent += 1
+        try:
+            return self.answer_request(request, response)
+        except BaseException:  # no response goes out
+            self.sent_response(None, None)
+            raise
+
+    def sent_response(self, response: Optional[GetPlan.Response], header) -> None:
+        try:
+            if response is not None:
+                self.send_response(response, header)
+        finally:
+            with self.lock:
+                self.unsent -= 1
+                self.all_sent.notify_all()
+
+    def answer_request(self, request: GetPlan.Request, response: GetPlan.Response):
         if self.scripted():
             return self.refuse(response, 'this learner runs one scripted run (exit_when_done) '
                                'and ends with it; start one without exit_when_done to plan on '
@@ -137,9 +166,14 @@ class PlanService:
             self.wake.trigger()
 
     def close(self) -> None:
-        """Release every waiting request with an empty plan (the node is stopping)."""
+        """Release every waiting request with an empty plan, and wait until it is sent."""
         with self.lock:
             waiting, self.requests = list(self.requests), deque()
         for pending in waiting:
             pending.plan = Path()
             pending.answered.set()
+        with self.lock:
+            if not self.all_sent.wait_for(lambda: self.unsent <= 0, CLOSE_WAIT_S):
+                self.node.get_logger().warn(
+                    f'get_plan: {self.unsent} responses not sent in {CLOSE_WAIT_S:g} s; '
+                    'destroying the service without them')

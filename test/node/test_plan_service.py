@@ -163,3 +163,25 @@ def test_requests_beyond_the_queue_are_answered_at_once_however_many(start_node,
     assert [future.done() for future in futures[:2]] == [False, False]  # training, waiting
     assert all(future.result().plan.poses == [] for future in futures[2:])
     assert learner.output().count('get_plan refused: 2 requests are already') == 28
+
+
+def test_a_stopping_learner_sends_its_waiting_requests_an_empty_plan(start_node, client, graph):
+    watcher = client()
+    episodes = watcher.subscribe(DiagnosticStatus, 'aeq/episode', EVERY)
+    learner = start_node('learner', {'seed': 1, 'episodes': 1_000_000,
+                                     'episode_period_s': 0.01})
+    start_node('gridmap', {'scene': 'scene1'})
+    service = ready_service(watcher)
+    watcher.wait_for(lambda: episodes, what='training on the map')
+    futures = [service.call_async(request((11, 11 - index))) for index in range(3)]
+    # The third is refused only once the other two are in the queue, training and waiting.
+    watcher.wait_for(futures[2].done, what='the refusal of a third request')
+    # Stopped as entry.run_node stops it: out of the executor, then destroyed; the test's
+    # client still spins. rclpy sends a response after its callback has returned: to a service
+    # destroyed by then it raises in a task nobody reads ("exception was never retrieved").
+    graph.executor.remove_node(learner.node)
+    graph.nodes.remove(learner.node)
+    learner.node.destroy_node()
+    watcher.wait_for(lambda: futures[0].done() and futures[1].done(),
+                     what='the answers of the requests the learner held')
+    assert [future.result().plan.poses for future in futures] == [[], [], []]
