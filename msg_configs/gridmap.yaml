@@ -9,3 +9,4 @@ gridmap:
     origin: [0.0, 0.0, 0.0]   # map-frame [x, y, yaw] of a scene's bottom-left corner
     start: []                 # [x, y] of the start in metres; empty: the scene's S
     goal: []                  # [x, y] of the goal in metres; empty: the scene's G
+    map_folder: ''            # start-up only: map files named at run time must lie in it; '': the start-up map's folder, else the working directory
