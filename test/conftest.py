@@ -179,7 +179,7 @@ class NodeProcess:
         """Whether the process is still running."""
         return self.process.poll() is None
 
-    def stop(self, timeout=20.0) -> int:
+    def stop(self, timeout=WAIT_S) -> int:
         """Interrupt the node as Ctrl-C would, and return its exit code."""
         if self.alive():
             self.process.send_signal(signal.SIGINT)

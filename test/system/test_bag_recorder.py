@@ -97,7 +97,7 @@ def test_an_existing_bag_folder_is_refused(tmp_path, start_node):
                           capture_output=True, text=True, timeout=WAIT_S, cwd=REPO)
     assert done.returncode == 2 and 'exists already' in done.stderr
     recorder = start_node('recorder', {'bag_path': str(tmp_path)})
-    assert recorder.process.wait(60) == 1
+    assert recorder.process.wait(timeout=WAIT_S) == 1
     assert 'refusing to start: bag_path: ' in recorder.output()
     assert 'exists already' in recorder.output()
 
@@ -116,7 +116,7 @@ def test_a_recorder_that_cannot_start_ends_bringup_at_once(tmp_path):
 @pytest.mark.parametrize('parameters', [{}, {'bag_path': "''"}])
 def test_a_recorder_without_a_bag_path_is_refused(start_node, parameters):
     recorder = start_node('recorder', parameters)
-    assert recorder.process.wait(60) == 1
+    assert recorder.process.wait(timeout=WAIT_S) == 1
     assert 'bag_path is empty' in recorder.output()
 
 
@@ -147,7 +147,7 @@ def test_a_bag_cut_by_a_full_disk_keeps_what_was_written_readable(tmp_path, clie
         return 'recording stops' in log_path.read_text()
     watcher.wait_for(filling, what='a write to fail')
     recorder.send_signal(signal.SIGINT)
-    assert recorder.wait(timeout=60) == 1, log_path.read_text()
+    assert recorder.wait(timeout=WAIT_S) == 1, log_path.read_text()
     log = log_path.read_text()
     assert 'the bag is cut: a write failed' in log and 'Traceback' not in log, log
     metadata, messages, _ = read_bag(bag)

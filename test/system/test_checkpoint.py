@@ -33,7 +33,7 @@ from aeq_ros.core.learning.trainer import new_trainer
 from aeq_ros.core.storage.checkpoint import (CheckpointError, kernel_problems, load_checkpoint,
                                              resume, save_checkpoint)
 from aeq_ros.core.storage.checkpoint_lock import CheckpointPathError
-from conftest import SCENE1  # noqa: I100 (the tests' own modules)
+from conftest import SCENE1, WAIT_S  # noqa: I100 (the tests' own modules)
 from diagnostic_msgs.msg import DiagnosticStatus
 from feeder import Feeder, states
 import numpy as np
@@ -158,7 +158,7 @@ def test_what_is_at_the_checkpoint_path_stays(start_node, client, tmp_path, make
                                                        'episodes': 120,
                                                        'checkpoint_every': 20})
     learner.process.send_signal(signal.SIGTERM)
-    assert learner.process.wait(20) == 0
+    assert learner.process.wait(timeout=WAIT_S) == 0
     log = learner.output()
     assert errors(feeder.client, kind), log
     assert log.count(f'is {kind}, not a regular file') == 1, log  # once, not every 20 episodes
@@ -182,7 +182,7 @@ def test_rejected_checkpoints_are_all_kept_and_stale_temporaries_removed(start_n
         save_checkpoint(str(path), trained(20, seed=wrong_seed))
         learner, _ = run_learner(start_node, client, {'checkpoint_path': str(path),
                                                       'exit_when_done': True})
-        assert learner.process.wait(30) == 0
+        assert learner.process.wait(timeout=WAIT_S) == 0
         assert 'belongs to another run' in learner.output()
         meta, _ = load_checkpoint(str(tmp_path / kept))
         assert meta['seed'] == wrong_seed
@@ -224,7 +224,7 @@ def test_a_crafted_checkpoint_is_refused_before_the_first_step(start_node, clien
     np.savez(path, **arrays)
     learner, feeder = run_learner(start_node, client, dict(DYNA, checkpoint_path=str(path),
                                                            exit_when_done=True))
-    assert learner.process.wait(30) == 0, learner.output()
+    assert learner.process.wait(timeout=WAIT_S) == 0, learner.output()
     assert 'is damaged' in learner.output() and 'Traceback' not in learner.output()
     assert (tmp_path / 'learner.npz.rejected').exists()
 
@@ -248,7 +248,7 @@ def test_a_large_budget_keeps_the_checkpoint_small(start_node, client, tmp_path)
     feeder.send(SCENE1)
     feeder.client.wait_for(lambda: len(feeder.episodes) >= 1000, what='1000 episodes')
     learner.process.send_signal(signal.SIGTERM)
-    assert learner.process.wait(30) == 0
+    assert learner.process.wait(timeout=WAIT_S) == 0
     meta, _ = load_checkpoint(str(path))
     assert meta['episode'] >= 1000
     assert os.path.getsize(path) < 50_000  # the map's state, not a million episodes' history

@@ -122,7 +122,7 @@ def test_mistyped_parameters_are_named(start_node, tmp_path):
     finally:
         from_file.send_signal(signal.SIGINT)
         try:
-            assert from_file.wait(20) == 0
+            assert from_file.wait(timeout=WAIT_S) == 0
         finally:
             if from_file.poll() is None:
                 from_file.kill()
@@ -196,7 +196,7 @@ def test_a_learner_cut_short_by_the_watchdog_says_so_and_its_checkpoint_stays_wh
     feeder.client.wait_for(lambda: len(feeder.episodes) >= 200 and checkpoint.exists(),
                            what='training with a checkpoint every episode')
     learner.send_signal(signal.SIGTERM)
-    log = learner.communicate(timeout=30)[0]
+    log = learner.communicate(timeout=WAIT_S)[0]
     assert learner.returncode == 1, log
     assert 'ended by the shutdown watchdog' in log and 'was cut short' in log, log
     assert load_checkpoint(str(checkpoint))[0]['episode'] > 0  # whole: the last one replaced

@@ -200,7 +200,7 @@ class Processes:
         self.children.append(process)
         return process
 
-    def stop(self, process, timeout=10.0):
+    def stop(self, process, timeout=WAIT_S):
         """SIGINT, as Ctrl-C sends; return the exit code."""
         if process.poll() is None:
             process.send_signal(signal.SIGINT)
@@ -211,7 +211,7 @@ class Processes:
             if process.poll() is None:
                 process.send_signal(signal.SIGINT)
                 try:
-                    process.wait(timeout=5)
+                    process.wait(timeout=5)  # cleanup after the test: then it is killed
                 except subprocess.TimeoutExpired:
                     process.kill()
                     process.wait()
@@ -370,7 +370,7 @@ def test_unwritable_csv_is_reported_and_the_monitor_goes_on(client, processes, t
 
 def test_bad_monitor_parameter_at_start_up(processes):
     monitor = start_monitor(processes, '/bad_check', 'window:=0')
-    assert monitor.wait(timeout=15.0) != 0
+    assert monitor.wait(timeout=WAIT_S) != 0
     assert 'refusing to start: window' in output(monitor)
 
 
@@ -379,7 +379,7 @@ def test_bad_monitor_parameter_at_start_up(processes):
 def test_bringup_runs_to_the_end(processes):
     bringup = processes.start('bringup', '-m', 'aeq_ros.bringup', '--scene', 'scene1',
                               '--algorithm', 'aeq', '--seed', '0')
-    assert bringup.wait(timeout=40.0) == 0, output(bringup)
+    assert bringup.wait(timeout=WAIT_S) == 0, output(bringup)
     log = output(bringup)
     monitor_lines = [line for line in log.splitlines() if '[monitor]: run ' in line]
     assert len(monitor_lines) == 30, log  # 300 episodes, a line every 10
@@ -419,7 +419,7 @@ def test_bringup_passes_ctrl_c_on(client, processes, tmp_path):
                               '--params-file', str(slow))
     spin_until(client, lambda: rates, 30.0, 'training to start')
     bringup.send_signal(signal.SIGINT)
-    assert bringup.wait(timeout=20.0) == 128 + signal.SIGINT, output(bringup)
+    assert bringup.wait(timeout=WAIT_S) == 128 + signal.SIGINT, output(bringup)
     log = output(bringup)
     assert '[r2.monitor.summary]: run ' in log and 'bringup: interrupted by SIGINT' in log
     assert 'Traceback' not in log
@@ -436,7 +436,7 @@ def test_bringup_says_which_node_died(processes, tmp_path):
     env = {key: value for key, value in ENV.items() if key != 'ROS_DOMAIN_ID'}
     bringup = processes.start('bringup', '-m', 'aeq_ros.bringup', '--params-file', str(broken),
                               env=env)
-    assert bringup.wait(timeout=30.0) == 1, output(bringup)
+    assert bringup.wait(timeout=WAIT_S) == 1, output(bringup)
     log = output(bringup)
     assert log.startswith('bringup: ROS_DOMAIN_ID was unset, using ')
     assert int(log.split('using ', 1)[1].split(';')[0]) != int(os.environ['ROS_DOMAIN_ID'])
@@ -452,7 +452,7 @@ def test_bringup_delivers_every_episode(processes, tmp_path):
     # More episodes than the monitor takes while the learner trains: it drains after the end.
     bringup = processes.start('bringup', '-m', 'aeq_ros.bringup', '--episodes', '3000',
                               '--params-file', str(quiet))
-    assert bringup.wait(timeout=120.0) == 0, output(bringup)
+    assert bringup.wait(timeout=WAIT_S) == 0, output(bringup)
     log = output(bringup)
     assert ': 3000 of 3000 episodes (0 lost), overall success rate' in log, log
     assert 'missing' not in log
@@ -529,7 +529,7 @@ def test_a_fifo_at_csv_path_neither_blocks_nor_is_touched(client, processes, tmp
     publisher.publish(episode_message('run', 0, True, 22, False))
     spin_until(client, lambda: received.rates, 15.0, 'a success rate')
     monitor.send_signal(signal.SIGTERM)
-    assert monitor.wait(timeout=15.0) == 0 and fifo.is_fifo()
+    assert monitor.wait(timeout=WAIT_S) == 0 and fifo.is_fifo()
     assert f"cannot write '{fifo}', going on without CSV: {fifo} is a FIFO" in output(monitor)
 
 
@@ -624,7 +624,7 @@ def test_a_monitor_with_a_run_tag_counts_only_its_own_runs(client, processes):
         message = budgeted_message(number, 0, 3)
         next(pair for pair in message.values if pair.key == 'run_id').value = 'mine-1'
         publisher.publish(message)
-    assert monitor.wait(timeout=15.0) == 0, output(monitor)
+    assert monitor.wait(timeout=WAIT_S) == 0, output(monitor)
     # It ended only once its readers had its last rate.
     spin_until(client, lambda: len(received.rates) == 3, 15.0, 'the three rates of mine-1')
     assert 'mine-1: 3 of 3 episodes (0 lost)' in output(monitor)

@@ -38,6 +38,7 @@ pytest.importorskip('nav2_msgs.action', reason='nav2_msgs is not built: `make in
 pytest.importorskip('bond.msg', reason='bond is not built: `make interfaces` builds it')
 
 from bond.msg import Status  # noqa: E402, I100 (these need the builds)
+from conftest import WAIT_S  # noqa: E402
 from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose  # noqa: E402
 from planner_client import (BOND_TIMEOUT, first_and_last, Manager, maze_map, NAME,  # noqa: E402
                             NAMESPACE, Navigator, pose, Result, room_map)
@@ -234,7 +235,7 @@ def test_a_signal_stops_an_active_planner_with_0_after_a_dead_bond_status(planne
     mine = manager.bond.bond.instance_id
     test.wait_for(lambda: any(s.id == NAME and s.instance_id != mine and not s.active
                               for s in statuses), 30.0, "the planner's dead status")
-    assert planner.process.wait(30) == 0
+    assert planner.process.wait(timeout=WAIT_S) == 0
     assert 'Traceback' not in planner.output(), planner.output()
     test.wait_for(lambda: manager.bond.broken, 10.0, 'the manager to see the bond broken')
     assert 'sister broke' in manager.bond.bond.why  # told, not timed out
@@ -271,5 +272,5 @@ def test_a_signal_aborts_the_goal_in_flight_with_a_reason_and_exits_0(start_node
     answer = result.result().result
     assert answer.error_code == action.Result.UNKNOWN, answer.error_msg
     assert 'the planner is stopping' in answer.error_msg and not answer.path.poses
-    assert planner.process.wait(30) == 0
+    assert planner.process.wait(timeout=WAIT_S) == 0
     assert 'Traceback' not in planner.output(), planner.output()

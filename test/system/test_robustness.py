@@ -61,7 +61,7 @@ def test_a_finished_checkpoint_gives_its_plan_at_once(start_node, client, tmp_pa
     feeder = Feeder(client())
     feeder.connect()
     feeder.send(SCENE1)
-    assert learner.process.wait(30) == 0
+    assert learner.process.wait(timeout=WAIT_S) == 0
     assert 'resumed from checkpoint at episode 300' in learner.output()
     feeder.client.wait_for(lambda: feeder.plan() == finished.greedy_path(),
                            what="the finished run's plan")
@@ -141,7 +141,7 @@ def test_signals_end_the_learner_cleanly_with_a_checkpoint(start_node, client, t
     feeder.wait_state('training')
     feeder.client.wait_for(lambda: len(feeder.episodes) > 10, what='some episodes')
     learner.process.send_signal(signum)
-    assert learner.process.wait(30) == 0
+    assert learner.process.wait(timeout=WAIT_S) == 0
     assert 'Traceback' not in learner.output()
     with np.load(checkpoint, allow_pickle=False) as saved:
         assert int(saved['episode']) > 0
@@ -228,5 +228,5 @@ def test_a_request_never_ends_a_scripted_run(start_node, client):
         watcher.wait_for(future.done, what='the answer')
         assert future.result().plan.poses == [] and learner.alive()
     assert 'runs one scripted run (exit_when_done)' in learner.output()
-    assert learner.process.wait(60) == 0, learner.output()
+    assert learner.process.wait(timeout=WAIT_S) == 0, learner.output()
     assert 'finished 300 episodes' in learner.output()

@@ -23,7 +23,7 @@ import sys
 
 from aeq_ros.core.maps.scenes import load_scene
 from aeq_ros.rosenv import LOCK_DIR
-from conftest import DOMAIN_ID, REPO
+from conftest import DOMAIN_ID, REPO, WAIT_S
 import pytest
 
 ROSENV = [sys.executable, '-m', 'aeq_ros.rosenv']
@@ -145,7 +145,7 @@ def test_nodes_started_through_rosenv_with_the_printed_domain_meet():
                                   capture_output=True, text=True, timeout=120)
     finally:
         gridmap.send_signal(2)
-        gridmap.wait(30)
+        gridmap.wait(timeout=WAIT_S)
     assert f'width {load_scene("scene2").cols}' in listener.stdout, listener.stderr
 
 
