@@ -14,8 +14,11 @@
 
 """A learner's aeq/episode (nodes/episode_flow.py): publishing never waits on a reader."""
 
+from conftest import SCENE1
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from feeder import finished_runs, RELIABLE
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.srv import GetPlan
 import pytest
 import rclpy
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -45,3 +48,14 @@ def test_a_subscriber_that_never_reads_does_not_stall_training(start_node, clien
     start_node('learner', {'episodes': 30_000, 'seed': 1, 'min_episode_subscribers': 1})
     start_node('gridmap')
     watcher.wait_for(lambda: finished_runs(watcher), what='the end of 30,000 episodes')
+    # and the node still answers: a stalled publisher held the executor, get_plan went unheard
+    service = watcher.node.create_client(GetPlan, 'get_plan')
+    watcher.wait_for(service.service_is_ready, what='the get_plan service')
+    goal = PoseStamped()
+    goal.header.frame_id = 'map'
+    goal.pose.position.x = SCENE1.goal[1] + 0.5  # scene1's goal cell, 1 m cells
+    goal.pose.position.y = SCENE1.rows - 1 - SCENE1.goal[0] + 0.5
+    goal.pose.orientation.w = 1.0
+    answer = service.call_async(GetPlan.Request(goal=goal))
+    watcher.wait_for(answer.done, what='a plan while a subscriber reads nothing')
+    assert answer.result().plan.poses, 'an empty plan to the goal the learner trained for'
