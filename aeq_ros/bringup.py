@@ -169,7 +169,10 @@ def overrides(args: argparse.Namespace, tag: str = '') -> Dict[str, Dict[str, ob
                'exit_when_done': True, 'min_episode_subscribers': 2 if args.record else 1,
                'run_tag': tag or None}
     recorder = {'bag_path': os.path.abspath(args.record)} if args.record else {}
-    monitor = {'exit_when_done': True, 'run_tag': tag or None}
+    # The recorder's aeq/success_rate must match the monitor's before the first rate: discovery
+    # between two processes can take longer than a short run on a loaded machine.
+    monitor = {'exit_when_done': True, 'run_tag': tag or None,
+               'min_rate_subscribers': 1 if args.record else None}
     return {'recorder': recorder,
             'monitor': {key: value for key, value in monitor.items() if value is not None},
             'gridmap': {key: value for key, value in gridmap.items() if value is not None},

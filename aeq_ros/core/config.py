@@ -367,6 +367,10 @@ class MonitorConfig:
     run_tag: str = _setting('', 'follow only runs whose id begins with this word and a dash (a '
                             "learner's run_tag); the episodes of others are ignored; empty: "
                             'every run', restarts=False)
+    min_rate_subscribers: int = _setting(0, 'hold the episodes, publishing no rate, until this '
+                                         'many subscribers of aeq/success_rate have come, so '
+                                         'none misses a rate (bringup --record: its recorder)',
+                                         0, 1000, read_only=True)
 
 
 @dataclass

@@ -17,6 +17,8 @@ The success-rate monitor: windowed and overall success rates of the learner's ep
 
 Subscribes aeq/episode; publishes aeq/success_rate (the windowed rate, after every episode) and
 its summary on diagnostics with each log line; optionally writes every episode to a CSV file.
+With min_rate_subscribers, it holds the episodes until that many subscribers of the rates have
+come (bringup --record waits so for its recorder), and then takes them in order.
 """
 
 from aeq_ros.core.config import MonitorConfig
@@ -35,6 +37,7 @@ from std_msgs.msg import Float32
 
 CSV_COLUMNS = EPISODE_KEYS + ('windowed_success_rate', 'overall_success_rate')
 RATE_ACK_WAIT_S = 15.0  # how long an ending monitor waits for its last rate's readers
+HOLD_CHECK_S = 0.05  # how often a holding monitor looks for its rates' subscribers
 
 
 class Monitor(SettingsNode, Node):
@@ -50,9 +53,27 @@ class Monitor(SettingsNode, Node):
         self.rate_pub = self.create_publisher(Float32, 'aeq/success_rate', SUCCESS_RATES)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
         self.open_csv()
+        self.held = None  # episodes taken before the rates' subscribers came (None: not holding)
+        if self.config.min_rate_subscribers:
+            self.held = []
+            self.hold_timer = self.create_timer(HOLD_CHECK_S, self.release_held)
         self.create_subscription(DiagnosticStatus, 'aeq/episode', self.on_episode, EPISODES_KEPT)
 
     def on_episode(self, msg: DiagnosticStatus) -> None:
+        if self.held is not None:
+            self.held.append(msg)
+        else:
+            self.take_episode(msg)
+
+    def release_held(self) -> None:
+        """Once the rates have their subscribers, take the episodes held until then."""
+        if self.rate_pub.get_subscription_count() >= self.config.min_rate_subscribers:
+            self.hold_timer.cancel()
+            held, self.held = self.held, None
+            for msg in held:
+                self.take_episode(msg)
+
+    def take_episode(self, msg: DiagnosticStatus) -> None:
         try:
             fields = episode_fields(msg)
         except ValueError as error:

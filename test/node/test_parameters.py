@@ -90,7 +90,7 @@ def test_bounds_and_written_files_are_set_at_start_up_only(context, tmp_path):
     read_only = {name for table in TABLES for name, _, meta in settings(table)
                  if meta['read_only']}
     assert read_only == {'max_cells', 'checkpoint_path', 'csv_path', 'bag_path',
-                         'map_folder'}
+                         'map_folder', 'min_rate_subscribers'}
     start_up = {'max_cells': 100, 'bag_path': str(tmp_path / 'first')}
     for table in TABLES:
         names = {name for name, _, _ in settings(table)}
@@ -98,7 +98,7 @@ def test_bounds_and_written_files_are_set_at_start_up_only(context, tmp_path):
             Parameter(name, value=value) for name, value in start_up.items() if name in names])
         before = node.config
         for name in read_only & names:  # what a peer's set_parameters does
-            value = 2**30 if name == 'max_cells' else str(tmp_path / 'x')
+            value = {'max_cells': 2**30, 'min_rate_subscribers': 5}.get(name, str(tmp_path / 'x'))
             result = node.set_parameters([Parameter(name, value=value)])[0]
             assert not result.successful and 'read-only' in result.reason and \
                 name in result.reason
