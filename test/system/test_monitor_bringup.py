@@ -611,7 +611,10 @@ def test_a_map_file_with_the_default_learner_warns_and_no_path_fails(tmp_path):
 
 def test_a_monitor_with_a_run_tag_counts_only_its_own_runs(client, processes):
     # Another learner on the domain finishes a run first: bringup's monitor must not end on it.
-    monitor = start_monitor(processes, '/tagged', 'exit_when_done:=true', 'run_tag:=mine')
+    # It holds the episodes until this client's rate reader has matched (as bringup's monitor
+    # waits for its recorder): else, with slow discovery, it ends before the reader is known.
+    monitor = start_monitor(processes, '/tagged', 'exit_when_done:=true', 'run_tag:=mine',
+                            'min_rate_subscribers:=1')
     publisher, received = connect(client, '/tagged')
     for number in range(3):
         message = budgeted_message(number, 0, 3)
